@@ -1,0 +1,114 @@
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/tensor.h>
+
+#include <pfem_cut/constitutive/material_state.h>
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+namespace pfem_cut
+{
+  /**
+   * Inputs of one stress update at one material point.
+   */
+  struct StrainIncrement
+  {
+    /// Relative deformation gradient f = ∂x_{n+1}/∂x_n (3x3).
+    Tensor<2, 3> f;
+    /// Time step Δt (for rates).
+    double dt = 1.0;
+    /// Temperature θ at the point (staggered: frozen during the mechanical
+    /// step, Section 2.3).
+    double temperature = 293.15;
+  };
+
+  /**
+   * Abstract constitutive model in the form the mixed u-p formulation needs
+   * (Table 1 (iii)): the deviatoric Kirchhoff stress s and its tangent, from
+   * the incremental deformation and the committed state. The volumetric
+   * response is U(J) = ½κ ln²J, i.e. p = κ ln J, which enters through the
+   * pressure equation (Eq. 1, second line), so a model supplies κ and μ.
+   *
+   * Trial/commit split: update() never touches the committed state; it writes
+   * a trial state that the solver commits only when the step has converged.
+   *
+   * A new model is one class derived from this plus one line
+   * PFEM_CUT_REGISTER_CONSTITUTIVE_MODEL(Class, "name", "description").
+   * See doc/adding_a_constitutive_model.md.
+   */
+  class ConstitutiveModel
+  {
+  public:
+    virtual ~ConstitutiveModel() = default;
+
+    /// Read this model's subsection; throws ExcMessage on invalid values.
+    virtual void parse_parameters(ParameterHandler &prm) = 0;
+
+    /// Stress update: committed state → (trial state, s, c_dev).
+    virtual void update(const StrainIncrement &increment,
+                        const MaterialState   &committed,
+                        MaterialState         &trial,
+                        StressResponse        &response) const = 0;
+
+    /// Bulk modulus κ of U(J) (Table 1).
+    virtual double bulk_modulus() const = 0;
+    /// Shear modulus μ: scales the PPP stabilization (Eq. 4) and b̄ᵉ.
+    virtual double shear_modulus() const = 0;
+    /// Does the model dissipate (σ_y ξ̇ > 0 possible)?
+    virtual bool is_plastic() const { return false; }
+  };
+
+  /**
+   * Registry of constitutive models, ASPECT style: each model registers its
+   * name, a description, a static declare_parameters and a factory.
+   */
+  class ConstitutiveModelFactory
+  {
+  public:
+    using Declare = std::function<void(ParameterHandler &)>;
+    using Create  = std::function<std::unique_ptr<ConstitutiveModel>()>;
+
+    struct Entry
+    {
+      std::string description;
+      Declare     declare;
+      Create      create;
+    };
+
+    static bool register_model(const std::string &name,
+                               const std::string &description,
+                               Declare            declare,
+                               Create             create);
+
+    /// Declares "Constitutive model/Model name" and every model's subsection.
+    static void declare_parameters(ParameterHandler &prm);
+
+    /// Creates the model named in "Constitutive model/Model name" and parses
+    /// its subsection. Throws with the parameter name on an unknown name.
+    static std::unique_ptr<ConstitutiveModel> create(ParameterHandler &prm);
+
+    static std::string names_pattern();
+
+  private:
+    static std::map<std::string, Entry> &registry();
+  };
+} // namespace pfem_cut
+
+/// Registers CLASS under NAME. CLASS needs a static
+/// declare_parameters(ParameterHandler&) and a default constructor.
+#define PFEM_CUT_REGISTER_CONSTITUTIVE_MODEL(CLASS, NAME, DESCRIPTION)       \
+  namespace                                                                  \
+  {                                                                          \
+    const bool pfem_cut_registered_##CLASS =                                 \
+      ::pfem_cut::ConstitutiveModelFactory::register_model(                  \
+        NAME,                                                                \
+        DESCRIPTION,                                                         \
+        &CLASS::declare_parameters,                                          \
+        []() -> std::unique_ptr<::pfem_cut::ConstitutiveModel> {             \
+          return std::make_unique<CLASS>();                                  \
+        });                                                                  \
+  }

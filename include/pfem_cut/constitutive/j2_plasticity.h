@@ -1,0 +1,75 @@
+#pragma once
+
+#include <pfem_cut/constitutive/constitutive_model.h>
+#include <pfem_cut/constitutive/hardening_law.h>
+
+namespace pfem_cut
+{
+  /// Elastic constants shared by the models (E, ν → κ, μ), with validation.
+  struct ElasticConstants
+  {
+    double E = 210e9, nu = 0.3;
+    double kappa() const { return E / (3.0 * (1.0 - 2.0 * nu)); }
+    double mu() const { return E / (2.0 * (1.0 + nu)); }
+    static void declare_parameters(ParameterHandler &prm);
+    /// Reads and checks E > 0 and −1 < ν < 0.5.
+    void parse_parameters(ParameterHandler &prm);
+  };
+
+  /**
+   * The elastic predictor of Table 2, step 2, which is also the whole of the
+   * compressible Neo-Hooke model of Table 1 (W̄ = ½μ(tr b̄ − 3)):
+   *   b̄_trial = f̄ b̄_n f̄ᵀ,  f̄ = det(f)^{-1/3} f,  s = μ dev b̄_trial,
+   *   c_dev,trial = 2μ̄(𝕀 − ⅓ 1⊗1) − ⅔(s⊗1 + 1⊗s),  μ̄ = μ tr(b̄)/3.
+   */
+  struct ElasticPredictor
+  {
+    SymmetricTensor<2, 3> be_bar;
+    SymmetricTensor<2, 3> s;
+    double                mu_bar;
+    double                J;
+
+    ElasticPredictor(const Tensor<2, 3> &f, const MaterialState &committed, double mu);
+    SymmetricTensor<4, 3> tangent() const;
+  };
+
+  /// Compressible Neo-Hooke (Table 1, energies U and W̄, no plasticity).
+  class NeoHooke : public ConstitutiveModel
+  {
+  public:
+    static void declare_parameters(ParameterHandler &prm);
+    void parse_parameters(ParameterHandler &prm) override;
+    void update(const StrainIncrement &, const MaterialState &, MaterialState &,
+                StressResponse &) const override;
+    double bulk_modulus() const override { return elastic.kappa(); }
+    double shear_modulus() const override { return elastic.mu(); }
+
+    ElasticConstants elastic;
+  };
+
+  /**
+   * Finite-strain J2 plasticity of Simo (Tables 1–3): multiplicative split,
+   * radial return on b̄ᵉ, consistent deviatoric tangent of Table 3, with any
+   * HardeningLaw. Rate-dependent laws get ξ̇ = Δξ/Δt, and the consistency
+   * equation and β0 use the total derivative dσ_y/dξ = ∂σ_y/∂ξ + ∂σ_y/∂ξ̇ / Δt.
+   */
+  class J2Plasticity : public ConstitutiveModel
+  {
+  public:
+    J2Plasticity() = default;
+    J2Plasticity(const ElasticConstants &e, std::unique_ptr<HardeningLaw> h)
+      : elastic(e), hardening(std::move(h)) {}
+
+    static void declare_parameters(ParameterHandler &prm);
+    void parse_parameters(ParameterHandler &prm) override;
+    void update(const StrainIncrement &, const MaterialState &, MaterialState &,
+                StressResponse &) const override;
+    double bulk_modulus() const override { return elastic.kappa(); }
+    double shear_modulus() const override { return elastic.mu(); }
+    bool is_plastic() const override { return true; }
+    const HardeningLaw &hardening_law() const { return *hardening; }
+
+    ElasticConstants              elastic;
+    std::unique_ptr<HardeningLaw> hardening;
+  };
+} // namespace pfem_cut

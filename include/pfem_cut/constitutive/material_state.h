@@ -1,0 +1,43 @@
+#pragma once
+
+#include <deal.II/base/symmetric_tensor.h>
+
+namespace pfem_cut
+{
+  using namespace dealii;
+
+  /**
+   * The history of one material point: everything the return mapping needs
+   * from the last converged step, and everything PFEM must carry between
+   * meshes (Section 3, point 2). Tensors are always 3x3; in plane strain the
+   * out-of-plane components are carried too.
+   */
+  struct MaterialState
+  {
+    /// Isochoric elastic left Cauchy-Green tensor b̄ᵉ (Table 1), det = 1.
+    SymmetricTensor<2, 3> be_bar = unit_symmetric_tensor<3>();
+    /// Total Jacobian J = det F, needed by ln J in the volumetric equation.
+    double J = 1.0;
+    /// Equivalent plastic strain ξ.
+    double xi = 0.0;
+    /// Equivalent plastic strain rate ξ̇ = Δξ/Δt.
+    double xi_rate = 0.0;
+    /// Yield stress σ_y at the end of the step (for D = χ σ_y ξ̇, Eq. 5).
+    double yield_stress = 0.0;
+
+    /// Plastic power per unit volume, σ_y ξ̇ (the refinement indicator of
+    /// Section 3.2 and, times χ, the heat source of Eq. 5).
+    double plastic_power() const { return yield_stress * xi_rate; }
+  };
+
+  /**
+   * What a stress update returns besides the trial state: the deviatoric
+   * Kirchhoff stress s and its spatial tangent c_dev (Table 3). The volumetric
+   * part p·1 is added by the mixed formulation, where p is a field.
+   */
+  struct StressResponse
+  {
+    SymmetricTensor<2, 3> tau_dev;
+    SymmetricTensor<4, 3> c_dev;
+  };
+} // namespace pfem_cut

@@ -1,0 +1,44 @@
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <string>
+#include <vector>
+
+namespace pfem_cut
+{
+  using namespace dealii;
+
+  /// Global settings: dimension, time stepping, output ("top level",
+  /// "subsection Time", "subsection Output").
+  struct RunParameters
+  {
+    unsigned int dimension = 2;
+    std::string  output_directory = "output";
+    double       time_step = 1.33e-6;
+    unsigned int n_steps   = 500;
+    unsigned int output_interval = 10; ///< VTU every N steps (0 = none)
+    bool         write_vtu = true;
+    double       thickness = 1e-3; ///< 2D out-of-plane thickness [m] for forces
+    double       temperature = 293.15; ///< uniform temperature when isothermal [K]
+    bool         quiet = false;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+
+  /// What summary.json compares with a reference for a validation scene.
+  struct ValidationParameters
+  {
+    std::string         quantity = "none";
+    std::vector<double> point;
+    unsigned int        component = 0;
+    unsigned int        boundary_id = 0;
+    double              scale = 1.0;
+    double              reference = 0.0;
+    bool                has_reference = false;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+} // namespace pfem_cut

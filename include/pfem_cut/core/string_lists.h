@@ -1,0 +1,20 @@
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pfem_cut
+{
+  /**
+   * Parses "id: text; id: text; ..." (the format of the boundary-condition
+   * and region parameters). Throws InputError naming `parameter` on a
+   * malformed entry.
+   */
+  std::vector<std::pair<unsigned int, std::string>>
+  parse_id_list(const std::string &text, const std::string &parameter);
+
+  /// Splits on white space and commas, converting each token to double.
+  std::vector<double>
+  parse_doubles(const std::string &text, const std::string &parameter);
+} // namespace pfem_cut

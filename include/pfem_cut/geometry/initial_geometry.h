@@ -1,0 +1,37 @@
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <pfem_cut/geometry/simplex_mesh.h>
+
+#include <string>
+#include <vector>
+
+namespace pfem_cut
+{
+  /**
+   * The initial workpiece: a structured simplex mesh of a box (rectangle in
+   * 2D) or of Cook's membrane, with boundary ids, from "subsection Geometry".
+   *
+   * Box faces get deal.II's ids: x-: 0, x+: 1, y-: 2, y+: 3, z-: 4, z+: 5.
+   * Cook's membrane (2D): left (clamped) 0, right (loaded) 1, bottom 2, top 3.
+   * "Boundary regions" then overrides ids where an expression of the face
+   * centroid (x, y, z) is non-zero, e.g. "6: (y > 0.99) * (x < 0.5)".
+   */
+  struct GeometryParameters
+  {
+    std::string               shape = "box";
+    std::vector<double>       lower, upper;
+    std::vector<unsigned int> subdivisions;
+    /// Power-law grading towards the lower corner per axis: 1 = uniform.
+    std::vector<double>       grading;
+    std::string               boundary_regions;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm, unsigned int dim);
+  };
+
+  template <int dim>
+  SimplexMesh<dim>
+  make_initial_mesh(const GeometryParameters &p);
+} // namespace pfem_cut

@@ -1,0 +1,55 @@
+#pragma once
+
+#include <deal.II/base/point.h>
+#include <deal.II/base/types.h>
+#include <deal.II/grid/tria.h>
+
+#include <array>
+#include <vector>
+
+namespace pfem_cut
+{
+  using namespace dealii;
+
+  /**
+   * A conforming simplex mesh as plain arrays: what the initial geometry and
+   * the PFEM remesher produce and what becomes a deal.II Triangulation.
+   * Vertex k of the mesh is particle k of the cloud it was made from.
+   */
+  template <int dim>
+  struct SimplexMesh
+  {
+    struct BoundaryFace
+    {
+      std::array<unsigned int, dim> vertices;
+      types::boundary_id            id;
+    };
+
+    std::vector<Point<dim>>                       vertices;
+    std::vector<std::array<unsigned int, dim + 1>> cells;
+    std::vector<BoundaryFace>                     boundary_faces;
+
+    /// Signed measure (area, volume) of cell c.
+    double cell_measure(unsigned int c) const;
+    /// Sum of the cell measures.
+    double total_measure() const;
+    /// Orients every cell positively (deal.II wants positive Jacobians).
+    void orient_positively();
+  };
+
+  /// The faces that belong to exactly one cell, oriented as in that cell,
+  /// with id 0. Sort-based: O(N log N).
+  template <int dim>
+  std::vector<typename SimplexMesh<dim>::BoundaryFace>
+  boundary_faces_of(const SimplexMesh<dim> &mesh);
+
+  /**
+   * Builds `tria` from `mesh` (clear() first, as deal.II 9.4 requires for a
+   * rebuild). Boundary ids go through SubCellData; faces not listed get 0.
+   * Throws if a cell has (near-)zero measure: no sliver may reach MappingFE.
+   */
+  template <int dim>
+  void
+  build_triangulation(const SimplexMesh<dim> &mesh, Triangulation<dim> &tria,
+                      double min_relative_measure = 1e-12);
+} // namespace pfem_cut

@@ -1,0 +1,183 @@
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/vector.h>
+
+#include <pfem_cut/constitutive/constitutive_model.h>
+#include <pfem_cut/mechanics/boundary_conditions.h>
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pfem_cut
+{
+  /// Newton–Raphson and linear-solver settings ("subsection Solver").
+  struct SolverParameters
+  {
+    unsigned int max_iterations  = 15;
+    double       residual_tolerance  = 1e-8;
+    double       increment_tolerance = 1e-8;
+    std::string  linear_solver   = "direct";
+    double       iterative_tolerance = 1e-10;
+    /// α of the PPP term (α/μ)∫(N−Ñ)(N−Ñ)ᵀ (Eq. 4); 0 switches PPP off.
+    double       ppp_alpha = 1.0;
+    bool         extrapolate_initial_guess = true;
+
+    static void declare_parameters(ParameterHandler &prm);
+    void        parse_parameters(ParameterHandler &prm);
+  };
+
+  /// Per-vertex forces and stiffness added by a nodal contribution (contact).
+  template <int dim>
+  struct NodalSystem
+  {
+    /// Force acting on vertex v (enters the residual as −f).
+    std::function<void(unsigned int v, const Tensor<1, dim> &f)> add_force;
+    /// −∂f_a/∂x_b, added to the tangent.
+    std::function<void(unsigned int a, unsigned int b, const Tensor<2, dim> &k)> add_stiffness;
+  };
+
+  /**
+   * Something that puts forces on vertices: penalty contact with the tool.
+   * Called once per Newton iteration with the converged positions x_n, the
+   * trial increments Δu (x_{n+1} = x_n + Δu), the boundary measure of each
+   * vertex (0 for interior vertices), the time t_n and the step Δt.
+   */
+  template <int dim>
+  class NodalContribution
+  {
+  public:
+    virtual ~NodalContribution() = default;
+    virtual void assemble(const std::vector<Point<dim>>     &x_n,
+                          const std::vector<Tensor<1, dim>> &du,
+                          const std::vector<double>         &boundary_measure,
+                          double                             t_n,
+                          double                             dt,
+                          NodalSystem<dim>                  &system) const = 0;
+  };
+
+  /// Outcome of one Newton solve.
+  struct NewtonReport
+  {
+    bool                converged = false;
+    unsigned int        iterations = 0;
+    std::vector<double> residuals; ///< relative residual per iteration
+    std::string         failure;   ///< why it failed, with where
+  };
+
+  /**
+   * The mixed displacement–pressure problem of Eqs. 3–4 on a simplex mesh,
+   * updated Lagrangian and quasi-static: P1 displacement increment Δu and
+   * P1 Kirchhoff pressure p, with PPP stabilization (Section 2.2).
+   *
+   * The mesh is the converged configuration x_n. Residuals are integrated on
+   * it and pulled back with f = 1 + ∇_{x_n}Δu:
+   *   R_u = ∫ ∇_{x_{n+1}}N · τ dV_0 − F_ext,
+   *   R_p = ∫ N (ln J − p/κ) dV_0 − (α/μ) ∫_e (N−Ñ)(p−p̃) dV_0,
+   * with dV_0 = dV_n / J_n. R_p is Eq. 4's pressure equation times −1, which
+   * makes the tangent symmetric (doc/theory.md).
+   */
+  template <int dim>
+  class MixedMechanics
+  {
+  public:
+    static constexpr unsigned int n_components = dim + 1;
+
+    MixedMechanics(const ConstitutiveModel &model, const SolverParameters &parameters);
+
+    /// Distributes DoFs on `tria` (the caller owns it and keeps it alive).
+    /// Material states are reset to the virgin state.
+    void setup(Triangulation<dim> &tria);
+
+    /// Number of quadrature points per cell.
+    unsigned int n_q_points() const { return quadrature.size(); }
+    const Quadrature<dim> &get_quadrature() const { return quadrature; }
+    const MappingFE<dim>  &get_mapping() const { return mapping; }
+    const DoFHandler<dim> &get_dof_handler() const { return dof_handler; }
+    std::size_t n_dofs() const { return dof_handler.n_dofs(); }
+
+    /// Committed states, index cell->active_cell_index() * n_q_points() + q.
+    std::vector<MaterialState> &states() { return committed; }
+    const std::vector<MaterialState> &states() const { return committed; }
+
+    /// Vertex temperatures (empty: every point at `uniform_temperature`).
+    void set_temperature(const std::vector<double> *vertex_temperature, double uniform_temperature);
+
+    /// Newton–Raphson for one step of length dt at time t → t + dt.
+    /// On success the trial state is kept for commit(); on failure nothing
+    /// changes.
+    NewtonReport solve_step(double t_n, double dt, const MechanicalBoundaryConditions<dim> &bc,
+                            const NodalContribution<dim> *contact = nullptr);
+
+    /// Commits the converged step: states, pressure, and moves the mesh.
+    void commit();
+
+    /// Vertex values (index = triangulation vertex index).
+    const std::vector<Tensor<1, dim>> &vertex_increment() const { return vertex_du; }
+    std::vector<double>                &vertex_pressure() { return vertex_p; }
+    const std::vector<double>          &vertex_pressure() const { return vertex_p; }
+
+    /// Reaction force on boundary id b after the last converged solve.
+    Tensor<1, dim> reaction(unsigned int boundary_id) const;
+    /// Total force of the nodal contribution (contact) on the body.
+    const Tensor<1, dim> &contact_force() const { return total_contact_force; }
+
+    /// Vertex→DoF table: dof of component c at vertex v.
+    const std::vector<std::array<types::global_dof_index, n_components>> &vertex_dofs() const
+    {
+      return vertex_to_dof;
+    }
+    /// Boundary measure (length/area) associated with each vertex.
+    const std::vector<double> &vertex_boundary_measure() const { return boundary_measure; }
+
+    /// Wall time of the last solve's phases (assembly, linear solve) [s].
+    double assembly_seconds = 0, solve_seconds = 0;
+
+  private:
+    void make_constraints(double dt, const MechanicalBoundaryConditions<dim> &bc);
+    /// Assembles residual (and the tangent if `with_matrix`); returns the
+    /// force scale used for the relative residual.
+    double assemble(const MechanicalBoundaryConditions<dim> &bc, const NodalContribution<dim> *contact,
+                    double t_n, double dt, bool with_matrix, std::string &failure);
+    void   solve_linear(dealii::Vector<double> &du);
+
+    const ConstitutiveModel &model;
+    const SolverParameters  &parameters;
+
+    Triangulation<dim>       *tria = nullptr;
+    FESystem<dim>             fe;
+    MappingFE<dim>            mapping;
+    QGaussSimplex<dim>        quadrature;
+    QGaussSimplex<dim - 1>    face_quadrature;
+    DoFHandler<dim>           dof_handler;
+    AffineConstraints<double> constraints;         // homogeneous, for corrections
+    std::vector<std::pair<types::global_dof_index, double>> prescribed; // Δu values
+
+    TrilinosWrappers::SparseMatrix matrix;
+    dealii::Vector<double>         solution;       // (Δu, p) of the current step
+    dealii::Vector<double>         previous_step;  // (Δu, p) of the last step, for extrapolation
+    double                         previous_dt = 0, last_dt = 0;
+    dealii::Vector<double>         residual;       // assembled with reactions
+    dealii::Vector<double>         internal_force; // residual before constraints
+
+    std::vector<MaterialState> committed, trial;
+    std::vector<std::array<types::global_dof_index, n_components>> vertex_to_dof;
+    std::vector<std::vector<unsigned int>>                       boundary_vertices_by_id;
+    std::vector<double>                                          boundary_measure;
+    std::vector<Tensor<1, dim>>                                  vertex_du;
+    std::vector<double>                                          vertex_p;
+    const std::vector<double> *temperature = nullptr;
+    double                     uniform_temperature = 293.15;
+    Tensor<1, dim>             total_contact_force;
+  };
+} // namespace pfem_cut

@@ -1,0 +1,214 @@
+#include <pfem_cut/constitutive/j2_plasticity.h>
+#include <pfem_cut/core/input_error.h>
+
+#include <cmath>
+
+namespace pfem_cut
+{
+  namespace
+  {
+    const double sqrt_2_3 = std::sqrt(2.0 / 3.0);
+
+    /// Rescales the spherical part of b̄ = s/μ + x·1 so that det b̄ = 1.
+    /// Simo's update b̄ = s/μ + Ī·1 (Box 9.1) keeps det b̄ = 1 only to second
+    /// order; the correction changes no stress of the current step.
+    SymmetricTensor<2, 3>
+    isochoric_elastic_strain(const SymmetricTensor<2, 3> &s, double mu, double I_bar)
+    {
+      const SymmetricTensor<2, 3> sm = s / mu;
+      const SymmetricTensor<2, 3> I  = unit_symmetric_tensor<3>();
+      double                      x  = I_bar;
+      for (unsigned int it = 0; it < 20; ++it)
+        {
+          // det(sm + x 1) = x³ + x² tr(sm) + x i2(sm) + det(sm); tr(sm) = 0.
+          const SymmetricTensor<2, 3> b = sm + x * I;
+          const double g  = determinant(b) - 1.0;
+          const double dg = 3 * x * x + second_invariant(sm);
+          const double dx = g / dg;
+          x -= dx;
+          if (std::abs(dx) < 1e-15 * x)
+            break;
+        }
+      return sm + x * I;
+    }
+  } // namespace
+
+  void
+  ElasticConstants::declare_parameters(ParameterHandler &prm)
+  {
+    prm.declare_entry("Young modulus", "210e9", Patterns::Double(), "E [Pa] (Table 4).");
+    prm.declare_entry("Poisson ratio", "0.3", Patterns::Double(), "ν [-] (Table 4).");
+  }
+
+  void
+  ElasticConstants::parse_parameters(ParameterHandler &prm)
+  {
+    E  = prm.get_double("Young modulus");
+    nu = prm.get_double("Poisson ratio");
+    require_input(E > 0, "Young modulus", "must be > 0, got " + std::to_string(E));
+    require_input(nu > -1.0 && nu < 0.5, "Poisson ratio",
+                  "must lie in (-1, 0.5) for a compressible U(J), got " + std::to_string(nu));
+  }
+
+  ElasticPredictor::ElasticPredictor(const Tensor<2, 3> &f, const MaterialState &committed, double mu)
+  {
+    const double j = determinant(f);
+    J              = committed.J * j;
+    const Tensor<2, 3> f_bar = std::pow(j, -1.0 / 3.0) * f;
+    be_bar = symmetrize(f_bar * static_cast<Tensor<2, 3>>(committed.be_bar) * transpose(f_bar));
+    s      = mu * deviator(be_bar);
+    mu_bar = mu * trace(be_bar) / 3.0;
+  }
+
+  SymmetricTensor<4, 3>
+  ElasticPredictor::tangent() const
+  {
+    const SymmetricTensor<2, 3> I = unit_symmetric_tensor<3>();
+    return 2.0 * mu_bar * deviator_tensor<3>() - 2.0 / 3.0 * (outer_product(s, I) + outer_product(I, s));
+  }
+
+  // ---------------------------------------------------------------- Neo-Hooke
+  void
+  NeoHooke::declare_parameters(ParameterHandler &prm)
+  {
+    ElasticConstants::declare_parameters(prm);
+  }
+
+  void
+  NeoHooke::parse_parameters(ParameterHandler &prm)
+  {
+    try
+      {
+        elastic.parse_parameters(prm);
+      }
+    catch (const InputError &e)
+      {
+        throw e.within("Constitutive model/neo-hooke");
+      }
+  }
+
+  void
+  NeoHooke::update(const StrainIncrement &inc, const MaterialState &committed,
+                   MaterialState &trial, StressResponse &response) const
+  {
+    const ElasticPredictor pred(inc.f, committed, elastic.mu());
+    trial           = committed;
+    trial.be_bar    = pred.be_bar;
+    trial.J         = pred.J;
+    trial.xi_rate   = 0.0;
+    response.tau_dev = pred.s;
+    response.c_dev   = pred.tangent();
+  }
+
+  // ----------------------------------------------------------- J2 plasticity
+  void
+  J2Plasticity::declare_parameters(ParameterHandler &prm)
+  {
+    ElasticConstants::declare_parameters(prm);
+    HardeningLaw::declare_parameters(prm);
+  }
+
+  void
+  J2Plasticity::parse_parameters(ParameterHandler &prm)
+  {
+    try
+      {
+        elastic.parse_parameters(prm);
+        hardening = HardeningLaw::create(prm);
+      }
+    catch (const InputError &e)
+      {
+        throw e.within("Constitutive model/J2 plasticity");
+      }
+  }
+
+  void
+  J2Plasticity::update(const StrainIncrement &inc, const MaterialState &committed,
+                       MaterialState &trial, StressResponse &response) const
+  {
+    const double mu = elastic.mu();
+    // Table 2, step 2: elastic predictor.
+    const ElasticPredictor pred(inc.f, committed, mu);
+    trial        = committed;
+    trial.J      = pred.J;
+    trial.be_bar = pred.be_bar;
+    trial.xi_rate = 0.0;
+
+    const double norm_s_tr = pred.s.norm();
+    const FlowStress y0    = hardening->flow_stress(committed.xi, 0.0, inc.temperature);
+    trial.yield_stress     = y0.value;
+
+    // Table 2, step 3: elastic if the trial state is admissible.
+    if (norm_s_tr - sqrt_2_3 * y0.value <= 0.0)
+      {
+        response.tau_dev = pred.s;
+        response.c_dev   = pred.tangent();
+        return;
+      }
+
+    // Table 2, step 4: solve g(γ) = ‖s_tr‖ − 2μ̄γ − √⅔ σ_y(ξ_n + √⅔γ, √⅔γ/Δt) = 0.
+    // g is strictly decreasing, g(0) > 0 and g(‖s_tr‖/2μ̄) ≤ 0: a bracketed
+    // Newton iteration (bisection where Newton leaves the bracket) converges
+    // for every hardening law, also where ∂σ_y/∂ξ is unbounded at ξ = 0.
+    const double mu_bar = pred.mu_bar;
+    double       lo = 0.0, hi = norm_s_tr / (2.0 * mu_bar);
+    double       gamma = 0.0;
+    FlowStress   y;
+    double       dsy_dgamma = 0.0;
+    const double tol = 1e-14 * norm_s_tr;
+    for (unsigned int it = 0; it < 100; ++it)
+      {
+        const double xi   = committed.xi + sqrt_2_3 * gamma;
+        const double rate = sqrt_2_3 * gamma / inc.dt;
+        y                 = hardening->flow_stress(xi, rate, inc.temperature);
+        dsy_dgamma        = sqrt_2_3 * (y.d_xi + y.d_xi_rate / inc.dt);
+        const double g    = norm_s_tr - 2.0 * mu_bar * gamma - sqrt_2_3 * y.value;
+        if (g > 0)
+          lo = gamma;
+        else
+          hi = gamma;
+        if (std::abs(g) <= tol && it > 0)
+          break;
+        const double dg = -2.0 * mu_bar - sqrt_2_3 * dsy_dgamma;
+        double       next = gamma - g / dg;
+        if (!(next > lo && next < hi))
+          next = 0.5 * (lo + hi);
+        if (std::abs(next - gamma) <= 1e-16 * hi)
+          {
+            gamma = next;
+            break;
+          }
+        gamma = next;
+      }
+    const double xi   = committed.xi + sqrt_2_3 * gamma;
+    const double rate = sqrt_2_3 * gamma / inc.dt;
+    y                 = hardening->flow_stress(xi, rate, inc.temperature);
+    // Total derivative of σ_y along the return (rate term included, issue 5).
+    const double dsy_dxi = y.d_xi + y.d_xi_rate / inc.dt;
+
+    const SymmetricTensor<2, 3> n = pred.s / norm_s_tr;
+    response.tau_dev              = pred.s - 2.0 * mu_bar * gamma * n;
+    trial.xi                      = xi;
+    trial.xi_rate                 = rate;
+    trial.yield_stress            = y.value;
+    trial.be_bar = isochoric_elastic_strain(response.tau_dev, mu, mu_bar / mu);
+
+    // Table 3: consistent deviatoric moduli.
+    const double beta0 = 1.0 + dsy_dxi / (3.0 * mu_bar);
+    const double beta1 = 2.0 * mu_bar * gamma / norm_s_tr;
+    const double beta2 = (1.0 - 1.0 / beta0) * 2.0 / 3.0 * norm_s_tr / mu_bar * gamma;
+    const double beta3 = 1.0 / beta0 - beta1 + beta2;
+    const double beta4 = (1.0 / beta0 - beta1) * norm_s_tr / mu_bar;
+    const SymmetricTensor<2, 3> dev_n2 = deviator(symmetrize(static_cast<Tensor<2, 3>>(n) * static_cast<Tensor<2, 3>>(n)));
+    response.c_dev = (1.0 - beta1) * pred.tangent() -
+                     2.0 * mu_bar * (beta3 * outer_product(n, n) + beta4 * outer_product(n, dev_n2));
+  }
+} // namespace pfem_cut
+
+namespace pfem_cut
+{
+PFEM_CUT_REGISTER_CONSTITUTIVE_MODEL(NeoHooke, "neo-hooke",
+                                     "compressible Neo-Hooke, Table 1 energies U and W̄")
+PFEM_CUT_REGISTER_CONSTITUTIVE_MODEL(J2Plasticity, "J2 plasticity",
+                                     "finite-strain J2 plasticity of Simo, Tables 1-3")
+} // namespace pfem_cut

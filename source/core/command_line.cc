@@ -1,0 +1,142 @@
+#include <pfem_cut/core/command_line.h>
+#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/core/simulator.h>
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace pfem_cut
+{
+  namespace
+  {
+    const char *usage =
+      "usage: pfem_cut FILE.prm [--set \"Section/Subsection/Name=value\"]...\n"
+      "       pfem_cut --print-parameters   (every parameter, documented, as a runnable .prm)\n"
+      "       pfem_cut --help\n"
+      "Exit codes: 0 success, 1 the run failed (see log.txt), 2 bad input.\n";
+
+    /// Applies "A/B/Name=value" to prm; throws InputError when unknown.
+    void
+    apply_override(ParameterHandler &prm, const std::string &assignment)
+    {
+      const auto eq = assignment.find('=');
+      require_input(eq != std::string::npos, assignment, "--set needs 'Section/Name=value'");
+      std::string path  = assignment.substr(0, eq);
+      std::string value = assignment.substr(eq + 1);
+      std::vector<std::string> parts;
+      std::size_t              start = 0, slash;
+      while ((slash = path.find('/', start)) != std::string::npos)
+        {
+          parts.push_back(path.substr(start, slash - start));
+          start = slash + 1;
+        }
+      const std::string name = path.substr(start);
+      for (const auto &s : parts)
+        prm.enter_subsection(s);
+      try
+        {
+          prm.set(name, value);
+        }
+      catch (...)
+        {
+          for (std::size_t i = 0; i < parts.size(); ++i)
+            prm.leave_subsection();
+          throw InputError(path, "unknown parameter or invalid value '" + value + "' (from --set)");
+        }
+      for (std::size_t i = 0; i < parts.size(); ++i)
+        prm.leave_subsection();
+    }
+
+    /// First line of a deal.II exception text that says what went wrong.
+    std::string
+    essence(const std::string &what)
+    {
+      std::string out;
+      std::size_t pos = what.find("Additional information:");
+      std::string text = pos == std::string::npos ? what : what.substr(pos + 23);
+      for (char c : text)
+        out += (c == '\n' ? ' ' : c);
+      while (out.find("  ") != std::string::npos)
+        out.replace(out.find("  "), 2, " ");
+      return out.size() > 400 ? out.substr(0, 400) + "..." : out;
+    }
+  } // namespace
+
+  int
+  main_program(int argc, char **argv)
+  {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    std::string              file;
+    std::vector<std::string> overrides;
+    bool                     print = false;
+    for (std::size_t i = 0; i < args.size(); ++i)
+      {
+        if (args[i] == "--help" || args[i] == "-h")
+          {
+            std::cout << usage;
+            return 0;
+          }
+        else if (args[i] == "--print-parameters")
+          print = true;
+        else if (args[i] == "--set" && i + 1 < args.size())
+          overrides.push_back(args[++i]);
+        else if (args[i].rfind("--", 0) == 0)
+          {
+            std::cerr << "pfem_cut: unknown option '" << args[i] << "'\n" << usage;
+            return 2;
+          }
+        else if (file.empty())
+          file = args[i];
+        else
+          {
+            std::cerr << "pfem_cut: only one parameter file, got '" << file << "' and '" << args[i] << "'\n";
+            return 2;
+          }
+      }
+
+    ParameterHandler prm;
+    declare_all_parameters(prm);
+    if (print)
+      {
+        prm.print_parameters(std::cout, ParameterHandler::PRM);
+        return 0;
+      }
+    if (file.empty())
+      {
+        std::cerr << usage;
+        return 2;
+      }
+
+    try
+      {
+        if (!std::filesystem::exists(file))
+          throw InputError("(file)", "no such parameter file");
+        try
+          {
+            prm.parse_input(file, "", true, true);
+          }
+        catch (const std::exception &e)
+          {
+            throw InputError("(parse)", essence(e.what()));
+          }
+        for (const auto &o : overrides)
+          apply_override(prm, o);
+        return run_scene(prm);
+      }
+    catch (const InputError &e)
+      {
+        std::cerr << "pfem_cut: error in " << file << ": " << e.what() << std::endl;
+        return 2;
+      }
+    catch (const std::exception &e)
+      {
+        std::cerr << "pfem_cut: error in " << file << ": " << essence(e.what()) << std::endl;
+        return 1;
+      }
+  }
+} // namespace pfem_cut

@@ -1,0 +1,84 @@
+#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/core/run_parameters.h>
+#include <pfem_cut/core/string_lists.h>
+
+namespace pfem_cut
+{
+  void
+  RunParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.declare_entry("Dimension", "2", Patterns::Integer(2, 3),
+                      "Space dimension: 2 (plane strain) or 3.");
+    prm.enter_subsection("Time");
+    prm.declare_entry("Time step", "1.33e-6", Patterns::Double(0), "Δt [s].");
+    prm.declare_entry("Number of steps", "500", Patterns::Integer(0), "Steps to run.");
+    prm.leave_subsection();
+    prm.enter_subsection("Output");
+    prm.declare_entry("Output directory", "output", Patterns::Anything(),
+                      "Folder for parameters.prm, log.txt, statistics.csv, summary.json and fields.");
+    prm.declare_entry("Output interval", "10", Patterns::Integer(0),
+                      "Write VTU fields every N steps (and the last step); 0 = never.");
+    prm.declare_entry("Quiet", "false", Patterns::Bool(), "Print no progress line to the terminal.");
+    prm.leave_subsection();
+    prm.enter_subsection("Physics");
+    prm.declare_entry("Thickness", "1e-3", Patterns::Double(0),
+                      "Out-of-plane thickness [m] of a 2D (plane-strain) scene; forces are for it.");
+    prm.declare_entry("Temperature", "293.15", Patterns::Double(0),
+                      "Uniform temperature [K] of an isothermal scene.");
+    prm.leave_subsection();
+  }
+
+  void
+  RunParameters::parse_parameters(ParameterHandler &prm)
+  {
+    dimension = prm.get_integer("Dimension");
+    prm.enter_subsection("Time");
+    time_step = prm.get_double("Time step");
+    n_steps   = prm.get_integer("Number of steps");
+    prm.leave_subsection();
+    prm.enter_subsection("Output");
+    output_directory = prm.get("Output directory");
+    output_interval  = prm.get_integer("Output interval");
+    quiet            = prm.get_bool("Quiet");
+    prm.leave_subsection();
+    prm.enter_subsection("Physics");
+    thickness   = prm.get_double("Thickness");
+    temperature = prm.get_double("Temperature");
+    prm.leave_subsection();
+    require_input(time_step > 0, "Time/Time step", "must be > 0");
+    require_input(thickness > 0, "Physics/Thickness", "must be > 0");
+    require_input(!output_directory.empty(), "Output/Output directory", "must not be empty");
+  }
+
+  void
+  ValidationParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Validation");
+    prm.declare_entry("Quantity", "none", Patterns::Selection("none|point displacement|reaction"),
+                      "What summary.json reports as `value`: the total displacement component at "
+                      "the vertex nearest to 'Point', or a reaction force component on 'Boundary id', "
+                      "each times 'Scale'.");
+    prm.declare_entry("Point", "", Patterns::Anything(), "Point [m] for 'point displacement'.");
+    prm.declare_entry("Component", "0", Patterns::Integer(0, 2), "Vector component.");
+    prm.declare_entry("Boundary id", "0", Patterns::Integer(0, 254), "Boundary id for 'reaction'.");
+    prm.declare_entry("Scale", "1", Patterns::Double(), "Factor applied to the quantity.");
+    prm.declare_entry("Reference value", "", Patterns::Anything(),
+                      "Reference (analytical or finest-mesh) value; empty = none.");
+    prm.leave_subsection();
+  }
+
+  void
+  ValidationParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Validation");
+    quantity    = prm.get("Quantity");
+    point       = parse_doubles(prm.get("Point"), "Validation/Point");
+    component   = prm.get_integer("Component");
+    boundary_id = prm.get_integer("Boundary id");
+    scale       = prm.get_double("Scale");
+    const auto r = parse_doubles(prm.get("Reference value"), "Validation/Reference value");
+    has_reference = !r.empty();
+    reference     = has_reference ? r[0] : 0.0;
+    prm.leave_subsection();
+  }
+} // namespace pfem_cut

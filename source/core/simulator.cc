@@ -1,0 +1,241 @@
+#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/core/simulator.h>
+
+#include <deal.II/base/timer.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace pfem_cut
+{
+  void
+  declare_all_parameters(ParameterHandler &prm)
+  {
+    RunParameters::declare_parameters(prm);
+    GeometryParameters::declare_parameters(prm);
+    MechanicalBoundaryConditions<3>::declare_parameters(prm);
+    SolverParameters::declare_parameters(prm);
+    ConstitutiveModelFactory::declare_parameters(prm);
+    ValidationParameters::declare_parameters(prm);
+  }
+
+  template <int dim>
+  Simulator<dim>::Simulator(ParameterHandler &prm)
+    : prm(prm)
+  {
+    run_parameters.parse_parameters(prm);
+    geometry.parse_parameters(prm, dim);
+    bc.parse_parameters(prm);
+    solver_parameters.parse_parameters(prm);
+    validation.parse_parameters(prm);
+    model = ConstitutiveModelFactory::create(prm);
+    require_input(validation.quantity != "point displacement" || validation.point.size() == dim,
+                  "Validation/Point", "needs " + std::to_string(dim) + " values");
+
+    const SimplexMesh<dim> mesh = make_initial_mesh<dim>(geometry);
+    build_triangulation(mesh, tria);
+    mechanics = std::make_unique<MixedMechanics<dim>>(*model, solver_parameters);
+    mechanics->setup(tria);
+    mechanics->set_temperature(nullptr, run_parameters.temperature);
+    displacement.assign(tria.n_vertices(), Tensor<1, dim>());
+  }
+
+  template <int dim>
+  Simulator<dim>::~Simulator() = default;
+
+  template <int dim>
+  void
+  Simulator<dim>::log(const std::string &line) const
+  {
+    if (log_file)
+      log_file << line << std::endl;
+    if (!run_parameters.quiet)
+      std::cout << line << std::endl;
+  }
+
+  template <int dim>
+  int
+  Simulator<dim>::run()
+  {
+    namespace fs = std::filesystem;
+    const fs::path out = run_parameters.output_directory;
+    fs::create_directories(out);
+    {
+      std::ofstream p(out / "parameters.prm");
+      prm.print_parameters(p, ParameterHandler::PRM);
+    }
+    log_file.open(out / "log.txt");
+    statistics_file.open(out / "statistics.csv");
+    statistics_file << "step,time,newton_iterations,n_nodes,n_cells";
+    for (const unsigned int id : bc.reaction_ids)
+      for (unsigned int d = 0; d < dim; ++d)
+        statistics_file << ",reaction_" << id << "_" << "xyz"[d];
+    statistics_file << ",validation_value\n";
+
+    Timer wall;
+    log("pfem_cut: " + std::to_string(dim) + "D, " + std::to_string(tria.n_active_cells()) + " cells, " +
+        std::to_string(tria.n_vertices()) + " nodes, " + std::to_string(mechanics->n_dofs()) + " dofs");
+    if (run_parameters.output_interval > 0)
+      write_fields(0);
+
+    const double dt = run_parameters.time_step;
+    for (unsigned int step = 1; step <= run_parameters.n_steps; ++step)
+      {
+        const NewtonReport report = mechanics->solve_step(time, dt, bc);
+        std::ostringstream line;
+        line << "step " << step << "/" << run_parameters.n_steps << "  t=" << std::scientific
+             << std::setprecision(4) << time + dt << "  Newton " << report.iterations << ":";
+        for (const double r : report.residuals)
+          line << " " << std::setprecision(1) << r;
+        if (!report.converged)
+          {
+            log(line.str());
+            log("ERROR: step " + std::to_string(step) + " at t = " + std::to_string(time + dt) +
+                " failed: " + report.failure);
+            wall_seconds = wall.wall_time();
+            write_summary("failed: " + report.failure);
+            return 1;
+          }
+        mechanics->commit();
+        for (unsigned int v = 0; v < displacement.size(); ++v)
+          displacement[v] += mechanics->vertex_increment()[v];
+        time += dt;
+        ++steps_done;
+        newton_total += report.iterations;
+        const double elapsed = wall.wall_time();
+        line << "  ETA " << std::fixed << std::setprecision(0)
+             << elapsed / step * (run_parameters.n_steps - step) << " s";
+        log(line.str());
+
+        statistics_file << step << "," << std::setprecision(10) << std::scientific << time << ","
+                        << report.iterations << "," << tria.n_vertices() << "," << tria.n_active_cells();
+        for (const unsigned int id : bc.reaction_ids)
+          {
+            const Tensor<1, dim> r = mechanics->reaction(id) * (dim == 2 ? run_parameters.thickness : 1.0);
+            for (unsigned int d = 0; d < dim; ++d)
+              statistics_file << "," << r[d];
+          }
+        statistics_file << "," << validation_value() << "\n";
+        if (run_parameters.output_interval > 0 &&
+            (step % run_parameters.output_interval == 0 || step == run_parameters.n_steps))
+          write_fields(step);
+      }
+    wall_seconds = wall.wall_time();
+    write_summary("completed");
+    log("done: " + std::to_string(steps_done) + " steps, " + std::to_string(newton_total) +
+        " Newton iterations, " + std::to_string(wall_seconds) + " s");
+    return 0;
+  }
+
+  template <int dim>
+  double
+  Simulator<dim>::validation_value() const
+  {
+    if (validation.quantity == "point displacement")
+      {
+        Point<dim> target;
+        for (unsigned int d = 0; d < dim; ++d)
+          target[d] = validation.point[d];
+        // The vertex that started nearest to the point (positions move).
+        double       best = 1e300;
+        unsigned int best_v = 0;
+        const auto  &vertices = tria.get_vertices();
+        for (unsigned int v = 0; v < vertices.size(); ++v)
+          {
+            const double d = (vertices[v] - displacement[v]).distance(target);
+            if (d < best)
+              best = d, best_v = v;
+          }
+        return validation.scale * displacement[best_v][validation.component];
+      }
+    if (validation.quantity == "reaction")
+      return validation.scale * mechanics->reaction(validation.boundary_id)[validation.component];
+    return 0.0;
+  }
+
+  template <int dim>
+  void
+  Simulator<dim>::write_summary(const std::string &status) const
+  {
+    std::ofstream s(std::filesystem::path(run_parameters.output_directory) / "summary.json");
+    s << std::setprecision(12);
+    s << "{\n  \"status\": \"" << status << "\",\n";
+    if (validation.quantity != "none")
+      {
+        const double v = validation_value();
+        s << "  \"quantity\": \"" << validation.quantity << "\",\n  \"value\": " << v << ",\n";
+        if (validation.has_reference)
+          s << "  \"reference\": " << validation.reference << ",\n  \"relative_error\": "
+            << std::abs(v - validation.reference) / std::abs(validation.reference) << ",\n";
+      }
+    s << "  \"steps\": " << steps_done << ",\n  \"newton_iterations_total\": " << newton_total
+      << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"n_nodes\": " << tria.n_vertices()
+      << ",\n  \"n_cells\": " << tria.n_active_cells() << ",\n  \"n_dofs\": " << mechanics->n_dofs() << "\n}\n";
+  }
+
+  template <int dim>
+  void
+  Simulator<dim>::write_fields(unsigned int step) const
+  {
+    // Cell fields: averages over the quadrature points.
+    const unsigned int nq = mechanics->n_q_points();
+    const auto        &states = mechanics->states();
+    dealii::Vector<float> xi(tria.n_active_cells()), xi_rate(tria.n_active_cells()),
+      von_mises(tria.n_active_cells());
+    for (unsigned int c = 0; c < tria.n_active_cells(); ++c)
+      for (unsigned int q = 0; q < nq; ++q)
+        {
+          const MaterialState &s = states[c * nq + q];
+          xi(c) += s.xi / nq;
+          xi_rate(c) += s.xi_rate / nq;
+          // von Mises of the Cauchy stress: √(3/2)|s|/J with s = μ dev b̄ᵉ.
+          von_mises(c) += std::sqrt(1.5) * model->shear_modulus() * deviator(s.be_bar).norm() / s.J / nq;
+        }
+    // Nodal fields through the vertex→dof table.
+    const auto            &dh = mechanics->get_dof_handler();
+    dealii::Vector<double> nodal(dh.n_dofs());
+    const auto            &vd = mechanics->vertex_dofs();
+    for (unsigned int v = 0; v < vd.size(); ++v)
+      {
+        for (unsigned int d = 0; d < dim; ++d)
+          nodal(vd[v][d]) = displacement[v][d];
+        nodal(vd[v][dim]) = mechanics->vertex_pressure()[v];
+      }
+    std::vector<std::string> names(dim, "displacement");
+    names.push_back("kirchhoff_pressure");
+    std::vector<DataComponentInterpretation::DataComponentInterpretation> interp(
+      dim, DataComponentInterpretation::component_is_part_of_vector);
+    interp.push_back(DataComponentInterpretation::component_is_scalar);
+
+    DataOut<dim> data_out;
+    data_out.attach_dof_handler(dh);
+    data_out.add_data_vector(nodal, names, DataOut<dim>::type_dof_data, interp);
+    data_out.add_data_vector(xi, "equivalent_plastic_strain");
+    data_out.add_data_vector(xi_rate, "equivalent_plastic_strain_rate");
+    data_out.add_data_vector(von_mises, "von_mises");
+    data_out.build_patches(mechanics->get_mapping(), 1);
+
+    std::ostringstream name;
+    name << "fields-" << std::setw(5) << std::setfill('0') << step << ".vtu";
+    std::ofstream f(std::filesystem::path(run_parameters.output_directory) / name.str());
+    data_out.write_vtu(f);
+    pvd_records.emplace_back(time, name.str());
+    std::ofstream pvd(std::filesystem::path(run_parameters.output_directory) / "fields.pvd");
+    DataOutBase::write_pvd_record(pvd, pvd_records);
+  }
+
+  template class Simulator<2>;
+  template class Simulator<3>;
+
+  int
+  run_scene(ParameterHandler &prm)
+  {
+    const unsigned int dim = prm.get_integer("Dimension");
+    if (dim == 2)
+      return Simulator<2>(prm).run();
+    return Simulator<3>(prm).run();
+  }
+} // namespace pfem_cut

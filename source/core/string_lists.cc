@@ -1,0 +1,69 @@
+#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/core/string_lists.h>
+
+#include <deal.II/base/utilities.h>
+
+#include <sstream>
+
+namespace pfem_cut
+{
+  std::vector<std::pair<unsigned int, std::string>>
+  parse_id_list(const std::string &text, const std::string &parameter)
+  {
+    std::vector<std::pair<unsigned int, std::string>> list;
+    for (const std::string &entry : dealii::Utilities::split_string_list(text, ';'))
+      {
+        const auto colon = entry.find(':');
+        require_input(colon != std::string::npos, parameter,
+                      "entry '" + entry + "' is not of the form 'id: value'");
+        const std::string id = dealii::Utilities::trim(entry.substr(0, colon));
+        unsigned int      value = 0;
+        try
+          {
+            const int i = dealii::Utilities::string_to_int(id);
+            require_input(i >= 0 && i < 255, parameter, "boundary id '" + id + "' out of range");
+            value = i;
+          }
+        catch (const InputError &)
+          {
+            throw;
+          }
+        catch (...)
+          {
+            throw InputError(parameter, "boundary id '" + id + "' is not an integer");
+          }
+        list.emplace_back(value, dealii::Utilities::trim(entry.substr(colon + 1)));
+      }
+    return list;
+  }
+
+  std::vector<double>
+  parse_doubles(const std::string &text, const std::string &parameter)
+  {
+    std::string s = text;
+    for (char &c : s)
+      if (c == ',')
+        c = ' ';
+    std::istringstream in(s);
+    std::vector<double> values;
+    std::string         token;
+    while (in >> token)
+      {
+        try
+          {
+            std::size_t used = 0;
+            values.push_back(std::stod(token, &used));
+            require_input(used == token.size(), parameter, "'" + token + "' is not a number");
+          }
+        catch (const InputError &)
+          {
+            throw;
+          }
+        catch (...)
+          {
+            throw InputError(parameter, "'" + token + "' is not a number");
+          }
+      }
+    return values;
+  }
+} // namespace pfem_cut

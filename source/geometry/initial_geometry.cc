@@ -1,0 +1,235 @@
+#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/core/string_lists.h>
+#include <pfem_cut/geometry/initial_geometry.h>
+
+#include <deal.II/base/function_parser.h>
+
+#include <cmath>
+#include <map>
+
+namespace pfem_cut
+{
+  void
+  GeometryParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Geometry");
+    prm.declare_entry("Shape", "box", Patterns::Selection("box|cook membrane"),
+                      "Initial workpiece. 'box': axis-aligned, from Lower/Upper corner. "
+                      "'cook membrane': Cook's tapered panel, corners (0,0), (48,44), (48,60), "
+                      "(0,44) in mm (2D only).");
+    prm.declare_entry("Lower corner", "0, 0", Patterns::List(Patterns::Double()),
+                      "Box lower corner [m], dim values.");
+    prm.declare_entry("Upper corner", "3.7e-3, 1.8e-3", Patterns::List(Patterns::Double()),
+                      "Box upper corner [m], dim values.");
+    prm.declare_entry("Subdivisions", "37, 18", Patterns::List(Patterns::Integer(1)),
+                      "Cells per axis (each box cell is split into 2 triangles or 6 tetrahedra).");
+    prm.declare_entry("Grading", "", Patterns::List(Patterns::Double()),
+                      "Per-axis power g ≥ 1 that clusters nodes towards the lower corner: "
+                      "x = lower + (upper-lower)·t^g. Empty = uniform.");
+    prm.declare_entry("Boundary regions", "", Patterns::Anything(),
+                      "Semicolon-separated 'id: expression' pairs; a boundary face whose "
+                      "centroid (x,y,z) makes the expression non-zero gets that id.");
+    prm.leave_subsection();
+  }
+
+  void
+  GeometryParameters::parse_parameters(ParameterHandler &prm, unsigned int dim)
+  {
+    prm.enter_subsection("Geometry");
+    shape            = prm.get("Shape");
+    lower            = Utilities::string_to_double(Utilities::split_string_list(prm.get("Lower corner")));
+    upper            = Utilities::string_to_double(Utilities::split_string_list(prm.get("Upper corner")));
+    grading          = Utilities::string_to_double(Utilities::split_string_list(prm.get("Grading")));
+    boundary_regions = prm.get("Boundary regions");
+    for (const int s : Utilities::string_to_int(Utilities::split_string_list(prm.get("Subdivisions"))))
+      subdivisions.push_back(s);
+    prm.leave_subsection();
+
+    const unsigned int n_axes = (shape == "cook membrane") ? 2 : dim;
+    require_input(shape != "cook membrane" || dim == 2, "Geometry/Shape",
+                  "'cook membrane' is a 2D scene; set Dimension = 2");
+    require_input(subdivisions.size() == n_axes, "Geometry/Subdivisions",
+                  "needs " + std::to_string(n_axes) + " values");
+    if (grading.empty())
+      grading.assign(n_axes, 1.0);
+    require_input(grading.size() == n_axes, "Geometry/Grading", "needs " + std::to_string(n_axes) + " values or none");
+    for (const double g : grading)
+      require_input(g >= 1.0, "Geometry/Grading", "each value must be >= 1");
+    if (shape == "box")
+      {
+        require_input(lower.size() == dim, "Geometry/Lower corner", "needs " + std::to_string(dim) + " values");
+        require_input(upper.size() == dim, "Geometry/Upper corner", "needs " + std::to_string(dim) + " values");
+        for (unsigned int d = 0; d < dim; ++d)
+          require_input(upper[d] > lower[d], "Geometry/Upper corner", "must exceed Lower corner in every axis");
+      }
+    for (const auto &[id, expr] : parse_id_list(boundary_regions, "Geometry/Boundary regions"))
+      {
+        (void)id;
+        FunctionParser<3> f(1);
+        try
+          {
+            f.initialize("x,y,z", expr, {});
+          }
+        catch (...)
+          {
+            throw InputError("Geometry/Boundary regions", "cannot parse expression '" + expr + "'");
+          }
+      }
+  }
+
+  namespace
+  {
+    /// Structured grid of (n_0+1)×…×(n_{d-1}+1) vertices on the unit cube;
+    /// `map` sends unit coordinates to physical points.
+    template <int dim, typename Map>
+    SimplexMesh<dim>
+    structured_simplices(const std::vector<unsigned int> &n, const Map &map,
+                         const std::vector<double> &grading)
+    {
+      SimplexMesh<dim> mesh;
+      const unsigned int nx = n[0], ny = n[1], nz = dim == 3 ? n[2] : 0;
+      auto index = [&](unsigned int i, unsigned int j, unsigned int k) {
+        return i + (nx + 1) * (j + (ny + 1) * k);
+      };
+      for (unsigned int k = 0; k <= nz; ++k)
+        for (unsigned int j = 0; j <= ny; ++j)
+          for (unsigned int i = 0; i <= nx; ++i)
+            {
+              Point<dim> t;
+              t[0] = std::pow(double(i) / nx, grading[0]);
+              t[1] = std::pow(double(j) / ny, grading[1]);
+              if constexpr (dim == 3)
+                t[2] = std::pow(double(k) / nz, grading[2]);
+              mesh.vertices.push_back(map(t));
+            }
+
+      if constexpr (dim == 2)
+        {
+          for (unsigned int j = 0; j < ny; ++j)
+            for (unsigned int i = 0; i < nx; ++i)
+              {
+                const unsigned int a = index(i, j, 0), b = index(i + 1, j, 0),
+                                   c = index(i, j + 1, 0), d = index(i + 1, j + 1, 0);
+                // Alternate the diagonal so the mesh has no preferred direction.
+                if ((i + j) % 2 == 0)
+                  {
+                    mesh.cells.push_back({a, b, d});
+                    mesh.cells.push_back({a, d, c});
+                  }
+                else
+                  {
+                    mesh.cells.push_back({a, b, c});
+                    mesh.cells.push_back({b, d, c});
+                  }
+              }
+        }
+      else
+        {
+          // Kuhn (Freudenthal) split of every hex into 6 tetrahedra along the
+          // main diagonal: conforming because all hexes use the same diagonal.
+          static const unsigned int paths[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                                   {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+          for (unsigned int k = 0; k < nz; ++k)
+            for (unsigned int j = 0; j < ny; ++j)
+              for (unsigned int i = 0; i < nx; ++i)
+                for (const auto &path : paths)
+                  {
+                    std::array<unsigned int, 3> ijk = {i, j, k};
+                    std::array<unsigned int, 4> tet;
+                    tet[0] = index(ijk[0], ijk[1], ijk[2]);
+                    for (unsigned int s = 0; s < 3; ++s)
+                      {
+                        ++ijk[path[s]];
+                        tet[s + 1] = index(ijk[0], ijk[1], ijk[2]);
+                      }
+                    mesh.cells.push_back(tet);
+                  }
+        }
+      mesh.orient_positively();
+      return mesh;
+    }
+  } // namespace
+
+  template <int dim>
+  SimplexMesh<dim>
+  make_initial_mesh(const GeometryParameters &p)
+  {
+    SimplexMesh<dim> mesh;
+    if (p.shape == "cook membrane")
+      {
+        if constexpr (dim == 2)
+          mesh = structured_simplices<2>(
+            p.subdivisions,
+            [](const Point<2> &t) {
+              // Bilinear map of the unit square to Cook's panel [mm → m].
+              const double x = 48.0 * t[0];
+              const double y = 44.0 * t[0] + t[1] * (44.0 + t[0] * (16.0 - 44.0));
+              return Point<2>(1e-3 * x, 1e-3 * y);
+            },
+            p.grading);
+      }
+    else
+      mesh = structured_simplices<dim>(
+        p.subdivisions,
+        [&](const Point<dim> &t) {
+          Point<dim> x;
+          for (unsigned int d = 0; d < dim; ++d)
+            x[d] = p.lower[d] + t[d] * (p.upper[d] - p.lower[d]);
+          return x;
+        },
+        p.grading);
+
+    // Boundary faces: the faces that belong to exactly one cell.
+    mesh.boundary_faces = boundary_faces_of(mesh);
+
+    // Default ids by the side of the bounding box (box) or of the unit square
+    // (Cook) the face lies on.
+    Point<dim> lo = mesh.vertices[0], hi = mesh.vertices[0];
+    for (const auto &v : mesh.vertices)
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          lo[d] = std::min(lo[d], v[d]);
+          hi[d] = std::max(hi[d], v[d]);
+        }
+    const double tol = 1e-9 * lo.distance(hi);
+    std::vector<std::pair<unsigned int, std::unique_ptr<FunctionParser<3>>>> regions;
+    for (const auto &[id, expr] : parse_id_list(p.boundary_regions, "Geometry/Boundary regions"))
+      {
+        auto f = std::make_unique<FunctionParser<3>>(1);
+        f->initialize("x,y,z", expr, {});
+        regions.emplace_back(id, std::move(f));
+      }
+    for (auto &face : mesh.boundary_faces)
+      {
+        Point<dim> c;
+        for (const unsigned int v : face.vertices)
+          c += mesh.vertices[v] / double(dim);
+        face.id = 0;
+        if (p.shape == "cook membrane")
+          {
+            // Sides of the unit square in the map's parameters.
+            const bool left = std::abs(c[0]) < tol, right = std::abs(c[0] - 48e-3) < tol;
+            const bool bottom = std::abs(c[1] - 44.0 / 48.0 * c[0]) < tol;
+            face.id = left ? 0 : right ? 1 : bottom ? 2 : 3;
+          }
+        else
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              if (std::abs(c[d] - lo[d]) < tol)
+                face.id = 2 * d;
+              else if (std::abs(c[d] - hi[d]) < tol)
+                face.id = 2 * d + 1;
+            }
+        Point<3> c3;
+        for (unsigned int d = 0; d < dim; ++d)
+          c3[d] = c[d];
+        for (const auto &[id, f] : regions)
+          if (f->value(c3) != 0.0)
+            face.id = id;
+      }
+    return mesh;
+  }
+
+  template SimplexMesh<2> make_initial_mesh<2>(const GeometryParameters &);
+  template SimplexMesh<3> make_initial_mesh<3>(const GeometryParameters &);
+} // namespace pfem_cut

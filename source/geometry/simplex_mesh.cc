@@ -1,0 +1,141 @@
+#include <pfem_cut/geometry/simplex_mesh.h>
+
+#include <deal.II/base/exceptions.h>
+#include <deal.II/grid/tria_description.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pfem_cut
+{
+  namespace
+  {
+    template <int dim>
+    double
+    signed_measure(const std::array<Point<dim>, dim + 1> &x)
+    {
+      if constexpr (dim == 2)
+        return 0.5 * ((x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) -
+                      (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]));
+      else
+        {
+          const Tensor<1, 3> a = x[1] - x[0], b = x[2] - x[0], c = x[3] - x[0];
+          return scalar_product(a, cross_product_3d(b, c)) / 6.0;
+        }
+    }
+  } // namespace
+
+  template <int dim>
+  double
+  SimplexMesh<dim>::cell_measure(unsigned int c) const
+  {
+    std::array<Point<dim>, dim + 1> x;
+    for (unsigned int v = 0; v <= dim; ++v)
+      x[v] = vertices[cells[c][v]];
+    return signed_measure<dim>(x);
+  }
+
+  template <int dim>
+  double
+  SimplexMesh<dim>::total_measure() const
+  {
+    double sum = 0;
+    for (unsigned int c = 0; c < cells.size(); ++c)
+      sum += cell_measure(c);
+    return sum;
+  }
+
+  template <int dim>
+  void
+  SimplexMesh<dim>::orient_positively()
+  {
+    for (unsigned int c = 0; c < cells.size(); ++c)
+      if (cell_measure(c) < 0)
+        std::swap(cells[c][0], cells[c][1]);
+  }
+
+  template <int dim>
+  std::vector<typename SimplexMesh<dim>::BoundaryFace>
+  boundary_faces_of(const SimplexMesh<dim> &mesh)
+  {
+    using Face = std::array<unsigned int, dim>;
+    struct Entry
+    {
+      Face key, face;
+    };
+    std::vector<Entry> faces;
+    faces.reserve(mesh.cells.size() * (dim + 1));
+    for (const auto &cell : mesh.cells)
+      for (unsigned int skip = 0; skip <= dim; ++skip)
+        {
+          // Face opposite vertex `skip`, oriented so that its normal points
+          // out of a positively oriented cell.
+          Face f;
+          unsigned int k = 0;
+          for (unsigned int v = 0; v <= dim; ++v)
+            if (v != skip)
+              f[k++] = cell[v];
+          if ((dim == 2 && skip == 1) || (dim == 3 && skip % 2 == 0))
+            std::swap(f[0], f[1]);
+          Face key = f;
+          std::sort(key.begin(), key.end());
+          faces.push_back({key, f});
+        }
+    std::sort(faces.begin(), faces.end(),
+              [](const Entry &a, const Entry &b) { return a.key < b.key; });
+    std::vector<typename SimplexMesh<dim>::BoundaryFace> boundary;
+    for (std::size_t i = 0; i < faces.size();)
+      {
+        std::size_t j = i + 1;
+        while (j < faces.size() && faces[j].key == faces[i].key)
+          ++j;
+        if (j == i + 1)
+          boundary.push_back({faces[i].face, 0});
+        i = j;
+      }
+    return boundary;
+  }
+
+  template <int dim>
+  void
+  build_triangulation(const SimplexMesh<dim> &mesh, Triangulation<dim> &tria,
+                      double min_relative_measure)
+  {
+    AssertThrow(!mesh.cells.empty(), ExcMessage("build_triangulation: the mesh has no cells"));
+    const double mean = std::abs(mesh.total_measure()) / mesh.cells.size();
+
+    std::vector<CellData<dim>> cells(mesh.cells.size());
+    for (unsigned int c = 0; c < mesh.cells.size(); ++c)
+      {
+        const double m = mesh.cell_measure(c);
+        AssertThrow(m > min_relative_measure * mean,
+                    ExcMessage("build_triangulation: cell " + std::to_string(c) +
+                               " has measure " + std::to_string(m) +
+                               " (mean " + std::to_string(mean) +
+                               "): inverted or sliver cells must not reach deal.II"));
+        cells[c].vertices.assign(mesh.cells[c].begin(), mesh.cells[c].end());
+      }
+
+    SubCellData subcell;
+    for (const auto &face : mesh.boundary_faces)
+      {
+        CellData<dim - 1> f;
+        f.vertices.assign(face.vertices.begin(), face.vertices.end());
+        f.boundary_id = face.id;
+        if constexpr (dim == 2)
+          subcell.boundary_lines.push_back(f);
+        else
+          subcell.boundary_quads.push_back(f);
+      }
+
+    tria.clear();
+    tria.create_triangulation(mesh.vertices, cells, subcell);
+  }
+
+  template struct SimplexMesh<2>;
+  template struct SimplexMesh<3>;
+  template std::vector<SimplexMesh<2>::BoundaryFace> boundary_faces_of(const SimplexMesh<2> &);
+  template std::vector<SimplexMesh<3>::BoundaryFace> boundary_faces_of(const SimplexMesh<3> &);
+  template void build_triangulation(const SimplexMesh<2> &, Triangulation<2> &, double);
+  template void build_triangulation(const SimplexMesh<3> &, Triangulation<3> &, double);
+} // namespace pfem_cut

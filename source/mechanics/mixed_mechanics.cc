@@ -1,0 +1,564 @@
+#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/mechanics/mixed_mechanics.h>
+
+#include <deal.II/base/timer.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_solver.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace pfem_cut
+{
+  void
+  SolverParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Solver");
+    prm.declare_entry("Max Newton iterations", "15", Patterns::Integer(1),
+                      "Newton-Raphson iterations before the step counts as failed.");
+    prm.declare_entry("Residual tolerance", "1e-8", Patterns::Double(0),
+                      "Relative residual: |R_u| / force scale and |R_p| / volume-change scale.");
+    prm.declare_entry("Increment tolerance", "1e-8", Patterns::Double(0),
+                      "Relative Newton correction |δu| / |Δu|.");
+    prm.declare_entry("Linear solver", "direct", Patterns::Selection("direct|gmres"),
+                      "'direct': Trilinos Amesos (MUMPS). 'gmres': Trilinos GMRES with ILU, for "
+                      "large 3D runs.");
+    prm.declare_entry("Iterative tolerance", "1e-10", Patterns::Double(0),
+                      "Relative tolerance of the GMRES solve.");
+    prm.declare_entry("PPP alpha", "1", Patterns::Double(0),
+                      "α of the Polynomial Pressure Projection term (α/μ)∫(N−Ñ)(N−Ñ)ᵀ (Eq. 4). "
+                      "Dimensionless and mesh-independent; 1 as in Dohrmann & Bochev. 0 = no PPP.");
+    prm.declare_entry("Extrapolate initial guess", "true", Patterns::Bool(),
+                      "Start Newton from the last step's increment scaled by Δt_{n+1}/Δt_n.");
+    prm.leave_subsection();
+  }
+
+  void
+  SolverParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Solver");
+    max_iterations            = prm.get_integer("Max Newton iterations");
+    residual_tolerance        = prm.get_double("Residual tolerance");
+    increment_tolerance       = prm.get_double("Increment tolerance");
+    linear_solver             = prm.get("Linear solver");
+    iterative_tolerance       = prm.get_double("Iterative tolerance");
+    ppp_alpha                 = prm.get_double("PPP alpha");
+    extrapolate_initial_guess = prm.get_bool("Extrapolate initial guess");
+    prm.leave_subsection();
+  }
+
+  template <int dim>
+  MixedMechanics<dim>::MixedMechanics(const ConstitutiveModel &model, const SolverParameters &parameters)
+    : model(model)
+    , parameters(parameters)
+    , fe(FE_SimplexP<dim>(1), dim, FE_SimplexP<dim>(1), 1)
+    , mapping(FE_SimplexP<dim>(1))
+    , quadrature(2)
+    , face_quadrature(2)
+  {}
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::setup(Triangulation<dim> &t)
+  {
+    tria = &t;
+    dof_handler.reinit(t);
+    dof_handler.distribute_dofs(fe);
+
+    const unsigned int n_vertices = t.n_vertices();
+    vertex_to_dof.assign(n_vertices, {});
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      for (const unsigned int v : cell->vertex_indices())
+        for (unsigned int c = 0; c < n_components; ++c)
+          vertex_to_dof[cell->vertex_index(v)][c] = cell->vertex_dof_index(v, c);
+
+    boundary_measure.assign(n_vertices, 0.0);
+    boundary_vertices_by_id.assign(256, {});
+    std::vector<std::vector<bool>> seen(256);
+    for (const auto &cell : t.active_cell_iterators())
+      for (const unsigned int f : cell->face_indices())
+        if (cell->face(f)->at_boundary())
+          {
+            const auto   face = cell->face(f);
+            const double m    = face->measure();
+            const unsigned int id = face->boundary_id();
+            if (seen[id].empty())
+              seen[id].assign(n_vertices, false);
+            for (const unsigned int v : face->vertex_indices())
+              {
+                const unsigned int vi = face->vertex_index(v);
+                boundary_measure[vi] += m / face->n_vertices();
+                if (!seen[id][vi])
+                  {
+                    seen[id][vi] = true;
+                    boundary_vertices_by_id[id].push_back(vi);
+                  }
+              }
+          }
+
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    matrix.clear();
+    matrix.reinit(dsp);
+
+    solution.reinit(dof_handler.n_dofs());
+    residual.reinit(dof_handler.n_dofs());
+    internal_force.reinit(dof_handler.n_dofs());
+    committed.assign(t.n_active_cells() * quadrature.size(), MaterialState());
+    trial = committed;
+    vertex_du.assign(n_vertices, Tensor<1, dim>());
+    vertex_p.assign(n_vertices, 0.0);
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::set_temperature(const std::vector<double> *vertex_temperature, double uniform)
+  {
+    temperature         = vertex_temperature;
+    uniform_temperature = uniform;
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::make_constraints(double dt, const MechanicalBoundaryConditions<dim> &bc)
+  {
+    constraints.clear();
+    prescribed.clear();
+    auto constrain = [&](unsigned int id, const std::array<bool, dim> &mask, const Tensor<1, dim> &value) {
+      if (id >= boundary_vertices_by_id.size())
+        return;
+      for (const unsigned int v : boundary_vertices_by_id[id])
+        for (unsigned int d = 0; d < dim; ++d)
+          if (mask[d] && !constraints.is_constrained(vertex_to_dof[v][d]))
+            {
+              constraints.add_line(vertex_to_dof[v][d]);
+              prescribed.emplace_back(vertex_to_dof[v][d], value[d]);
+            }
+    };
+    // Fixed first, so that a vertex shared with a moving boundary stays put.
+    for (const auto &[id, mask] : bc.fixed)
+      constrain(id, mask, Tensor<1, dim>());
+    for (const auto &[id, mv] : bc.velocity)
+      constrain(id, mv.first, dt * mv.second);
+    constraints.close();
+  }
+
+  template <int dim>
+  double
+  MixedMechanics<dim>::assemble(const MechanicalBoundaryConditions<dim> &bc,
+                                const NodalContribution<dim>            *contact,
+                                double                                   t_n,
+                                double                                   dt,
+                                bool                                     with_matrix,
+                                std::string                             &failure)
+  {
+    Timer timer;
+    const unsigned int nq  = quadrature.size();
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    const unsigned int nv  = dim + 1;
+    FEValues<dim> fe_values(mapping, fe, quadrature,
+                            update_values | update_gradients | update_JxW_values | update_quadrature_points);
+
+    FullMatrix<double>                   cell_matrix(dpc, dpc);
+    dealii::Vector<double>               cell_rhs(dpc);
+    std::vector<types::global_dof_index> dofs(dpc);
+    // Per-cell-dof component and node (P1: base index = vertex).
+    std::vector<unsigned int> comp(dpc), node(dpc);
+    for (unsigned int i = 0; i < dpc; ++i)
+      {
+        comp[i] = fe.system_to_component_index(i).first;
+        node[i] = fe.system_to_component_index(i).second;
+      }
+    std::vector<double>         N(nv), Nw_sum(nv);
+    std::vector<Tensor<1, dim>> gX(nv), gx(nv);
+
+    if (with_matrix)
+      matrix = 0;
+    internal_force = 0;
+    dealii::Vector<double> volume_scale(dof_handler.n_dofs());
+    double                 external_norm2 = 0;
+
+    const double kappa = model.bulk_modulus();
+    const double mu    = model.shear_modulus();
+    const double alpha = parameters.ppp_alpha;
+    StrainIncrement inc;
+    inc.dt = dt;
+    StressResponse resp;
+
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        cell->get_dof_indices(dofs);
+        cell_matrix = 0;
+        cell_rhs    = 0;
+        double cell_vol = 0;
+        std::fill(Nw_sum.begin(), Nw_sum.end(), 0.0);
+        std::array<double, dim + 1> vscale{};
+
+        for (unsigned int q = 0; q < nq; ++q)
+          {
+            // Scalar P1 values and reference-config gradients per node.
+            for (unsigned int i = 0; i < dpc; ++i)
+              if (comp[i] == 0)
+                {
+                  N[node[i]]  = fe_values.shape_value(i, q);
+                  gX[node[i]] = fe_values.shape_grad(i, q);
+                }
+            Tensor<2, dim> grad_du;
+            double         p = 0, theta = 0;
+            for (unsigned int a = 0; a < nv; ++a)
+              {
+                const auto &vd = vertex_to_dof[cell->vertex_index(a)];
+                for (unsigned int d = 0; d < dim; ++d)
+                  for (unsigned int e = 0; e < dim; ++e)
+                    grad_du[d][e] += solution(vd[d]) * gX[a][e];
+                p += solution(vd[dim]) * N[a];
+                theta += N[a] * (temperature ? (*temperature)[cell->vertex_index(a)] : uniform_temperature);
+              }
+            Tensor<2, dim> f_d = unit_symmetric_tensor<dim>() + grad_du;
+            const double   j   = determinant(f_d);
+            if (!(j > 0))
+              {
+                std::ostringstream s;
+                s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
+                  << " at x = " << fe_values.quadrature_point(q);
+                failure = s.str();
+                return 0;
+              }
+            inc.f = unit_symmetric_tensor<3>();
+            for (unsigned int d = 0; d < dim; ++d)
+              for (unsigned int e = 0; e < dim; ++e)
+                inc.f[d][e] = f_d[d][e];
+            inc.temperature = theta;
+            const unsigned int k = cell->active_cell_index() * nq + q;
+            model.update(inc, committed[k], trial[k], resp);
+
+            const double lnJ = std::log(trial[k].J);
+            const double w   = fe_values.JxW(q) / committed[k].J; // dV_0
+            const Tensor<2, dim> f_inv = invert(f_d);
+            for (unsigned int a = 0; a < nv; ++a)
+              gx[a] = gX[a] * f_inv; // (∇_x N)_j = (∇_X N)_k f⁻¹_kj
+
+            // τ = p 1 + s (Table 1 (iii)), restricted to the dim×dim block.
+            Tensor<2, dim> tau;
+            for (unsigned int d = 0; d < dim; ++d)
+              for (unsigned int e = 0; e < dim; ++e)
+                tau[d][e] = resp.tau_dev[d][e] + (d == e ? p : 0.0);
+
+            cell_vol += w;
+            for (unsigned int a = 0; a < nv; ++a)
+              Nw_sum[a] += N[a] * w;
+
+            for (unsigned int i = 0; i < dpc; ++i)
+              {
+                const unsigned int ci = comp[i], a = node[i];
+                if (ci < dim)
+                  {
+                    double r = 0;
+                    for (unsigned int e = 0; e < dim; ++e)
+                      r += tau[ci][e] * gx[a][e];
+                    cell_rhs(i) += r * w - N[a] * bc.body_force[ci] * fe_values.JxW(q) * j;
+                  }
+                else
+                  {
+                    cell_rhs(i) += N[a] * (lnJ - p / kappa) * w;
+                    vscale[a] += N[a] * (std::abs(lnJ) + std::abs(p) / kappa) * w;
+                  }
+              }
+
+            if (!with_matrix)
+              continue;
+            for (unsigned int i = 0; i < dpc; ++i)
+              {
+                const unsigned int ci = comp[i], a = node[i];
+                for (unsigned int jj = 0; jj < dpc; ++jj)
+                  {
+                    const unsigned int cj = comp[jj], b = node[jj];
+                    double             kij = 0;
+                    if (ci < dim && cj < dim)
+                      {
+                        // Material part: ∇N_a c ∇N_b with c = c_dev − 2p𝕀.
+                        for (unsigned int l = 0; l < dim; ++l)
+                          for (unsigned int n = 0; n < dim; ++n)
+                            {
+                              double c = resp.c_dev[ci][l][cj][n];
+                              c -= p * ((ci == cj && l == n ? 1.0 : 0.0) + (ci == n && l == cj ? 1.0 : 0.0));
+                              kij += gx[a][l] * c * gx[b][n];
+                            }
+                        // Geometric part δ_ij ∇N_a·τ·∇N_b.
+                        if (ci == cj)
+                          kij += gx[a] * (tau * gx[b]);
+                      }
+                    else if (ci < dim && cj == dim)
+                      kij = gx[a][ci] * N[b];
+                    else if (ci == dim && cj < dim)
+                      kij = N[a] * gx[b][cj];
+                    else
+                      kij = -N[a] * N[b] / kappa;
+                    cell_matrix(i, jj) += kij * w;
+                  }
+              }
+          }
+
+        // PPP (Section 2.2): −(α/μ) ∫_e (N−Ñ)(p−p̃), Ñ the element mean.
+        if (alpha > 0)
+          {
+            const double scale = alpha / mu;
+            // ∫ N_a p w needs the per-qp values again: reuse the identity
+            // ∫(N_a−Ñ_a)(p−p̃) = ∫N_a p − (∫N_a)(∫p)/|e| with P1 p = Σ p_b N_b.
+            for (unsigned int i = 0; i < dpc; ++i)
+              if (comp[i] == dim)
+                for (unsigned int jj = 0; jj < dpc; ++jj)
+                  if (comp[jj] == dim)
+                    {
+                      double m_ab = 0;
+                      for (unsigned int q = 0; q < nq; ++q)
+                        m_ab += fe_values.shape_value(i, q) * fe_values.shape_value(jj, q) * fe_values.JxW(q) /
+                                committed[cell->active_cell_index() * nq + q].J;
+                      const double s_ab = scale * (m_ab - Nw_sum[node[i]] * Nw_sum[node[jj]] / cell_vol);
+                      const double pb   = solution(dofs[jj]);
+                      cell_rhs(i) -= s_ab * pb;
+                      if (with_matrix)
+                        cell_matrix(i, jj) -= s_ab;
+                    }
+          }
+        
+        for (unsigned int i = 0; i < dpc; ++i)
+          {
+            internal_force(dofs[i]) += cell_rhs(i);
+            if (comp[i] == dim)
+              volume_scale(dofs[i]) += vscale[node[i]];
+          }
+        if (with_matrix)
+          constraints.distribute_local_to_global(cell_matrix, dofs, matrix);
+      }
+
+    // Neumann: dead traction on the configuration x_n (Eq. 4, F_ext).
+    if (!bc.traction.empty())
+      {
+        FEFaceValues<dim> fe_face(mapping, fe, face_quadrature, update_values | update_JxW_values);
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          for (const unsigned int f : cell->face_indices())
+            if (cell->face(f)->at_boundary() && bc.traction.count(cell->face(f)->boundary_id()))
+              {
+                const Tensor<1, dim> &t = bc.traction.at(cell->face(f)->boundary_id());
+                fe_face.reinit(cell, f);
+                cell->get_dof_indices(dofs);
+                for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+                  for (unsigned int i = 0; i < dpc; ++i)
+                    if (comp[i] < dim)
+                      {
+                        const double fi = fe_face.shape_value(i, q) * t[comp[i]] * fe_face.JxW(q);
+                        internal_force(dofs[i]) -= fi;
+                        external_norm2 += fi * fi;
+                      }
+              }
+      }
+
+    // Nodal contributions (penalty contact with the tool).
+    total_contact_force = 0;
+    double contact_norm2 = 0;
+    if (contact)
+      {
+        const std::vector<Point<dim>> &x = tria->get_vertices();
+        std::vector<Tensor<1, dim>>    du(x.size());
+        for (unsigned int v = 0; v < x.size(); ++v)
+          for (unsigned int d = 0; d < dim; ++d)
+            du[v][d] = solution(vertex_to_dof[v][d]);
+        NodalSystem<dim> system;
+        system.add_force = [&](unsigned int v, const Tensor<1, dim> &f) {
+          for (unsigned int d = 0; d < dim; ++d)
+            internal_force(vertex_to_dof[v][d]) -= f[d];
+          total_contact_force += f;
+          contact_norm2 += f.norm_square();
+        };
+        system.add_stiffness = [&](unsigned int a, unsigned int b, const Tensor<2, dim> &k) {
+          if (!with_matrix)
+            return;
+          AssertThrow(a == b, ExcMessage("nodal stiffness couples only a vertex with itself"));
+          FullMatrix<double>                   kl(dim, dim);
+          std::vector<types::global_dof_index> kd(dim);
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              kd[d] = vertex_to_dof[a][d];
+              for (unsigned int e = 0; e < dim; ++e)
+                kl(d, e) = k[d][e];
+            }
+          constraints.distribute_local_to_global(kl, kd, matrix);
+        };
+        contact->assemble(x, du, boundary_measure, t_n, dt, system);
+      }
+
+    if (with_matrix)
+      matrix.compress(VectorOperation::add);
+
+    // The force scale: reactions (the residual at constrained dofs), external
+    // and contact forces. The volume scale: |ln J| + |p|/κ.
+    residual = internal_force;
+    double reaction_norm2 = 0;
+    for (const auto &[dof, value] : prescribed)
+      {
+        reaction_norm2 += residual(dof) * residual(dof);
+        residual(dof) = 0;
+      }
+    double ru2 = 0, rp2 = 0, vs2 = 0;
+    for (const auto &vd : vertex_to_dof)
+      {
+        for (unsigned int d = 0; d < dim; ++d)
+          ru2 += residual(vd[d]) * residual(vd[d]);
+        rp2 += residual(vd[dim]) * residual(vd[dim]);
+        vs2 += volume_scale(vd[dim]) * volume_scale(vd[dim]);
+      }
+    const double force_scale = std::sqrt(reaction_norm2 + external_norm2 + contact_norm2);
+    assembly_seconds += timer.wall_time();
+    // A body at rest has zero residuals and zero scales: that is converged.
+    const double r_u = ru2 == 0 ? 0.0 : std::sqrt(ru2) / std::max(force_scale, 1e-30);
+    const double r_p = rp2 == 0 ? 0.0 : std::sqrt(rp2) / std::max(std::sqrt(vs2), 1e-30);
+    if (!std::isfinite(r_u) || !std::isfinite(r_p))
+      failure = "non-finite residual (r_u = " + std::to_string(r_u) + ", r_p = " + std::to_string(r_p) + ")";
+    return std::max(r_u, r_p);
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::solve_linear(dealii::Vector<double> &du)
+  {
+    Timer                        timer;
+    const IndexSet               all = complete_index_set(dof_handler.n_dofs());
+    TrilinosWrappers::MPI::Vector x(all, MPI_COMM_SELF), b(all, MPI_COMM_SELF);
+    b = residual;
+    b *= -1.0;
+    if (parameters.linear_solver == "direct")
+      {
+        SolverControl                  control(1, 0);
+        TrilinosWrappers::SolverDirect solver(control,
+                                              TrilinosWrappers::SolverDirect::AdditionalData(false, "Amesos_Mumps"));
+        solver.solve(matrix, x, b);
+      }
+    else
+      {
+        SolverControl control(5000, parameters.iterative_tolerance * b.l2_norm());
+        TrilinosWrappers::PreconditionILU ilu;
+        TrilinosWrappers::PreconditionILU::AdditionalData data(1);
+        ilu.initialize(matrix, data);
+        SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
+          control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+        gmres.solve(matrix, x, b, ilu);
+      }
+    du = x;
+    constraints.distribute(du);
+    solve_seconds += timer.wall_time();
+  }
+
+  template <int dim>
+  NewtonReport
+  MixedMechanics<dim>::solve_step(double t_n, double dt, const MechanicalBoundaryConditions<dim> &bc,
+                                  const NodalContribution<dim> *contact)
+  {
+    NewtonReport report;
+    make_constraints(dt, bc);
+
+    // Initial guess: the last increment scaled to this Δt, pressure as is,
+    // then the prescribed values.
+    const double scale = (parameters.extrapolate_initial_guess && previous_dt > 0) ? dt / previous_dt : 0.0;
+    for (unsigned int v = 0; v < vertex_to_dof.size(); ++v)
+      {
+        for (unsigned int d = 0; d < dim; ++d)
+          solution(vertex_to_dof[v][d]) = scale * vertex_du[v][d];
+        solution(vertex_to_dof[v][dim]) = vertex_p[v];
+      }
+    for (const auto &[dof, value] : prescribed)
+      solution(dof) = value;
+
+    dealii::Vector<double> du(solution.size());
+    double                 increment_ratio = 1;
+    for (unsigned int it = 0; it <= parameters.max_iterations; ++it)
+      {
+        std::string failure;
+        const double r = assemble(bc, contact, t_n, dt, true, failure);
+        if (!failure.empty())
+          {
+            report.failure = "Newton iteration " + std::to_string(it) + ": " + failure;
+            return report;
+          }
+        report.residuals.push_back(r);
+        if (it > 0 && r < parameters.residual_tolerance && increment_ratio < parameters.increment_tolerance)
+          {
+            report.converged  = true;
+            report.iterations = it;
+            last_dt           = dt;
+            return report;
+          }
+        if (it == parameters.max_iterations)
+          break;
+        if (it > 2 && r > 1e4 * report.residuals.front())
+          {
+            report.failure = "Newton diverged at iteration " + std::to_string(it) +
+                             " (relative residual " + std::to_string(r) + ")";
+            return report;
+          }
+        solve_linear(du);
+        solution += du;
+        double du2 = 0, u2 = 0;
+        for (const auto &vd : vertex_to_dof)
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              du2 += du(vd[d]) * du(vd[d]);
+              u2 += solution(vd[d]) * solution(vd[d]);
+            }
+        increment_ratio = u2 > 0 ? std::sqrt(du2 / u2) : std::sqrt(du2);
+        report.iterations = it + 1;
+      }
+    std::ostringstream s;
+    s << "Newton did not converge in " << parameters.max_iterations << " iterations (relative residual "
+      << report.residuals.back() << ", tolerance " << parameters.residual_tolerance << ")";
+    report.failure = s.str();
+    return report;
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::commit()
+  {
+    committed.swap(trial);
+    trial       = committed;
+    previous_dt = last_dt;
+    for (unsigned int v = 0; v < vertex_to_dof.size(); ++v)
+      {
+        for (unsigned int d = 0; d < dim; ++d)
+          vertex_du[v][d] = solution(vertex_to_dof[v][d]);
+        vertex_p[v] = solution(vertex_to_dof[v][dim]);
+      }
+    std::vector<bool> moved(tria->n_vertices(), false);
+    for (const auto &cell : tria->active_cell_iterators())
+      for (const unsigned int v : cell->vertex_indices())
+        if (!moved[cell->vertex_index(v)])
+          {
+            moved[cell->vertex_index(v)] = true;
+            cell->vertex(v) += vertex_du[cell->vertex_index(v)];
+          }
+  }
+
+  template <int dim>
+  Tensor<1, dim>
+  MixedMechanics<dim>::reaction(unsigned int boundary_id) const
+  {
+    Tensor<1, dim> r;
+    if (boundary_id < boundary_vertices_by_id.size())
+      for (const unsigned int v : boundary_vertices_by_id[boundary_id])
+        for (unsigned int d = 0; d < dim; ++d)
+          r[d] += internal_force(vertex_to_dof[v][d]);
+    return r;
+  }
+
+  template class MixedMechanics<2>;
+  template class MixedMechanics<3>;
+} // namespace pfem_cut
