@@ -1,0 +1,134 @@
+#pragma once
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/vector.h>
+
+#include <pfem_cut/constitutive/material_state.h>
+#include <pfem_cut/mechanics/mixed_mechanics.h>
+#include <pfem_cut/thermal/thermal_parameters.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pfem_cut
+{
+  /**
+   * Plastic heat of Eq. 5 at the mechanics' quadrature points:
+   * D_int = χ σ_y ξ̇ [W/m³], same index as MixedMechanics::states()
+   * (cell->active_cell_index() * n_q + q). Elastic points have ξ̇ = 0 and
+   * give 0.
+   */
+  std::vector<double> heat_source_from_states(const std::vector<MaterialState> &states, double chi);
+
+  /// Outcome of one heat solve: the Newton history plus an energy account.
+  struct ThermalReport : NewtonReport
+  {
+    /// ∫ D dV · Δt over the body [J in 3D, J/m in 2D].
+    double heat_generated = 0.0;
+    /// Heat that left through the boundary during the step (flux and
+    /// convection; Dirichlet reactions not included) [J or J/m].
+    double heat_lost = 0.0;
+    /// Wall time of assembly and linear solves [s].
+    double assembly_seconds = 0.0, solve_seconds = 0.0;
+  };
+
+  /**
+   * The energy equation of Eq. 1 (third line), discretized as Eqs. 3–4 and
+   * integrated in time by backward Euler (Section 2.3):
+   *
+   *   R_i(θ) = ∫ N_i ρc(θ) (θ − θ_n)/Δt dV + ∫ k(θ) ∇N_i·∇θ dV − ∫ N_i D dV
+   *            + ∫_Γq N_i q̄ dA + ∫_Γh N_i h (θ − T∞) dA = 0,
+   *
+   * for the nodal temperatures θ_{n+1}, θ = θ̄ on Γ_Dθ, solved by Newton with
+   * the exact tangent dR/dθ. This is the *physical* form: plastic work heats
+   * (see doc/thermal.md for its relation to the signs printed in Eq. 4).
+   *
+   * Staggered split (Section 2.3): the mechanical step is taken first at
+   * frozen temperature; after its commit the mesh sits at x_{n+1} and this
+   * class integrates on that current mesh with the heat source held fixed.
+   *
+   * Discretization: P1 on the same simplex Triangulation as MixedMechanics,
+   * with the same MappingFE(FE_SimplexP(1)) and QGaussSimplex<dim>(2), so the
+   * mechanics' quadrature-point values (the heat source) are used where they
+   * were computed. Temperatures live on triangulation vertices (the PFEM
+   * particles), so they survive a remesh by plain copying; setup() must be
+   * called after every remesh.
+   */
+  template <int dim>
+  class HeatEquation
+  {
+  public:
+    explicit HeatEquation(const ThermalParameters &parameters);
+
+    /// Replaces the constant ρc, k of the parameters by θ-dependent ones.
+    void set_material(std::shared_ptr<const ThermalMaterial> material);
+    const ThermalMaterial &get_material() const { return *material; }
+
+    /// Distributes the temperature DoFs on `tria` (the mechanics' mesh; the
+    /// caller keeps it alive). Call again after every remesh.
+    void setup(const Triangulation<dim> &tria);
+
+    /**
+     * One backward-Euler step of length dt on the current mesh.
+     *  heat_source_qp     D at the quadrature points [W/m³], index
+     *                     cell*n_q + q (heat_source_from_states()), or empty
+     *                     for no source;
+     *  vertex_temperature in: θ_n per triangulation vertex; out: θ_{n+1}
+     *                     (left unchanged if Newton fails);
+     *  jacobian_qp        optional J = det F at the quadrature points: then
+     *                     capacity and source are integrated over the
+     *                     reference volume dV/J (ρ = ρ0/J, D per unit
+     *                     reference volume, for Kirchhoff yield stresses);
+     *                     null: both per unit current volume.
+     */
+    ThermalReport solve(double                     dt,
+                        const std::vector<double> &heat_source_qp,
+                        std::vector<double>       &vertex_temperature,
+                        const std::vector<double> *jacobian_qp = nullptr);
+
+    /// Temperature as a DoF vector of get_dof_handler() (for DataOut).
+    void to_dof_vector(const std::vector<double> &vertex_temperature, dealii::Vector<double> &out) const;
+
+    /// Total heat content ∫ρc θ dV on the current mesh (constant ρc; for
+    /// energy checks) [J or J/m].
+    double heat_content(const std::vector<double> &vertex_temperature) const;
+
+    const DoFHandler<dim>  &get_dof_handler() const { return dof_handler; }
+    const MappingFE<dim>   &get_mapping() const { return mapping; }
+    const Quadrature<dim>  &get_quadrature() const { return quadrature; }
+    unsigned int            n_q_points() const { return quadrature.size(); }
+    std::size_t             n_dofs() const { return dof_handler.n_dofs(); }
+    /// DoF of vertex v (numbers::invalid_dof_index for unused vertices).
+    const std::vector<types::global_dof_index> &vertex_dofs() const { return vertex_to_dof; }
+
+  private:
+    /// Assembles R (and dR/dθ if with_matrix) at `theta`; returns the
+    /// residual scale (sum of the magnitudes of all contributions).
+    double assemble(double dt, const std::vector<double> &source, const std::vector<double> *jacobian,
+                    bool with_matrix, double &heat_generated, double &heat_lost);
+    void   solve_linear(dealii::Vector<double> &delta);
+
+    const ThermalParameters               &parameters;
+    std::shared_ptr<const ThermalMaterial> material;
+
+    const Triangulation<dim>  *tria = nullptr;
+    FE_SimplexP<dim>           fe;
+    MappingFE<dim>             mapping;
+    QGaussSimplex<dim>         quadrature;
+    QGaussSimplex<dim - 1>     face_quadrature;
+    DoFHandler<dim>            dof_handler;
+    AffineConstraints<double>  constraints; // homogeneous: Newton corrections on Γ_Dθ vanish
+    std::vector<std::pair<types::global_dof_index, double>> dirichlet;
+    std::vector<types::global_dof_index> vertex_to_dof;
+
+    TrilinosWrappers::SparseMatrix matrix;
+    dealii::Vector<double>         theta, theta_old, residual;
+  };
+} // namespace pfem_cut

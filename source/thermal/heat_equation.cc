@@ -1,0 +1,384 @@
+#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/thermal/heat_equation.h>
+
+#include <deal.II/base/timer.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/trilinos_solver.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace pfem_cut
+{
+  std::vector<double>
+  heat_source_from_states(const std::vector<MaterialState> &states, double chi)
+  {
+    // Eq. 5: D_int = χ σ_y ξ̇, with σ_y and ξ̇ = Δξ/Δt of the converged
+    // return mapping (MaterialState::plastic_power()). Constant over the
+    // thermal step, as the staggered scheme of Section 2.3 prescribes.
+    std::vector<double> d(states.size());
+    for (std::size_t k = 0; k < states.size(); ++k)
+      d[k] = chi * states[k].plastic_power();
+    return d;
+  }
+
+  template <int dim>
+  HeatEquation<dim>::HeatEquation(const ThermalParameters &parameters)
+    : parameters(parameters)
+    , material(std::make_shared<ConstantThermalMaterial>(parameters.heat_capacity, parameters.conductivity))
+    , fe(1)
+    , mapping(FE_SimplexP<dim>(1))
+    // Identical to MixedMechanics: the heat source arrives at these points.
+    , quadrature(2)
+    , face_quadrature(2)
+  {}
+
+  template <int dim>
+  void
+  HeatEquation<dim>::set_material(std::shared_ptr<const ThermalMaterial> m)
+  {
+    AssertThrow(m != nullptr, ExcMessage("HeatEquation::set_material: null material"));
+    material = std::move(m);
+  }
+
+  template <int dim>
+  void
+  HeatEquation<dim>::setup(const Triangulation<dim> &t)
+  {
+    tria = &t;
+    dof_handler.reinit(t);
+    dof_handler.distribute_dofs(fe);
+
+    // P1: one DoF per vertex, so vertex temperatures (the particles' nodal
+    // variable, Section 3) map one-to-one to DoFs.
+    vertex_to_dof.assign(t.n_vertices(), numbers::invalid_dof_index);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      for (const unsigned int v : cell->vertex_indices())
+        vertex_to_dof[cell->vertex_index(v)] = cell->vertex_dof_index(v, 0);
+
+    // Γ_Dθ (Eq. 2): the vertices of faces with a prescribed temperature.
+    dirichlet.clear();
+    constraints.clear();
+    if (!parameters.prescribed_temperature.empty())
+      {
+        std::vector<bool> seen(dof_handler.n_dofs(), false);
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          for (const unsigned int f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                const auto it = parameters.prescribed_temperature.find(cell->face(f)->boundary_id());
+                if (it == parameters.prescribed_temperature.end())
+                  continue;
+                for (const unsigned int v : cell->face(f)->vertex_indices())
+                  {
+                    const types::global_dof_index d = cell->face(f)->vertex_dof_index(v, 0);
+                    if (!seen[d])
+                      {
+                        seen[d] = true;
+                        dirichlet.emplace_back(d, it->second);
+                        constraints.add_line(d);
+                      }
+                  }
+              }
+      }
+    constraints.close();
+
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, /*keep_constrained_dofs=*/false);
+    matrix.clear();
+    matrix.reinit(dsp);
+    theta.reinit(dof_handler.n_dofs());
+    theta_old.reinit(dof_handler.n_dofs());
+    residual.reinit(dof_handler.n_dofs());
+  }
+
+  template <int dim>
+  double
+  HeatEquation<dim>::assemble(double dt, const std::vector<double> &source, const std::vector<double> *jacobian,
+                              bool with_matrix, double &heat_generated, double &heat_lost)
+  {
+    const unsigned int nq  = quadrature.size();
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    FEValues<dim>      fe_values(mapping, fe, quadrature, update_values | update_gradients | update_JxW_values);
+
+    // Everything the loops touch is allocated here, once per assembly.
+    FullMatrix<double>                   cell_matrix(dpc, dpc);
+    dealii::Vector<double>               cell_rhs(dpc), cell_scale(dpc);
+    std::vector<types::global_dof_index> dofs(dpc);
+    std::vector<double>                  N(dpc), th(dpc), th_old(dpc);
+    std::vector<Tensor<1, dim>>          G(dpc);
+    dealii::Vector<double>               scale(dof_handler.n_dofs());
+
+    const bool   lumped = parameters.lumped_capacity;
+    const double inv_dt = 1.0 / dt;
+    heat_generated = heat_lost = 0.0;
+    residual = 0;
+    if (with_matrix)
+      matrix = 0;
+
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < dpc; ++i)
+          {
+            th[i]     = theta(dofs[i]);
+            th_old[i] = theta_old(dofs[i]);
+          }
+        cell_matrix = 0;
+        cell_rhs    = 0;
+        cell_scale  = 0;
+        const unsigned int c0 = cell->active_cell_index() * nq;
+
+        for (unsigned int q = 0; q < nq; ++q)
+          {
+            double         t = 0, t_old = 0;
+            Tensor<1, dim> grad_t;
+            for (unsigned int i = 0; i < dpc; ++i)
+              {
+                N[i] = fe_values.shape_value(i, q);
+                G[i] = fe_values.shape_grad(i, q);
+                t += N[i] * th[i];
+                t_old += N[i] * th_old[i];
+                grad_t += G[i] * th[i];
+              }
+            // dV on the current mesh x_{n+1}; capacity and source per unit
+            // reference volume dV/J if J is given (ρ = ρ0/J).
+            const double w  = fe_values.JxW(q);
+            const double w0 = jacobian ? w / (*jacobian)[c0 + q] : w;
+            const double D  = source.empty() ? 0.0 : source[c0 + q];
+            const double c  = material->capacity(t);
+            const double dc = material->capacity_derivative(t);
+            const double k  = material->conductivity(t);
+            const double dk = material->conductivity_derivative(t);
+            heat_generated += D * w0 * dt;
+
+            for (unsigned int i = 0; i < dpc; ++i)
+              {
+                // F_θ,dyn of Eq. 4 with θ̇ ≈ (θ − θ_n)/Δt (backward Euler).
+                const double cap = lumped ? N[i] * c * (th[i] - th_old[i]) * inv_dt * w0
+                                          : N[i] * c * (t - t_old) * inv_dt * w0;
+                // −F_θ,int of Eq. 4: ∫ ∇N·k∇θ (q = −k∇θ) and the plastic heat.
+                const double cond = k * (G[i] * grad_t) * w;
+                const double src  = N[i] * D * w0;
+                cell_rhs(i) += cap + cond - src;
+                cell_scale(i) += std::abs(cap) + std::abs(cond) + std::abs(src);
+                if (!with_matrix)
+                  continue;
+                for (unsigned int j = 0; j < dpc; ++j)
+                  {
+                    // Exact dR_i/dθ_j, including the θ-dependence of ρc and k.
+                    double kij;
+                    if (lumped)
+                      kij = N[i] * ((i == j ? c : 0.0) + dc * N[j] * (th[i] - th_old[i])) * inv_dt * w0;
+                    else
+                      kij = N[i] * (c * N[j] + dc * N[j] * (t - t_old)) * inv_dt * w0;
+                    kij += (k * (G[i] * G[j]) + dk * N[j] * (G[i] * grad_t)) * w;
+                    cell_matrix(i, j) += kij;
+                  }
+              }
+          }
+        if (with_matrix)
+          constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, residual);
+        else
+          constraints.distribute_local_to_global(cell_rhs, dofs, residual);
+        for (unsigned int i = 0; i < dpc; ++i)
+          scale(dofs[i]) += cell_scale(i);
+      }
+
+    // F_θ,ext of Eq. 4 on Γ_Nθ: prescribed flux q̄ = q·n and convection
+    // q·n = h(θ − T∞). Everything else is adiabatic (no term at all).
+    if (!parameters.prescribed_flux.empty() || !parameters.convection.empty())
+      {
+        FEFaceValues<dim> fe_face(mapping, fe, face_quadrature, update_values | update_JxW_values);
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          for (const unsigned int f : cell->face_indices())
+            {
+              if (!cell->face(f)->at_boundary())
+                continue;
+              const types::boundary_id id = cell->face(f)->boundary_id();
+              const auto qf = parameters.prescribed_flux.find(id);
+              const auto hc = parameters.convection.find(id);
+              const bool has_q = qf != parameters.prescribed_flux.end();
+              const bool has_h = hc != parameters.convection.end();
+              if (!has_q && !has_h)
+                continue;
+              fe_face.reinit(cell, f);
+              cell->get_dof_indices(dofs);
+              cell_matrix = 0;
+              cell_rhs    = 0;
+              cell_scale  = 0;
+              for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+                {
+                  double t = 0;
+                  for (unsigned int i = 0; i < dpc; ++i)
+                    {
+                      N[i] = fe_face.shape_value(i, q);
+                      t += N[i] * theta(dofs[i]);
+                    }
+                  const double w     = fe_face.JxW(q);
+                  const double q_out = (has_q ? qf->second : 0.0) + (has_h ? hc->second.h * (t - hc->second.T_inf) : 0.0);
+                  heat_lost += q_out * w * dt;
+                  for (unsigned int i = 0; i < dpc; ++i)
+                    {
+                      cell_rhs(i) += N[i] * q_out * w;
+                      cell_scale(i) += std::abs(N[i] * q_out * w);
+                      if (with_matrix && has_h)
+                        for (unsigned int j = 0; j < dpc; ++j)
+                          cell_matrix(i, j) += hc->second.h * N[i] * N[j] * w;
+                    }
+                }
+              if (with_matrix)
+                constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, residual);
+              else
+                constraints.distribute_local_to_global(cell_rhs, dofs, residual);
+              for (unsigned int i = 0; i < dpc; ++i)
+                scale(dofs[i]) += cell_scale(i);
+            }
+      }
+    if (with_matrix)
+      matrix.compress(VectorOperation::add);
+
+    // Γ_Dθ rows are satisfied exactly (θ = θ̄ there): they belong neither to
+    // the residual nor to its scale.
+    for (const auto &[d, value] : dirichlet)
+      {
+        (void)value;
+        scale(d)    = 0;
+        residual(d) = 0;
+      }
+    return scale.l2_norm();
+  }
+
+  template <int dim>
+  void
+  HeatEquation<dim>::solve_linear(dealii::Vector<double> &delta)
+  {
+    const IndexSet                all = complete_index_set(dof_handler.n_dofs());
+    TrilinosWrappers::MPI::Vector x(all, MPI_COMM_SELF), b(all, MPI_COMM_SELF);
+    b = residual;
+    b *= -1.0;
+    // MUMPS through Amesos: the matrix is SPD for constant data but not for
+    // θ-dependent k (the dk term); a direct solve covers both.
+    SolverControl                  control(1, 0);
+    TrilinosWrappers::SolverDirect solver(control, TrilinosWrappers::SolverDirect::AdditionalData(false, "Amesos_Mumps"));
+    solver.solve(matrix, x, b);
+    delta = x;
+    constraints.distribute(delta);
+  }
+
+  template <int dim>
+  ThermalReport
+  HeatEquation<dim>::solve(double dt, const std::vector<double> &heat_source_qp, std::vector<double> &vertex_temperature,
+                           const std::vector<double> *jacobian_qp)
+  {
+    AssertThrow(tria != nullptr, ExcMessage("HeatEquation::solve before setup()"));
+    AssertThrow(dt > 0, ExcMessage("HeatEquation::solve: dt must be > 0"));
+    const std::size_t n_qp = tria->n_active_cells() * quadrature.size();
+    AssertThrow(heat_source_qp.empty() || heat_source_qp.size() == n_qp,
+                ExcMessage("HeatEquation::solve: heat source has " + std::to_string(heat_source_qp.size()) +
+                           " values, the mesh has " + std::to_string(n_qp) + " quadrature points"));
+    AssertThrow(jacobian_qp == nullptr || jacobian_qp->size() == n_qp,
+                ExcMessage("HeatEquation::solve: jacobian has the wrong size"));
+    AssertThrow(vertex_temperature.size() == vertex_to_dof.size(),
+                ExcMessage("HeatEquation::solve: " + std::to_string(vertex_temperature.size()) +
+                           " vertex temperatures for " + std::to_string(vertex_to_dof.size()) + " vertices"));
+
+    ThermalReport report;
+    for (std::size_t v = 0; v < vertex_to_dof.size(); ++v)
+      if (vertex_to_dof[v] != numbers::invalid_dof_index)
+        theta_old(vertex_to_dof[v]) = vertex_temperature[v];
+    // Initial guess θ_n, with the prescribed values on Γ_Dθ, so that every
+    // Newton correction vanishes there.
+    theta = theta_old;
+    for (const auto &[d, value] : dirichlet)
+      theta(d) = value;
+
+    dealii::Vector<double> delta(theta.size());
+    double                 increment = 1.0;
+    for (unsigned int it = 0; it <= parameters.max_iterations; ++it)
+      {
+        Timer        timer;
+        double       q_gen = 0, q_lost = 0;
+        const double scale = assemble(dt, heat_source_qp, jacobian_qp, true, q_gen, q_lost);
+        report.assembly_seconds += timer.wall_time();
+        const double r_abs = residual.l2_norm();
+        const double r     = r_abs == 0 ? 0.0 : r_abs / std::max(scale, 1e-300);
+        report.residuals.push_back(r);
+        report.heat_generated = q_gen;
+        report.heat_lost      = q_lost;
+        if (!std::isfinite(r))
+          {
+            report.failure = "heat equation: non-finite residual at Newton iteration " + std::to_string(it);
+            return report;
+          }
+        // Converged on the residual; or, after a correction, when the
+        // correction is at round-off level (then the residual is too).
+        if (r < parameters.residual_tolerance || (it > 0 && increment < 1e-14))
+          {
+            report.converged  = true;
+            report.iterations = it;
+            for (std::size_t v = 0; v < vertex_to_dof.size(); ++v)
+              if (vertex_to_dof[v] != numbers::invalid_dof_index)
+                vertex_temperature[v] = theta(vertex_to_dof[v]);
+            return report;
+          }
+        if (it == parameters.max_iterations)
+          break;
+        Timer solve_timer;
+        solve_linear(delta);
+        report.solve_seconds += solve_timer.wall_time();
+        theta += delta;
+        increment         = delta.linfty_norm() / std::max(theta.linfty_norm(), 1e-300);
+        report.iterations = it + 1;
+      }
+    std::ostringstream s;
+    s << "heat equation: Newton did not converge in " << parameters.max_iterations
+      << " iterations (relative residual " << report.residuals.back() << ", tolerance "
+      << parameters.residual_tolerance << ")";
+    report.failure = s.str();
+    return report;
+  }
+
+  template <int dim>
+  void
+  HeatEquation<dim>::to_dof_vector(const std::vector<double> &vertex_temperature, dealii::Vector<double> &out) const
+  {
+    out.reinit(dof_handler.n_dofs());
+    for (std::size_t v = 0; v < vertex_to_dof.size(); ++v)
+      if (vertex_to_dof[v] != numbers::invalid_dof_index)
+        out(vertex_to_dof[v]) = vertex_temperature[v];
+  }
+
+  template <int dim>
+  double
+  HeatEquation<dim>::heat_content(const std::vector<double> &vertex_temperature) const
+  {
+    FEValues<dim>                        fe_values(mapping, fe, quadrature, update_values | update_JxW_values);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    dealii::Vector<double>               T;
+    to_dof_vector(vertex_temperature, T);
+    double e = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        cell->get_dof_indices(dofs);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            double t = 0;
+            for (unsigned int i = 0; i < dofs.size(); ++i)
+              t += fe_values.shape_value(i, q) * T(dofs[i]);
+            e += material->capacity(t) * t * fe_values.JxW(q);
+          }
+      }
+    return e;
+  }
+
+  template class HeatEquation<2>;
+  template class HeatEquation<3>;
+} // namespace pfem_cut
