@@ -1,0 +1,145 @@
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/types.h>
+
+#include <pfem_cut/geometry/simplex_mesh.h>
+#include <pfem_cut/pfem/particle_cloud.h>
+
+#include <string>
+#include <vector>
+
+namespace pfem_cut
+{
+  using namespace dealii;
+
+  /// Settings of the PFEM mesh regeneration ("subsection Remeshing"),
+  /// Sections 3.1 and 3.2. Lengths in m, TOL in W (W/m in 2D).
+  struct RemeshParameters
+  {
+    enum class InsertionRule
+    {
+      centroid,
+      circumcenter,
+      longest_edge
+    };
+
+    /// Remesh every `interval` steps (1 = every step, as in the paper).
+    unsigned int interval = 1;
+    /// α-shape: a simplex is removed if its circumradius R > α h, with h the
+    /// local mean nodal spacing (see doc/pfem.md for h).
+    double alpha = 1.3;
+    /// One node of every edge shorter than this times h is removed.
+    double critical_length_factor = 0.25;
+    /// Sliver: measure below this times the regular simplex of edge h.
+    double sliver_factor = 0.02;
+    /// h-adaptivity by equidistribution of plastic power (Section 3.2).
+    bool   adaptive_refinement = false;
+    /// TOL: an element whose plastic power ∫_K σ_y ξ̇ exceeds it is refined.
+    double refinement_tolerance = 1.0;
+    /// Coarsen around a node whose cells all have plastic power < factor·TOL.
+    double coarsening_factor = 0.01;
+    /// Element size (mean edge length) bounds for refinement / coarsening.
+    double min_element_size = 0.0;
+    double max_element_size = 1e30;
+    InsertionRule insertion_rule = InsertionRule::centroid;
+    /// Id of boundary faces whose vertices share no initial-geometry tag.
+    types::boundary_id free_surface_id = 100;
+    /// The remesh fails if |measure_after/measure_before − 1| exceeds this.
+    double max_measure_change = 0.01;
+    /// Bodies (connected components) with fewer cells are dropped (counted
+    /// as measure loss): a lone cell would make the stiffness singular.
+    unsigned int min_cells_per_body = 1;
+    /// Upper bound on the quality-control passes (Section 3.1).
+    unsigned int max_quality_iterations = 8;
+
+    static void declare_parameters(ParameterHandler &prm);
+    /// Reads and validates; throws InputError naming the parameter.
+    void parse_parameters(ParameterHandler &prm);
+    /// Validation alone (for parameters set in code).
+    void check() const;
+  };
+
+  /// What one remesh did: the numbers behind Section 3's steps 3–4 and the
+  /// quality control; printed by the time loop and stored in statistics.
+  struct RemeshReport
+  {
+    /// False if the measure changed by more than allowed, a body was lost, or
+    /// no mesh could be made; `message` says why. Never ignore it.
+    bool        success = true;
+    std::string message;
+
+    unsigned int particles_in = 0, particles_out = 0;
+    unsigned int removed_duplicate = 0;   ///< coincident with another particle
+    unsigned int removed_short_edge = 0;  ///< Section 3.1, critical length
+    unsigned int removed_sliver = 0;      ///< Section 3.1, interior slivers
+    unsigned int removed_isolated = 0;    ///< in no simplex after the α-shape
+    unsigned int removed_coarsening = 0;  ///< Section 3.2
+    unsigned int removed_small_body = 0;  ///< particles of dropped bodies
+    unsigned int inserted = 0;            ///< Section 3.2
+    unsigned int delaunay_cells = 0;      ///< finite simplices of the last Delaunay
+    unsigned int alpha_removed_cells = 0; ///< removed by the α-shape (incl. boundary slivers)
+    unsigned int cells = 0, boundary_faces = 0, bodies = 0;
+    unsigned int quality_iterations = 0;
+    double       measure_before = 0, measure_after = 0, relative_change = 0;
+    double       min_cell_measure = 0;  ///< smallest cell measure emitted
+    double       seconds_delaunay = 0, seconds_alpha = 0, seconds_total = 0;
+
+    /// One line for the log.
+    std::string summary() const;
+  };
+
+  template <int dim>
+  struct RemeshResult
+  {
+    /// The new particles: survivors in their old order, then inserted ones.
+    ParticleCloud<dim> cloud;
+    /// Vertices = cloud.positions, positively oriented cells, boundary faces
+    /// with ids from the tags (face_boundary_id()).
+    SimplexMesh<dim> mesh;
+    /// For each new particle, its index in the input cloud, or
+    /// numbers::invalid_unsigned_int if it was inserted.
+    std::vector<unsigned int> source;
+    /// Body (connected component through faces) of each cell, 0-based.
+    std::vector<unsigned int> cell_body;
+    RemeshReport report;
+  };
+
+  /**
+   * The mesh regeneration of the PFEM (Section 3, points 3–4, Sections 3.1
+   * and 3.2): Delaunay triangulation of the particles (CGAL, Epick kernel,
+   * vertex info = particle id), α-shape, quality control by node removal,
+   * refinement by plastic power, connected components. It knows nothing about
+   * mechanics beyond the nodal fields it carries: new particles get every
+   * field by linear interpolation in the simplex they were inserted in.
+   *
+   * Deterministic: the same cloud gives a bit-identical result (CGAL's range
+   * insertion sorts spatially with a fixed-seed shuffle; every loop here runs
+   * in index order).
+   */
+  template <int dim>
+  class Remesher
+  {
+  public:
+    explicit Remesher(const RemeshParameters &parameters);
+
+    /**
+     * Makes a mesh of `cloud`. `measure_before` is the area/volume of the
+     * mesh the particles come from (≤ 0: no measure check);
+     * `bodies_before` its number of bodies (0: no check);
+     * `plastic_power_field` the nodal field with the plastic power density
+     * σ_y ξ̇ [W/m³] used for refinement (invalid_unsigned_int: none).
+     */
+    RemeshResult<dim> remesh(const ParticleCloud<dim> &cloud,
+                             double                    measure_before,
+                             unsigned int              bodies_before       = 0,
+                             unsigned int              plastic_power_field = numbers::invalid_unsigned_int) const;
+
+  private:
+    RemeshParameters parameters;
+  };
+
+  /// Number of bodies (connected components through shared faces) of a mesh.
+  template <int dim>
+  unsigned int count_bodies(const SimplexMesh<dim> &mesh);
+} // namespace pfem_cut

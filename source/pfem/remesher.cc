@@ -1,0 +1,865 @@
+// PFEM mesh regeneration (Section 3, points 3–4; Sections 3.1, 3.2).
+// CGAL is used only in this translation unit (compile time).
+#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/pfem/remesher.h>
+
+#include <deal.II/base/exceptions.h>
+
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_cell_base_with_info_3.h>
+#include <CGAL/Triangulation_data_structure_2.h>
+#include <CGAL/Triangulation_data_structure_3.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+namespace pfem_cut
+{
+  // ------------------------------------------------------------------ parameters
+
+  void
+  RemeshParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Remeshing");
+    prm.declare_entry("Interval", "1", Patterns::Integer(0),
+                      "Remesh every this many steps (Section 3: every step). 0 = never.");
+    prm.declare_entry("Alpha", "1.3", Patterns::Double(),
+                      "α-shape factor: a simplex whose circumradius exceeds α·h (h = local mean "
+                      "nodal spacing) and that is connected to the outside is removed (Section 3.1). "
+                      "Regular simplices have R/h ≈ 0.6–0.7, so α must be ≥ 0.8.");
+    prm.declare_entry("Critical length factor", "0.25", Patterns::Double(),
+                      "One node of every edge shorter than this times h is removed (Section 3.1).");
+    prm.declare_entry("Sliver factor", "0.02", Patterns::Double(),
+                      "A simplex whose measure is below this times the regular simplex of edge h is a "
+                      "sliver: removed at the boundary, a node removed inside (Section 3.1).");
+    prm.declare_entry("Adaptive refinement", "false", Patterns::Bool(),
+                      "Insert/remove particles by equidistribution of plastic power (Section 3.2).");
+    prm.declare_entry("Refinement tolerance", "1", Patterns::Double(),
+                      "TOL: elements whose plastic power ∫σ_y ξ̇ dV exceeds it get a new particle "
+                      "[W; W/m in plane strain].");
+    prm.declare_entry("Coarsening factor", "0.01", Patterns::Double(),
+                      "An interior particle whose cells all have plastic power below this times TOL "
+                      "is removed (respecting Maximum element size).");
+    prm.declare_entry("Minimum element size", "0", Patterns::Double(),
+                      "No refinement of elements whose mean edge length is below this [m].");
+    prm.declare_entry("Maximum element size", "1e30", Patterns::Double(),
+                      "No coarsening that would make elements larger than this (mean edge) [m].");
+    prm.declare_entry("Insertion rule", "centroid", Patterns::Selection("centroid|circumcenter|longest edge"),
+                      "Where a refined element gets its particle. 'circumcenter' falls back to the "
+                      "centroid if the circumcentre lies outside the element; 'longest edge' inserts at "
+                      "the midpoint (on the surface for boundary edges, with the common tags).");
+    prm.declare_entry("Free surface id", "100", Patterns::Integer(0, 255),
+                      "Boundary id of new boundary faces whose vertices share no initial boundary id.");
+    prm.declare_entry("Maximum volume loss fraction", "0.01", Patterns::Double(),
+                      "The remesh (and the step) fails if the area/volume changes by more than this.");
+    prm.declare_entry("Minimum cells per body", "1", Patterns::Integer(1),
+                      "Bodies with fewer cells are dropped (counted as volume loss).");
+    prm.leave_subsection();
+  }
+
+  void
+  RemeshParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Remeshing");
+    interval               = prm.get_integer("Interval");
+    alpha                  = prm.get_double("Alpha");
+    critical_length_factor = prm.get_double("Critical length factor");
+    sliver_factor          = prm.get_double("Sliver factor");
+    adaptive_refinement    = prm.get_bool("Adaptive refinement");
+    refinement_tolerance   = prm.get_double("Refinement tolerance");
+    coarsening_factor      = prm.get_double("Coarsening factor");
+    min_element_size       = prm.get_double("Minimum element size");
+    max_element_size       = prm.get_double("Maximum element size");
+    const std::string rule = prm.get("Insertion rule");
+    insertion_rule         = rule == "circumcenter" ? InsertionRule::circumcenter :
+                             rule == "longest edge" ? InsertionRule::longest_edge :
+                                                      InsertionRule::centroid;
+    free_surface_id        = prm.get_integer("Free surface id");
+    max_measure_change     = prm.get_double("Maximum volume loss fraction");
+    min_cells_per_body     = prm.get_integer("Minimum cells per body");
+    prm.leave_subsection();
+    check();
+  }
+
+  void
+  RemeshParameters::check() const
+  {
+    const std::string s = "Remeshing/";
+    require_input(std::isfinite(alpha) && alpha >= 0.8, s + "Alpha",
+                  "= " + std::to_string(alpha) +
+                    " is too small to keep the block in one piece: even regular simplices have "
+                    "circumradius/h ≈ 0.6–0.7; use ≥ 0.8 (default 1.3)");
+    require_input(alpha <= 100, s + "Alpha", "= " + std::to_string(alpha) + " is too large to detect any boundary");
+    require_input(critical_length_factor >= 0 && critical_length_factor < 0.9, s + "Critical length factor",
+                  "must be in [0, 0.9)");
+    require_input(sliver_factor >= 0 && sliver_factor < 0.5, s + "Sliver factor", "must be in [0, 0.5)");
+    require_input(refinement_tolerance > 0, s + "Refinement tolerance", "TOL must be > 0");
+    require_input(coarsening_factor >= 0 && coarsening_factor < 1, s + "Coarsening factor", "must be in [0, 1)");
+    require_input(min_element_size >= 0, s + "Minimum element size", "must be ≥ 0");
+    require_input(max_element_size > min_element_size, s + "Maximum element size",
+                  "must exceed Minimum element size (" + std::to_string(min_element_size) + ")");
+    require_input(max_measure_change > 0 && max_measure_change < 1, s + "Maximum volume loss fraction",
+                  "must be in (0, 1)");
+  }
+
+  std::string
+  RemeshReport::summary() const
+  {
+    std::ostringstream o;
+    o << (success ? "remesh ok" : "remesh FAILED") << ": particles " << particles_in << " -> " << particles_out
+      << " (removed: short edge " << removed_short_edge << ", sliver " << removed_sliver << ", duplicate "
+      << removed_duplicate << ", isolated " << removed_isolated << ", coarsening " << removed_coarsening
+      << ", small body " << removed_small_body << "; inserted " << inserted << "), cells " << cells
+      << " (alpha removed " << alpha_removed_cells << "), bodies " << bodies << ", measure " << measure_before
+      << " -> " << measure_after << " (rel. change " << relative_change << "), " << seconds_total << " s";
+    if (!success)
+      o << ": " << message;
+    return o.str();
+  }
+
+  // ------------------------------------------------------------------ CGAL backends
+
+  namespace
+  {
+    using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+    /// Thin traits around CGAL's Delaunay triangulations, so that the
+    /// algorithm below is written once for dim = 2, 3. Cells are exported as
+    /// particle ids plus the index of the neighbour opposite each vertex
+    /// (−1: outside the convex hull), CGAL's convention in both dimensions.
+    template <int dim>
+    class Delaunay;
+
+    template <>
+    class Delaunay<2>
+    {
+      using Vb  = CGAL::Triangulation_vertex_base_with_info_2<unsigned int, Kernel>;
+      using Fb  = CGAL::Triangulation_face_base_with_info_2<int, Kernel>;
+      using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+      using DT  = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
+      DT                             dt;
+      std::vector<DT::Vertex_handle> handle;
+
+    public:
+      void
+      insert(const std::vector<Point<2>> &x, unsigned int first_id)
+      {
+        std::vector<std::pair<Kernel::Point_2, unsigned int>> p(x.size());
+        for (unsigned int i = 0; i < x.size(); ++i)
+          p[i] = {Kernel::Point_2(x[i][0], x[i][1]), first_id + i};
+        // Range insertion: CGAL sorts spatially (Hilbert, fixed-seed
+        // shuffle), so the result depends on the input only.
+        dt.insert(p.begin(), p.end());
+        handle.assign(first_id + x.size(), DT::Vertex_handle());
+        for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+          handle[v->info()] = v;
+      }
+      bool has(unsigned int id) const { return handle[id] != DT::Vertex_handle(); }
+      void
+      remove(unsigned int id)
+      {
+        dt.remove(handle[id]);
+        handle[id] = DT::Vertex_handle();
+      }
+      void
+      extract(std::vector<std::array<unsigned int, 3>> &cells, std::vector<std::array<int, 3>> &nbr)
+      {
+        int k = 0;
+        for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f)
+          f->info() = k++;
+        cells.resize(k);
+        nbr.resize(k);
+        k = 0;
+        for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f, ++k)
+          for (int i = 0; i < 3; ++i)
+            {
+              cells[k][i] = f->vertex(i)->info();
+              const auto n = f->neighbor(i);
+              nbr[k][i]    = dt.is_infinite(n) ? -1 : n->info();
+            }
+      }
+    };
+
+    template <>
+    class Delaunay<3>
+    {
+      using Vb  = CGAL::Triangulation_vertex_base_with_info_3<unsigned int, Kernel>;
+      using Cb  = CGAL::Triangulation_cell_base_with_info_3<int, Kernel, CGAL::Delaunay_triangulation_cell_base_3<Kernel>>;
+      using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+      using DT  = CGAL::Delaunay_triangulation_3<Kernel, Tds>;
+      DT                             dt;
+      std::vector<DT::Vertex_handle> handle;
+
+    public:
+      void
+      insert(const std::vector<Point<3>> &x, unsigned int first_id)
+      {
+        std::vector<std::pair<Kernel::Point_3, unsigned int>> p(x.size());
+        for (unsigned int i = 0; i < x.size(); ++i)
+          p[i] = {Kernel::Point_3(x[i][0], x[i][1], x[i][2]), first_id + i};
+        dt.insert(p.begin(), p.end());
+        handle.assign(first_id + x.size(), DT::Vertex_handle());
+        for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+          handle[v->info()] = v;
+      }
+      bool has(unsigned int id) const { return handle[id] != DT::Vertex_handle(); }
+      void
+      remove(unsigned int id)
+      {
+        dt.remove(handle[id]);
+        handle[id] = DT::Vertex_handle();
+      }
+      void
+      extract(std::vector<std::array<unsigned int, 4>> &cells, std::vector<std::array<int, 4>> &nbr)
+      {
+        if (dt.dimension() < 3)
+          {
+            cells.clear();
+            nbr.clear();
+            return;
+          }
+        int k = 0;
+        for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c)
+          c->info() = k++;
+        cells.resize(k);
+        nbr.resize(k);
+        k = 0;
+        for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c, ++k)
+          for (int i = 0; i < 4; ++i)
+            {
+              cells[k][i] = c->vertex(i)->info();
+              const auto n = c->neighbor(i);
+              nbr[k][i]    = dt.is_infinite(n) ? -1 : n->info();
+            }
+      }
+    };
+
+    // ---------------------------------------------------------------- geometry
+
+    template <int dim>
+    using Simplex = std::array<Point<dim>, dim + 1>;
+
+    template <int dim>
+    double
+    signed_measure(const Simplex<dim> &x)
+    {
+      if constexpr (dim == 2)
+        return 0.5 * ((x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]));
+      else
+        return scalar_product(x[1] - x[0], cross_product_3d(x[2] - x[0], x[3] - x[0])) / 6.0;
+    }
+
+    /// Circumcentre relative to x[0]; infinite for a flat simplex.
+    template <int dim>
+    Tensor<1, dim>
+    circumcenter_offset(const Simplex<dim> &x)
+    {
+      Tensor<1, dim> r;
+      if constexpr (dim == 2)
+        {
+          const Tensor<1, 2> a = x[1] - x[0], b = x[2] - x[0];
+          const double       d = 2.0 * (a[0] * b[1] - a[1] * b[0]);
+          if (d == 0)
+            {
+              for (unsigned int d2 = 0; d2 < dim; ++d2)
+                r[d2] = std::numeric_limits<double>::infinity();
+              return r;
+            }
+          r[0] = (b[1] * a.norm_square() - a[1] * b.norm_square()) / d;
+          r[1] = (a[0] * b.norm_square() - b[0] * a.norm_square()) / d;
+        }
+      else
+        {
+          const Tensor<1, 3> a = x[1] - x[0], b = x[2] - x[0], c = x[3] - x[0];
+          const double       d = 2.0 * scalar_product(a, cross_product_3d(b, c));
+          if (d == 0)
+            {
+              for (unsigned int d2 = 0; d2 < dim; ++d2)
+                r[d2] = std::numeric_limits<double>::infinity();
+              return r;
+            }
+          r = (a.norm_square() * cross_product_3d(b, c) + b.norm_square() * cross_product_3d(c, a) +
+               c.norm_square() * cross_product_3d(a, b)) /
+              d;
+        }
+      return r;
+    }
+
+    /// Measure of the regular simplex with edge h: the reference of the
+    /// sliver test (Section 3.1, "a fraction of the mean").
+    template <int dim>
+    double
+    regular_measure(double h)
+    {
+      return dim == 2 ? std::sqrt(3.0) / 4.0 * h * h : h * h * h / (6.0 * std::sqrt(2.0));
+    }
+
+    template <int dim>
+    constexpr std::array<std::array<unsigned int, 2>, dim *(dim + 1) / 2>
+    edges()
+    {
+      if constexpr (dim == 2)
+        return {{{{0, 1}}, {{1, 2}}, {{0, 2}}}};
+      else
+        return {{{{0, 1}}, {{0, 2}}, {{0, 3}}, {{1, 2}}, {{1, 3}}, {{2, 3}}}};
+    }
+
+    /// Barycentric coordinates of p in x.
+    template <int dim>
+    std::array<double, dim + 1>
+    barycentric(const Simplex<dim> &x, const Point<dim> &p)
+    {
+      const double                m = signed_measure<dim>(x);
+      std::array<double, dim + 1> l;
+      for (unsigned int i = 0; i <= dim; ++i)
+        {
+          Simplex<dim> y = x;
+          y[i]           = p;
+          l[i]           = signed_measure<dim>(y) / m;
+        }
+      return l;
+    }
+
+    inline double
+    seconds_since(const std::chrono::steady_clock::time_point &t0)
+    {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  } // namespace
+
+  // ------------------------------------------------------------------ Remesher
+
+  template <int dim>
+  Remesher<dim>::Remesher(const RemeshParameters &parameters)
+    : parameters(parameters)
+  {
+    parameters.check();
+  }
+
+  template <int dim>
+  RemeshResult<dim>
+  Remesher<dim>::remesh(const ParticleCloud<dim> &input,
+                        double                    measure_before,
+                        unsigned int              bodies_before,
+                        unsigned int              plastic_power_field) const
+  {
+    using Cell          = std::array<unsigned int, dim + 1>;
+    const auto  t_start = std::chrono::steady_clock::now();
+    const auto &P       = parameters;
+
+    RemeshResult<dim> result;
+    RemeshReport     &rep = result.report;
+    rep.particles_in      = input.size();
+    rep.measure_before    = measure_before;
+
+    // Working copy of the particles; inserted particles are appended.
+    ParticleCloud<dim> work = input;
+    work.boundary_tags.resize(work.size(), 0);
+    const unsigned int nf = work.n_fields();
+
+    // 3. Delaunay of all particles (Section 3, point 4).
+    auto       t0 = std::chrono::steady_clock::now();
+    Delaunay<dim> dt;
+    dt.insert(work.positions, 0);
+    rep.seconds_delaunay += seconds_since(t0);
+    std::vector<char> alive(work.size());
+    for (unsigned int p = 0; p < work.size(); ++p)
+      {
+        alive[p] = dt.has(p);
+        rep.removed_duplicate += !alive[p];
+      }
+
+    // Per-pass arrays, reused (no allocation per element in the loops).
+    std::vector<Cell>                    cells;
+    std::vector<std::array<int, dim + 1>> nbr;
+    std::vector<double> measure, mean_edge, radius, cell_h, hp;
+    std::vector<char>   keep, on_boundary, removed_now;
+    std::vector<int>    queue;
+
+    const double inf = std::numeric_limits<double>::infinity();
+
+    // α-shape (Section 3.1): classifies the Delaunay simplices.
+    //  - h_p (local mean nodal spacing at particle p) = the smallest mean edge
+    //    length of the simplices around p. The mean edge length of a simplex
+    //    follows anisotropic stretching; taking the smallest around p ignores
+    //    the long simplices that span a gap or a concavity, which would
+    //    otherwise inflate h right where the α-shape must cut.
+    //  - h_K = mean of h_p over the vertices of K.
+    //  - K is removed if R_K > α h_K, or if it is a sliver (measure below the
+    //    sliver factor times the regular simplex of edge h_K), *and* it is
+    //    connected to the outside through removed simplices (flood fill from
+    //    the convex hull): the α-shape cuts the boundary in from outside and
+    //    never opens spurious voids inside the material.
+    auto classify = [&]() {
+      const auto t = std::chrono::steady_clock::now();
+      dt.extract(cells, nbr);
+      rep.seconds_delaunay += seconds_since(t);
+      const auto         ta = std::chrono::steady_clock::now();
+      const unsigned int nc = cells.size();
+      measure.resize(nc);
+      mean_edge.resize(nc);
+      radius.resize(nc);
+      cell_h.resize(nc);
+      hp.assign(work.size(), inf);
+      Simplex<dim> x;
+      for (unsigned int c = 0; c < nc; ++c)
+        {
+          for (unsigned int v = 0; v <= dim; ++v)
+            x[v] = work.positions[cells[c][v]];
+          measure[c] = std::abs(signed_measure<dim>(x));
+          double l   = 0;
+          for (const auto &e : edges<dim>())
+            l += x[e[0]].distance(x[e[1]]);
+          mean_edge[c] = l / edges<dim>().size();
+          radius[c]    = circumcenter_offset<dim>(x).norm();
+          for (const unsigned int v : cells[c])
+            hp[v] = std::min(hp[v], mean_edge[c]);
+        }
+      for (unsigned int c = 0; c < nc; ++c)
+        {
+          double h = 0;
+          for (const unsigned int v : cells[c])
+            h += hp[v];
+          cell_h[c] = h / (dim + 1);
+        }
+      auto fails = [&](unsigned int c) {
+        return !(radius[c] <= P.alpha * cell_h[c]) || measure[c] < P.sliver_factor * regular_measure<dim>(cell_h[c]);
+      };
+      keep.assign(nc, 1);
+      queue.clear();
+      for (unsigned int c = 0; c < nc; ++c)
+        for (unsigned int i = 0; i <= dim; ++i)
+          if (nbr[c][i] < 0 && keep[c] && fails(c))
+            {
+              keep[c] = 0;
+              queue.push_back(c);
+            }
+      for (std::size_t k = 0; k < queue.size(); ++k)
+        for (const int n : nbr[queue[k]])
+          if (n >= 0 && keep[n] && fails(n))
+            {
+              keep[n] = 0;
+              queue.push_back(n);
+            }
+      rep.alpha_removed_cells = queue.size();
+      // Boundary particles: vertices of faces between a kept simplex and a
+      // removed one or the outside.
+      on_boundary.assign(work.size(), 0);
+      for (unsigned int c = 0; c < nc; ++c)
+        if (keep[c])
+          for (unsigned int i = 0; i <= dim; ++i)
+            if (nbr[c][i] < 0 || !keep[nbr[c][i]])
+              for (unsigned int v = 0; v <= dim; ++v)
+                if (v != i)
+                  on_boundary[cells[c][v]] = 1;
+      rep.seconds_alpha += seconds_since(ta);
+    };
+
+    // How much a particle is worth keeping: interior untagged < boundary
+    // untagged < tagged (initial boundary, carries Dirichlet ids) < corners.
+    auto protection = [&](unsigned int p) {
+      return 2 * __builtin_popcountll(work.boundary_tags[p]) + (on_boundary[p] ? 1 : 0);
+    };
+    // Of two/several candidates the least protected goes; ties: the newest
+    // (largest index), so that inserted particles go before original ones.
+    auto pick_victim = [&](const unsigned int *v, unsigned int n) {
+      unsigned int best = v[0];
+      for (unsigned int k = 1; k < n; ++k)
+        if (protection(v[k]) < protection(best) || (protection(v[k]) == protection(best) && v[k] > best))
+          best = v[k];
+      return best;
+    };
+    const int corner_protection = 4; // two or more tags: a corner, never removed
+
+    // Quality control (Section 3.1): remove one node of every too short edge
+    // and of every interior sliver, update the Delaunay triangulation locally
+    // (CGAL vertex removal), repeat until clean.
+    auto quality_loop = [&]() {
+      for (unsigned int iteration = 0; iteration < P.max_quality_iterations; ++iteration)
+        {
+          classify();
+          ++rep.quality_iterations;
+          removed_now.assign(work.size(), 0);
+          std::vector<unsigned int> victims;
+          for (unsigned int c = 0; c < cells.size(); ++c)
+            if (keep[c])
+              for (const auto &e : edges<dim>())
+                {
+                  const unsigned int a = cells[c][e[0]], b = cells[c][e[1]];
+                  if (removed_now[a] || removed_now[b])
+                    continue;
+                  const double l = work.positions[a].distance(work.positions[b]);
+                  if (l < P.critical_length_factor * 0.5 * (hp[a] + hp[b]))
+                    {
+                      const unsigned int pair[2] = {a, b};
+                      const unsigned int v       = pick_victim(pair, 2);
+                      if (protection(v) >= corner_protection)
+                        continue;
+                      removed_now[v] = 1;
+                      victims.push_back(v);
+                      ++rep.removed_short_edge;
+                    }
+                }
+          for (unsigned int c = 0; c < cells.size(); ++c)
+            if (keep[c] && measure[c] < P.sliver_factor * regular_measure<dim>(cell_h[c]))
+              {
+                bool touched = false;
+                for (const unsigned int v : cells[c])
+                  touched |= bool(removed_now[v]);
+                if (touched)
+                  continue;
+                const unsigned int v = pick_victim(cells[c].data(), dim + 1);
+                if (protection(v) >= corner_protection)
+                  continue;
+                removed_now[v] = 1;
+                victims.push_back(v);
+                ++rep.removed_sliver;
+              }
+          if (victims.empty())
+            return;
+          const auto t = std::chrono::steady_clock::now();
+          for (const unsigned int v : victims)
+            {
+              dt.remove(v);
+              alive[v] = 0;
+            }
+          rep.seconds_delaunay += seconds_since(t);
+        }
+      classify(); // leave a classification of the final triangulation
+    };
+
+    quality_loop();
+
+    // Refinement and coarsening by equidistribution of the plastic power
+    // (Section 3.2): P_K = ∫_K σ_y ξ̇ dV with the P1 nodal density.
+    if (P.adaptive_refinement && plastic_power_field < nf && !cells.empty())
+      {
+        const unsigned int    nc = cells.size();
+        std::vector<double>   power(nc);
+        for (unsigned int c = 0; c < nc; ++c)
+          {
+            double s = 0;
+            for (const unsigned int v : cells[c])
+              s += work.field(v, plastic_power_field);
+            power[c] = measure[c] * s / (dim + 1);
+          }
+
+        // Boundary edges (sorted keys), for the longest-edge rule.
+        using Edge = std::pair<unsigned int, unsigned int>;
+        std::vector<Edge> boundary_edges;
+        if (P.insertion_rule == RemeshParameters::InsertionRule::longest_edge)
+          for (unsigned int c = 0; c < nc; ++c)
+            if (keep[c])
+              for (unsigned int i = 0; i <= dim; ++i)
+                if (nbr[c][i] < 0 || !keep[nbr[c][i]])
+                  for (const auto &e : edges<dim>())
+                    if (e[0] != i && e[1] != i)
+                      boundary_edges.emplace_back(std::min(cells[c][e[0]], cells[c][e[1]]),
+                                                  std::max(cells[c][e[0]], cells[c][e[1]]));
+        std::sort(boundary_edges.begin(), boundary_edges.end());
+        boundary_edges.erase(std::unique(boundary_edges.begin(), boundary_edges.end()), boundary_edges.end());
+
+        std::vector<Point<dim>>    new_points;
+        std::vector<std::uint64_t> new_tags;
+        std::vector<double>        new_values;
+        std::vector<Edge>          split_edges;
+        std::vector<double>        vals(nf);
+        Simplex<dim>               x;
+        for (unsigned int c = 0; c < nc; ++c)
+          {
+            if (!keep[c] || !(power[c] > P.refinement_tolerance) || !(mean_edge[c] > P.min_element_size))
+              continue;
+            for (unsigned int v = 0; v <= dim; ++v)
+              x[v] = work.positions[cells[c][v]];
+            std::array<double, dim + 1> w;
+            w.fill(1.0 / (dim + 1));
+            Point<dim>    p;
+            std::uint64_t tags = 0;
+            if (P.insertion_rule == RemeshParameters::InsertionRule::longest_edge)
+              {
+                unsigned int best = 0;
+                double       lmax = -1;
+                for (unsigned int k = 0; k < edges<dim>().size(); ++k)
+                  {
+                    const double l = x[edges<dim>()[k][0]].distance(x[edges<dim>()[k][1]]);
+                    if (l > lmax)
+                      lmax = l, best = k;
+                  }
+                const unsigned int a = cells[c][edges<dim>()[best][0]], b = cells[c][edges<dim>()[best][1]];
+                const Edge         key(std::min(a, b), std::max(a, b));
+                split_edges.push_back(key);
+                continue; // handled below, once per edge
+              }
+            if (P.insertion_rule == RemeshParameters::InsertionRule::circumcenter)
+              {
+                const Point<dim> cc = x[0] + circumcenter_offset<dim>(x);
+                const auto       l  = barycentric<dim>(x, cc);
+                if (*std::min_element(l.begin(), l.end()) >= 0)
+                  w = l;
+              }
+            for (unsigned int v = 0; v <= dim; ++v)
+              p += w[v] * x[v];
+            std::fill(vals.begin(), vals.end(), 0.0);
+            for (unsigned int v = 0; v <= dim; ++v)
+              for (unsigned int f = 0; f < nf; ++f)
+                vals[f] += w[v] * work.field(cells[c][v], f);
+            new_points.push_back(p);
+            new_tags.push_back(tags);
+            new_values.insert(new_values.end(), vals.begin(), vals.end());
+          }
+        std::sort(split_edges.begin(), split_edges.end());
+        split_edges.erase(std::unique(split_edges.begin(), split_edges.end()), split_edges.end());
+        for (const auto &[a, b] : split_edges)
+          {
+            new_points.push_back(Point<dim>(0.5 * (work.positions[a] + work.positions[b])));
+            // On the surface for a boundary edge: the new particle inherits
+            // the tags both ends share, so the boundary ids stay put.
+            new_tags.push_back(std::binary_search(boundary_edges.begin(), boundary_edges.end(), Edge(a, b)) ?
+                                 (work.boundary_tags[a] & work.boundary_tags[b]) :
+                                 0);
+            for (unsigned int f = 0; f < nf; ++f)
+              new_values.push_back(0.5 * (work.field(a, f) + work.field(b, f)));
+          }
+
+        // Coarsening: an interior, untagged particle all of whose simplices
+        // carry P_K < factor·TOL and are small enough that merging them
+        // (size ~ doubles) stays below the maximum size. Independent set: no
+        // two neighbours go in the same pass.
+        std::vector<unsigned int> coarsen;
+        if (P.coarsening_factor > 0)
+          {
+            const unsigned int        n = work.size();
+            std::vector<unsigned int> start(n + 1, 0), patch;
+            for (unsigned int c = 0; c < nc; ++c)
+              if (keep[c])
+                for (const unsigned int v : cells[c])
+                  ++start[v + 1];
+            for (unsigned int v = 0; v < n; ++v)
+              start[v + 1] += start[v];
+            patch.resize(start[n]);
+            std::vector<unsigned int> fill(start.begin(), start.end() - 1);
+            for (unsigned int c = 0; c < nc; ++c)
+              if (keep[c])
+                for (const unsigned int v : cells[c])
+                  patch[fill[v]++] = c;
+            std::vector<char> locked(n, 0);
+            for (unsigned int c = 0; c < nc; ++c)
+              if (keep[c] && power[c] > P.refinement_tolerance)
+                for (const unsigned int v : cells[c])
+                  locked[v] = 1;
+            for (unsigned int v = 0; v < n; ++v)
+              {
+                if (!alive[v] || locked[v] || on_boundary[v] || work.boundary_tags[v] != 0 ||
+                    start[v] == start[v + 1])
+                  continue;
+                bool ok = true;
+                for (unsigned int k = start[v]; k < start[v + 1] && ok; ++k)
+                  ok = power[patch[k]] < P.coarsening_factor * P.refinement_tolerance &&
+                       2.0 * mean_edge[patch[k]] <= P.max_element_size;
+                if (!ok)
+                  continue;
+                coarsen.push_back(v);
+                for (unsigned int k = start[v]; k < start[v + 1]; ++k)
+                  for (const unsigned int u : cells[patch[k]])
+                    locked[u] = 1;
+              }
+          }
+
+        if (!new_points.empty() || !coarsen.empty())
+          {
+            const auto t = std::chrono::steady_clock::now();
+            for (const unsigned int v : coarsen)
+              {
+                dt.remove(v);
+                alive[v] = 0;
+              }
+            rep.removed_coarsening = coarsen.size();
+            const unsigned int first = work.size();
+            for (unsigned int k = 0; k < new_points.size(); ++k)
+              work.add_particle(new_points[k], new_tags[k], new_values.data() + std::size_t(k) * nf);
+            dt.insert(new_points, first);
+            alive.resize(work.size(), 0);
+            for (unsigned int p = first; p < work.size(); ++p)
+              {
+                alive[p] = dt.has(p);
+                rep.removed_duplicate += !alive[p];
+              }
+            rep.inserted = work.size() - first;
+            rep.seconds_delaunay += seconds_since(t);
+            quality_loop();
+          }
+      }
+
+    // Bodies: connected components of the kept simplices through faces; they
+    // detect a chip that separates (Section 3.1).
+    const unsigned int        nc = cells.size();
+    std::vector<unsigned int> body(nc, numbers::invalid_unsigned_int);
+    std::vector<unsigned int> body_size;
+    for (unsigned int c0 = 0; c0 < nc; ++c0)
+      if (keep[c0] && body[c0] == numbers::invalid_unsigned_int)
+        {
+          const unsigned int b = body_size.size();
+          queue.assign(1, c0);
+          body[c0] = b;
+          for (std::size_t k = 0; k < queue.size(); ++k)
+            for (const int n : nbr[queue[k]])
+              if (n >= 0 && keep[n] && body[n] == numbers::invalid_unsigned_int)
+                {
+                  body[n] = b;
+                  queue.push_back(n);
+                }
+          body_size.push_back(queue.size());
+        }
+    // Drop bodies that are too small; renumber the rest.
+    std::vector<unsigned int> body_id(body_size.size(), numbers::invalid_unsigned_int);
+    unsigned int              n_bodies = 0;
+    for (unsigned int b = 0; b < body_size.size(); ++b)
+      if (body_size[b] >= P.min_cells_per_body)
+        body_id[b] = n_bodies++;
+    std::vector<char> used(work.size(), 0), in_dropped_body(work.size(), 0);
+    for (unsigned int c = 0; c < nc; ++c)
+      if (keep[c])
+        {
+          if (body_id[body[c]] == numbers::invalid_unsigned_int)
+            {
+              keep[c] = 0;
+              for (const unsigned int v : cells[c])
+                in_dropped_body[v] = 1;
+              continue;
+            }
+          for (const unsigned int v : cells[c])
+            used[v] = 1;
+        }
+    rep.bodies = n_bodies;
+
+    // New cloud: survivors in their old order, then the inserted particles.
+    std::vector<unsigned int> new_index(work.size(), numbers::invalid_unsigned_int);
+    ParticleCloud<dim>       &out = result.cloud;
+    out                            = ParticleCloud<dim>(work.field_names());
+    for (unsigned int p = 0; p < work.size(); ++p)
+      if (used[p])
+        {
+          new_index[p] = out.add_particle(work.positions[p], work.boundary_tags[p], work.fields_of(p));
+          result.source.push_back(p < input.size() ? p : numbers::invalid_unsigned_int);
+        }
+      else if (alive[p])
+        {
+          // In no kept simplex: isolated by the α-shape, or in a dropped body.
+          if (in_dropped_body[p])
+            ++rep.removed_small_body;
+          else
+            ++rep.removed_isolated;
+        }
+    rep.particles_out = out.size();
+
+    SimplexMesh<dim> &mesh = result.mesh;
+    mesh.vertices          = out.positions;
+    mesh.cells.reserve(nc);
+    result.cell_body.reserve(nc);
+    for (unsigned int c = 0; c < nc; ++c)
+      if (keep[c])
+        {
+          Cell cell;
+          for (unsigned int v = 0; v <= dim; ++v)
+            cell[v] = new_index[cells[c][v]];
+          mesh.cells.push_back(cell);
+          result.cell_body.push_back(body_id[body[c]]);
+        }
+    mesh.orient_positively();
+    mesh.boundary_faces = boundary_faces_of(mesh);
+    for (auto &face : mesh.boundary_faces)
+      {
+        std::uint64_t common = ~std::uint64_t(0);
+        for (const unsigned int v : face.vertices)
+          common &= out.boundary_tags[v];
+        face.id = face_boundary_id(common, P.free_surface_id);
+      }
+    rep.cells          = mesh.cells.size();
+    rep.boundary_faces = mesh.boundary_faces.size();
+    rep.delaunay_cells = nc;
+
+    // Checks: never let an empty, inverted or zero-measure mesh through, and
+    // never run on silently after losing material.
+    rep.measure_after    = 0;
+    rep.min_cell_measure = inf;
+    for (unsigned int c = 0; c < mesh.cells.size(); ++c)
+      {
+        const double m = mesh.cell_measure(c);
+        rep.measure_after += m;
+        rep.min_cell_measure = std::min(rep.min_cell_measure, m);
+      }
+    std::ostringstream why;
+    if (mesh.cells.empty())
+      why << "no simplex left (all particles collinear/coplanar, or Remeshing/Alpha too small)";
+    else if (!(rep.min_cell_measure > 0))
+      why << "a cell of measure " << rep.min_cell_measure << " would reach deal.II";
+    if (measure_before > 0)
+      {
+        rep.relative_change = rep.measure_after / measure_before - 1.0;
+        if (why.str().empty() && !(std::abs(rep.relative_change) <= P.max_measure_change))
+          why << "the area/volume changed by " << 100 * rep.relative_change << "% (" << measure_before << " -> "
+              << rep.measure_after << "), more than Remeshing/Maximum volume loss fraction = "
+              << P.max_measure_change << "; Remeshing/Alpha (" << P.alpha << ") may be too small";
+      }
+    if (why.str().empty() && bodies_before > 0 && n_bodies < bodies_before)
+      why << "a body was lost: " << bodies_before << " before, " << n_bodies << " after";
+    rep.success = why.str().empty();
+    rep.message = why.str();
+    rep.seconds_total = seconds_since(t_start);
+    return result;
+  }
+
+  template <int dim>
+  unsigned int
+  count_bodies(const SimplexMesh<dim> &mesh)
+  {
+    // Union–find over cells, joined through shared faces (sorted face keys).
+    const unsigned int nc = mesh.cells.size();
+    std::vector<unsigned int> parent(nc);
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](unsigned int a) {
+      while (parent[a] != a)
+        a = parent[a] = parent[parent[a]];
+      return a;
+    };
+    std::vector<std::pair<std::array<unsigned int, dim>, unsigned int>> faces;
+    faces.reserve(std::size_t(nc) * (dim + 1));
+    for (unsigned int c = 0; c < nc; ++c)
+      for (unsigned int skip = 0; skip <= dim; ++skip)
+        {
+          std::array<unsigned int, dim> f;
+          unsigned int                  k = 0;
+          for (unsigned int v = 0; v <= dim; ++v)
+            if (v != skip)
+              f[k++] = mesh.cells[c][v];
+          std::sort(f.begin(), f.end());
+          faces.emplace_back(f, c);
+        }
+    std::sort(faces.begin(), faces.end());
+    for (std::size_t i = 0; i + 1 < faces.size(); ++i)
+      if (faces[i].first == faces[i + 1].first)
+        parent[find(faces[i].second)] = find(faces[i + 1].second);
+    unsigned int n = 0;
+    for (unsigned int c = 0; c < nc; ++c)
+      n += (find(c) == c);
+    return n;
+  }
+
+  template class Remesher<2>;
+  template class Remesher<3>;
+  template struct RemeshResult<2>;
+  template struct RemeshResult<3>;
+  template unsigned int count_bodies(const SimplexMesh<2> &);
+  template unsigned int count_bodies(const SimplexMesh<3> &);
+} // namespace pfem_cut
