@@ -13,6 +13,9 @@
 #include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/lac/trilinos_vector.h>
 
+#include <Epetra_CrsMatrix.h>
+#include <Epetra_Vector.h>
+
 #include <cmath>
 #include <sstream>
 
@@ -436,6 +439,20 @@ namespace pfem_cut
     TrilinosWrappers::MPI::Vector x(all, MPI_COMM_SELF), b(all, MPI_COMM_SELF);
     b = residual;
     b *= -1.0;
+
+    // Symmetric diagonal scaling D^{-1/2} K D^{-1/2}: the u rows scale like
+    // μ h^{dim-2}, the p rows like h^dim/κ, some 25 orders of magnitude apart,
+    // which costs a direct solver digits and Newton its quadratic rate.
+    Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
+    Epetra_Vector     scaling(A.RowMap());
+    A.ExtractDiagonalCopy(scaling);
+    for (int i = 0; i < scaling.MyLength(); ++i)
+      scaling[i] = scaling[i] != 0.0 ? 1.0 / std::sqrt(std::abs(scaling[i])) : 1.0;
+    A.LeftScale(scaling);
+    A.RightScale(scaling);
+    Epetra_Vector &bv = *b.trilinos_vector()(0);
+    bv.Multiply(1.0, scaling, bv, 0.0);
+
     if (parameters.linear_solver == "direct")
       {
         SolverControl                  control(1, 0);
@@ -453,6 +470,13 @@ namespace pfem_cut
           control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
         gmres.solve(matrix, x, b, ilu);
       }
+    Epetra_Vector &xv = *x.trilinos_vector()(0);
+    xv.Multiply(1.0, scaling, xv, 0.0);
+    // Undo the scaling: the matrix is reassembled anyway, but keep it true.
+    for (int i = 0; i < scaling.MyLength(); ++i)
+      scaling[i] = 1.0 / scaling[i];
+    A.LeftScale(scaling);
+    A.RightScale(scaling);
     du = x;
     constraints.distribute(du);
     solve_seconds += timer.wall_time();
@@ -522,6 +546,53 @@ namespace pfem_cut
       << report.residuals.back() << ", tolerance " << parameters.residual_tolerance << ")";
     report.failure = s.str();
     return report;
+  }
+
+  template <int dim>
+  double
+  MixedMechanics<dim>::tangent_check(double t_n, double dt, const MechanicalBoundaryConditions<dim> &bc,
+                                     const NodalContribution<dim> *contact, double eps)
+  {
+    std::string failure;
+    assemble(bc, contact, t_n, dt, true, failure);
+    dealii::Vector<double> v(solution.size()), Kv(solution.size()), rp, rm;
+    for (unsigned int i = 0; i < v.size(); ++i)
+      v(i) = std::sin(1.0 + 7.3 * i);
+    // Scale so that displacement and pressure parts are comparable.
+    double umax = 0, pmax = 0;
+    for (const auto &vd : vertex_to_dof)
+      {
+        for (unsigned int d = 0; d < dim; ++d)
+          umax = std::max(umax, std::abs(solution(vd[d])));
+        pmax = std::max(pmax, std::abs(solution(vd[dim])));
+      }
+    for (const auto &vd : vertex_to_dof)
+      {
+        for (unsigned int d = 0; d < dim; ++d)
+          v(vd[d]) *= std::max(umax, 1e-9);
+        v(vd[dim]) *= std::max(pmax, 1.0);
+      }
+    constraints.set_zero(v);
+    TrilinosWrappers::MPI::Vector tv(complete_index_set(v.size()), MPI_COMM_SELF), tKv(tv);
+    tv = v;
+    matrix.vmult(tKv, tv);
+    Kv = tKv;
+    const dealii::Vector<double> x0 = solution;
+    solution.add(eps, v);
+    assemble(bc, contact, t_n, dt, false, failure);
+    rp = residual;
+    solution = x0;
+    solution.add(-eps, v);
+    assemble(bc, contact, t_n, dt, false, failure);
+    rm       = residual;
+    solution = x0;
+    dealii::Vector<double> fd = rp;
+    fd -= rm;
+    fd /= 2 * eps;
+    constraints.set_zero(fd);
+    constraints.set_zero(Kv);
+    fd -= Kv;
+    return fd.l2_norm() / Kv.l2_norm();
   }
 
   template <int dim>

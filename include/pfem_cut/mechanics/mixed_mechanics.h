@@ -119,6 +119,15 @@ namespace pfem_cut
     NewtonReport solve_step(double t_n, double dt, const MechanicalBoundaryConditions<dim> &bc,
                             const NodalContribution<dim> *contact = nullptr);
 
+    /**
+     * Verifies the assembled tangent: relative difference between K·v and the
+     * central difference (R(x+εv) − R(x−εv))/2ε along a pseudo-random
+     * direction v, at the current iterate (e.g. after a solve_step() with a
+     * small iteration limit). For tests; changes only the trial state.
+     */
+    double tangent_check(double t_n, double dt, const MechanicalBoundaryConditions<dim> &bc,
+                         const NodalContribution<dim> *contact, double eps);
+
     /// Commits the converged step: states, pressure, and moves the mesh.
     void commit();
 
