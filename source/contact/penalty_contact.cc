@@ -1,6 +1,8 @@
 #include <pfem_cut/contact/penalty_contact.h>
 #include <pfem_cut/core/input_error.h>
 
+#include <deal.II/base/symmetric_tensor.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
