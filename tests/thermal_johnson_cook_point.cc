@@ -91,7 +91,7 @@ main(int argc, char **argv)
   };
 
   std::printf("== 1. flow stress vs the Johnson-Cook formula (rel. tol 1e-10)\n");
-  for (const auto *c : {&table4, &m_half})
+  for (const JohnsonCookHardening::Constants *c : {&table4, static_cast<const JohnsonCookHardening::Constants *>(&m_half)})
     {
       const JohnsonCookHardening jc(*c);
       for (const Case &k : cases)
@@ -119,7 +119,7 @@ main(int argc, char **argv)
   }
 
   std::printf("== 2. partial derivatives vs central differences (rel. tol 1e-6)\n");
-  for (const auto *c : {&table4, &m_half})
+  for (const JohnsonCookHardening::Constants *c : {&table4, static_cast<const JohnsonCookHardening::Constants *>(&m_half)})
     {
       const JohnsonCookHardening jc(*c);
       for (const Case &k : cases)

@@ -100,7 +100,7 @@ namespace pfem_cut
   template <int dim>
   double
   HeatEquation<dim>::assemble(double dt, const std::vector<double> &source, const std::vector<double> *jacobian,
-                              bool with_matrix, double &heat_generated, double &heat_lost)
+                              bool with_matrix, double &heat_generated, double &heat_lost, double &round_off)
   {
     const unsigned int nq  = quadrature.size();
     const unsigned int dpc = fe.n_dofs_per_cell();
@@ -112,7 +112,7 @@ namespace pfem_cut
     std::vector<types::global_dof_index> dofs(dpc);
     std::vector<double>                  N(dpc), th(dpc), th_old(dpc);
     std::vector<Tensor<1, dim>>          G(dpc);
-    dealii::Vector<double>               scale(dof_handler.n_dofs());
+    dealii::Vector<double>               scale(dof_handler.n_dofs()), level(dof_handler.n_dofs());
 
     const bool   lumped = parameters.lumped_capacity;
     const double inv_dt = 1.0 / dt;
@@ -133,6 +133,7 @@ namespace pfem_cut
         cell_matrix = 0;
         cell_rhs    = 0;
         cell_scale  = 0;
+        double cell_level[dim + 1] = {};
         const unsigned int c0 = cell->active_cell_index() * nq;
 
         for (unsigned int q = 0; q < nq; ++q)
@@ -168,6 +169,7 @@ namespace pfem_cut
                 const double src  = N[i] * D * w0;
                 cell_rhs(i) += cap + cond - src;
                 cell_scale(i) += std::abs(cap) + std::abs(cond) + std::abs(src);
+                cell_level[i] += N[i] * c * std::abs(t) * inv_dt * w0;
                 if (!with_matrix)
                   continue;
                 for (unsigned int j = 0; j < dpc; ++j)
@@ -188,7 +190,10 @@ namespace pfem_cut
         else
           constraints.distribute_local_to_global(cell_rhs, dofs, residual);
         for (unsigned int i = 0; i < dpc; ++i)
-          scale(dofs[i]) += cell_scale(i);
+          {
+            scale(dofs[i]) += cell_scale(i);
+            level(dofs[i]) += cell_level[i];
+          }
       }
 
     // F_θ,ext of Eq. 4 on Γ_Nθ: prescribed flux q̄ = q·n and convection
@@ -250,8 +255,10 @@ namespace pfem_cut
       {
         (void)value;
         scale(d)    = 0;
+        level(d)    = 0;
         residual(d) = 0;
       }
+    round_off = 1e-14 * level.l2_norm();
     return scale.l2_norm();
   }
 
@@ -304,11 +311,11 @@ namespace pfem_cut
     for (unsigned int it = 0; it <= parameters.max_iterations; ++it)
       {
         Timer        timer;
-        double       q_gen = 0, q_lost = 0;
-        const double scale = assemble(dt, heat_source_qp, jacobian_qp, true, q_gen, q_lost);
+        double       q_gen = 0, q_lost = 0, round_off = 0;
+        const double scale = assemble(dt, heat_source_qp, jacobian_qp, true, q_gen, q_lost, round_off);
         report.assembly_seconds += timer.wall_time();
         const double r_abs = residual.l2_norm();
-        const double r     = r_abs == 0 ? 0.0 : r_abs / std::max(scale, 1e-300);
+        const double r     = r_abs == 0 ? 0.0 : r_abs / std::max(scale, round_off);
         report.residuals.push_back(r);
         report.heat_generated = q_gen;
         report.heat_lost      = q_lost;
@@ -317,9 +324,12 @@ namespace pfem_cut
             report.failure = "heat equation: non-finite residual at Newton iteration " + std::to_string(it);
             return report;
           }
-        // Converged on the residual; or, after a correction, when the
-        // correction is at round-off level (then the residual is too).
-        if (r < parameters.residual_tolerance || (it > 0 && increment < 1e-14))
+        // Converged on the relative residual; or when the residual is at the
+        // round-off of the capacity term ρcθ/Δt itself (nothing happens:
+        // uniform θ, no source, no flux, where every term is round-off and a
+        // relative measure means nothing); or, after a correction, when the
+        // correction is at round-off level.
+        if (r < parameters.residual_tolerance || r_abs <= round_off || (it > 0 && increment < 1e-14))
           {
             report.converged  = true;
             report.iterations = it;

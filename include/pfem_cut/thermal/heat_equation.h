@@ -110,9 +110,11 @@ namespace pfem_cut
 
   private:
     /// Assembles R (and dR/dθ if with_matrix) at `theta`; returns the
-    /// residual scale (sum of the magnitudes of all contributions).
+    /// residual scale: the norm of the sum of the magnitudes of all
+    /// contributions. round_off = 1e-14 ‖∫ρc|θ|N/Δt‖, the residual that is
+    /// indistinguishable from zero.
     double assemble(double dt, const std::vector<double> &source, const std::vector<double> *jacobian,
-                    bool with_matrix, double &heat_generated, double &heat_lost);
+                    bool with_matrix, double &heat_generated, double &heat_lost, double &round_off);
     void   solve_linear(dealii::Vector<double> &delta);
 
     const ThermalParameters               &parameters;

@@ -1,0 +1,208 @@
+// Adiabatic homogeneous compression at constant strain rate, staggered as in
+// Section 2.3: MixedMechanics<dim> (J2 + Johnson–Cook, Table 4) at the
+// temperature of the last step, commit (mesh → x_{n+1}), then
+// HeatEquation<dim> with D = χ σ_y ξ̇ (Eq. 5) from the committed states.
+//
+// The block is compressed in y with rollers on x = 0 and y = 0 (2D: plane
+// strain; 3D: also z = 0), every face adiabatic. The deformation is affine,
+// so every quadrature point has the same state and the temperature stays
+// uniform; the heat equation then reduces to ρc Δθ = χ σ_y Δξ per step.
+// Checked, relative 1e-6 (of the rise):
+//   θ − θ0 = χ Σ_steps σ_y,n+1 Δξ_{n+1} / ρc   (the rectangle rule of the code,
+//            accumulated independently from the committed states),
+// in the elastic range (ξ = 0: no rise at all, |Δθ| ≤ 1e-12 K) and in the
+// plastic range; plus: the J-weighted (reference-volume) variant gives the
+// same rise, thermal softening lowers σ_y by the JC factor, each heat solve
+// takes one Newton iteration, and the mechanical Newton stays quadratic.
+#include <deal.II/base/mpi.h>
+
+#include <pfem_cut/constitutive/hardening_law.h>
+#include <pfem_cut/constitutive/j2_plasticity.h>
+#include <pfem_cut/geometry/initial_geometry.h>
+#include <pfem_cut/geometry/simplex_mesh.h>
+#include <pfem_cut/mechanics/mixed_mechanics.h>
+#include <pfem_cut/thermal/heat_equation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numeric>
+
+using namespace pfem_cut;
+
+namespace
+{
+  int failures = 0;
+
+  void
+  check(bool ok, const std::string &what, double value, double reference, double tol)
+  {
+    std::printf("%-62s value % .9e  ref % .9e  tol %.1e  %s\n", what.c_str(), value, reference, tol,
+                ok ? "ok" : "FAIL");
+    if (!ok)
+      ++failures;
+  }
+
+  template <int dim>
+  void
+  run()
+  {
+    std::printf("== %uD adiabatic compression, strain rate 1e3/s, Johnson-Cook (Table 4)\n", dim);
+    const double edge = 1e-3, strain_rate = 1e3, theta0 = 293.15;
+    const JohnsonCookHardening::Constants jc{860e6, 683e6, 0.47, 0.035, 1.0, 1.0, theta0, 1793.0};
+    ElasticConstants                      e;
+    e.E  = 210e9;
+    e.nu = 0.3;
+    const J2Plasticity model(e, std::make_unique<JohnsonCookHardening>(jc));
+    SolverParameters   sp;
+    sp.residual_tolerance = sp.increment_tolerance = 1e-10;
+
+    GeometryParameters g;
+    g.shape = "box";
+    g.lower.assign(dim, 0.0);
+    g.upper.assign(dim, edge);
+    g.subdivisions.assign(dim, dim == 2 ? 4 : 2);
+    g.grading.assign(dim, 1.0);
+    Triangulation<dim> tria;
+    build_triangulation(make_initial_mesh<dim>(g), tria);
+
+    MechanicalBoundaryConditions<dim> bc;
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        std::array<bool, dim> mask{};
+        mask[d]           = true;
+        bc.fixed[2 * d]   = mask; // roller on the lower face of axis d
+      }
+    std::array<bool, dim> ymask{};
+    ymask[1] = true;
+    Tensor<1, dim> v;
+    v[1]           = -strain_rate * edge; // initial strain rate 1e3/s
+    bc.velocity[3] = {ymask, v};
+
+    MixedMechanics<dim> mech(model, sp);
+    mech.setup(tria);
+    ThermalParameters tp; // Table 4: ρc = 3.5155e6, k = 14, χ = 0.9; adiabatic
+    HeatEquation<dim> heat(tp), heat_J(tp);
+    heat.setup(tria);
+    heat_J.setup(tria);
+    std::vector<double> T(tria.n_vertices(), theta0), T_J = T;
+    mech.set_temperature(&T, 0.0); // the staggered coupling: θ_n feeds step n+1
+
+    const unsigned int nq = mech.n_q_points();
+    const std::size_t  n_qp = tria.n_active_cells() * nq;
+    std::vector<double> expected_rise(n_qp, 0.0), xi_old(n_qp, 0.0);
+    double              t = 0, max_mech_c = 0, worst_elastic = 0;
+    unsigned int        max_heat_its = 0, max_mech_its = 0;
+    bool                elastic_checked = false, ok_all = true;
+    // Δt = 1e-6 s (Δε = 1e-3): three elastic steps first; then 1e-5 s.
+    for (unsigned int step = 0; step < 33; ++step)
+      {
+        const double       dt = step < 3 ? 1e-6 : 1e-5;
+        const NewtonReport mr = mech.solve_step(t, dt, bc);
+        if (!mr.converged)
+          {
+            std::printf("mechanical step %u failed: %s\n", step, mr.failure.c_str());
+            ++failures;
+            return;
+          }
+        max_mech_its = std::max(max_mech_its, mr.iterations);
+        std::printf("   mechanics Newton residuals:");
+        for (const double r : mr.residuals)
+          std::printf(" %.1e", r);
+        std::printf("\n");
+        // Quadratic: r_{k+1} / r_k² bounded once r_k < 1e-1.
+        for (std::size_t i = 1; i + 1 < mr.residuals.size(); ++i)
+          if (mr.residuals[i] < 1e-1 && mr.residuals[i + 1] > 1e-12) // above round-off
+            max_mech_c = std::max(max_mech_c, mr.residuals[i + 1] / (mr.residuals[i] * mr.residuals[i]));
+        mech.commit();
+        t += dt;
+
+        // Heat on the mesh at x_{n+1} (commit moved it).
+        const std::vector<MaterialState> &states = mech.states();
+        const std::vector<double>         D      = heat_source_from_states(states, tp.taylor_quinney);
+        std::vector<double>               J(n_qp);
+        for (std::size_t k = 0; k < n_qp; ++k)
+          J[k] = states[k].J;
+        const double        theta_seen = T[0]; // what the mechanics used (uniform)
+        const ThermalReport hr         = heat.solve(dt, D, T);
+        const ThermalReport hj = heat_J.solve(dt, D, T_J, &J);
+        if (!hr.converged || !hj.converged)
+          {
+            std::printf("heat step %u failed: %s %s\n", step, hr.failure.c_str(), hj.failure.c_str());
+            ++failures;
+            return;
+          }
+        max_heat_its = std::max({max_heat_its, hr.iterations, hj.iterations});
+
+        // Independent account: χ σ_y Δξ / ρc per point.
+        double xi = 0, sy = 0;
+        for (std::size_t k = 0; k < n_qp; ++k)
+          {
+            expected_rise[k] += tp.taylor_quinney * states[k].yield_stress * (states[k].xi - xi_old[k]) / tp.heat_capacity;
+            xi_old[k] = states[k].xi;
+            xi += states[k].xi / n_qp;
+            sy += states[k].yield_stress / n_qp;
+          }
+        const double mean_rise = std::accumulate(expected_rise.begin(), expected_rise.end(), 0.0) / n_qp;
+        double       spread = 0, err = 0, err_J = 0;
+        for (std::size_t k = 0; k < n_qp; ++k)
+          spread = std::max(spread, std::abs(expected_rise[k] - mean_rise));
+        for (std::size_t vtx = 0; vtx < T.size(); ++vtx)
+          {
+            err   = std::max(err, std::abs((T[vtx] - theta0) - mean_rise));
+            err_J = std::max(err_J, std::abs(T_J[vtx] - T[vtx]));
+          }
+        const bool elastic = xi == 0.0;
+        std::printf("   step %2u t=%.3e  xi=%.5f  sigma_y=%.5e  dT=%.6e K  |err|=%.2e  spread=%.1e  "
+                    "Newton mech %u heat %u (heat r: %.1e -> %.1e)\n",
+                    step, t, xi, sy, mean_rise, err, spread, mr.iterations, hr.iterations, hr.residuals.front(),
+                    hr.residuals.back());
+        if (elastic)
+          {
+            elastic_checked = true;
+            worst_elastic   = std::max(worst_elastic, err);
+            for (const double Tv : T)
+              worst_elastic = std::max(worst_elastic, std::abs(Tv - theta0));
+          }
+        else
+          {
+            // 1e-12 K: θ ≈ 300 K is stored to ~6e-14 K, so a rise below that
+            // (the yield onset step) cannot show in θ at all.
+            const bool ok = err <= 1e-6 * mean_rise + 1e-12 && err_J <= 1e-6 * mean_rise + 1e-12;
+            ok_all        = ok_all && ok;
+          }
+        if (step == 32)
+          {
+            check(err <= 1e-6 * mean_rise, "final rise vs chi*sum(sigma_y dxi)/rho_c, |err|/rise", err / mean_rise, 0, 1e-6);
+            check(err_J <= 1e-6 * mean_rise, "J-weighted variant: |T_J - T| / rise", err_J / mean_rise, 0, 1e-6);
+            check(mean_rise > 50, "plastic heating is substantial (rise in K)", mean_rise, 50, 0);
+            // Thermal softening at the point: σ_y equals the JC formula at
+            // the temperature the mechanics saw (θ_n, staggered).
+            const MaterialState &s     = states[0];
+            const double         rate  = s.xi_rate > 1.0 ? 1.0 + jc.C * std::log(s.xi_rate) : 1.0;
+            const double         soft  = 1.0 - (theta_seen - jc.T0) / (jc.Tmelt - jc.T0);
+            const double         sy_jc = (jc.A + jc.B * std::pow(s.xi, jc.n)) * rate * soft;
+            check(std::abs(s.yield_stress - sy_jc) <= 1e-10 * sy_jc,
+                  "sigma_y of the coupled step = JC(xi, xi_rate, theta_n), rel", std::abs(s.yield_stress / sy_jc - 1), 0,
+                  1e-10);
+            std::printf("   softening factor at theta_n = %.3f K: %.6f, rate factor %.6f\n", theta_seen, soft, rate);
+          }
+      }
+    check(elastic_checked && worst_elastic <= 1e-12, "elastic range: no temperature change [K]", worst_elastic, 0, 1e-12);
+    check(ok_all, "plastic range: every step within 1e-6 of the rise (+1e-12 K)", ok_all, 1, 0);
+    check(max_heat_its == 1, "heat Newton iterations per step (constant data)", max_heat_its, 1, 0);
+    check(max_mech_c < 10, "mechanics Newton quadratic: max r_{k+1}/r_k^2", max_mech_c, 10, 0);
+    std::printf("   max mechanical Newton iterations: %u\n", max_mech_its);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  run<2>();
+  run<3>();
+  std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
+  return failures ? 1 : 0;
+}
