@@ -157,6 +157,32 @@ namespace pfem_cut
   }
 
   template <int dim>
+  double
+  Simulator<dim>::pressure_roughness() const
+  {
+    // RMS of (p_v − mean of its edge neighbours) over RMS of p: ~h·|∇p|/|p|
+    // for a smooth field, O(1) for the checkerboard modes of unstable P1/P1.
+    const auto         &p = mechanics->vertex_pressure();
+    std::vector<double> sum(p.size(), 0.0), count(p.size(), 0.0);
+    for (const auto &cell : tria.active_cell_iterators())
+      for (const unsigned int a : cell->vertex_indices())
+        for (const unsigned int b : cell->vertex_indices())
+          if (a != b)
+            {
+              sum[cell->vertex_index(a)] += p[cell->vertex_index(b)];
+              count[cell->vertex_index(a)] += 1;
+            }
+    double dev2 = 0, p2 = 0;
+    for (unsigned int v = 0; v < p.size(); ++v)
+      if (count[v] > 0)
+        {
+          dev2 += std::pow(p[v] - sum[v] / count[v], 2);
+          p2 += p[v] * p[v];
+        }
+    return p2 > 0 ? std::sqrt(dev2 / p2) : 0.0;
+  }
+
+  template <int dim>
   void
   Simulator<dim>::write_summary(const std::string &status) const
   {
@@ -171,6 +197,7 @@ namespace pfem_cut
           s << "  \"reference\": " << validation.reference << ",\n  \"relative_error\": "
             << std::abs(v - validation.reference) / std::abs(validation.reference) << ",\n";
       }
+    s << "  \"pressure_roughness\": " << pressure_roughness() << ",\n";
     s << "  \"steps\": " << steps_done << ",\n  \"newton_iterations_total\": " << newton_total
       << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"n_nodes\": " << tria.n_vertices()
       << ",\n  \"n_cells\": " << tria.n_active_cells() << ",\n  \"n_dofs\": " << mechanics->n_dofs() << "\n}\n";

@@ -39,6 +39,9 @@ namespace pfem_cut
     prm.declare_entry("Traction", "", Patterns::Anything(),
                       "Traction [Pa] by boundary id: 'id: t_1 ... t_dim; ...' (dead load on the "
                       "configuration at the start of each step).");
+    prm.declare_entry("Traction ramp time", "0", Patterns::Double(0),
+                      "Tractions grow linearly from zero to their full value over this time [s]; "
+                      "0 applies them at once.");
     prm.declare_entry("Body force", "", Patterns::Anything(),
                       "Body force per unit volume ρb [N/m³], dim values; empty = none.");
     prm.declare_entry("Reaction boundaries", "", Patterns::List(Patterns::Integer(0, 254)),
@@ -74,6 +77,7 @@ namespace pfem_cut
         for (unsigned int d = 0; d < dim; ++d)
           traction[id][d] = values[d];
       }
+    traction_ramp_time = prm.get_double("Traction ramp time");
     const auto b = parse_doubles(prm.get("Body force"), p + "Body force");
     require_input(b.empty() || b.size() == dim, p + "Body force", "needs " + std::to_string(dim) + " values or none");
     for (unsigned int d = 0; d < b.size(); ++d)

@@ -352,7 +352,8 @@ namespace pfem_cut
           for (const unsigned int f : cell->face_indices())
             if (cell->face(f)->at_boundary() && bc.traction.count(cell->face(f)->boundary_id()))
               {
-                const Tensor<1, dim> &t = bc.traction.at(cell->face(f)->boundary_id());
+                const Tensor<1, dim> t =
+                  bc.traction_factor(t_n + dt) * bc.traction.at(cell->face(f)->boundary_id());
                 fe_face.reinit(cell, f);
                 cell->get_dof_indices(dofs);
                 for (unsigned int q = 0; q < face_quadrature.size(); ++q)
@@ -504,17 +505,32 @@ namespace pfem_cut
 
     dealii::Vector<double> du(solution.size());
     double                 increment_ratio = 1;
-    for (unsigned int it = 0; it <= parameters.max_iterations; ++it)
+    // Backtracking line search: a step that raises the residual, or inverts
+    // an element, is halved (up to max_backtracks times) before the next
+    // Newton iteration; the assembly at the trial point serves both.
+    const unsigned int max_backtracks = 8;
+    double             step_length = 1, r_base = 0;
+    unsigned int       backtracks = 0;
+    for (unsigned int it = 0; it <= parameters.max_iterations;)
       {
-        std::string failure;
+        std::string  failure;
         const double r = assemble(bc, contact, t_n, dt, true, failure);
+        const bool   worse = it > 0 && (!failure.empty() || r > r_base);
+        if (worse && backtracks < max_backtracks)
+          {
+            step_length *= 0.5;
+            solution.add(-step_length, du);
+            ++backtracks;
+            ++report.line_search_cuts;
+            continue;
+          }
         if (!failure.empty())
           {
             report.failure = "Newton iteration " + std::to_string(it) + ": " + failure;
             return report;
           }
         report.residuals.push_back(r);
-        if (it > 0 && r < parameters.residual_tolerance && increment_ratio < parameters.increment_tolerance)
+        if (it > 0 && r < parameters.residual_tolerance && increment_ratio * step_length < parameters.increment_tolerance)
           {
             report.converged  = true;
             report.iterations = it;
@@ -531,6 +547,9 @@ namespace pfem_cut
           }
         solve_linear(du);
         solution += du;
+        step_length = 1;
+        backtracks  = 0;
+        r_base      = r;
         double du2 = 0, u2 = 0;
         for (const auto &vd : vertex_to_dof)
           for (unsigned int d = 0; d < dim; ++d)
@@ -539,7 +558,7 @@ namespace pfem_cut
               u2 += solution(vd[d]) * solution(vd[d]);
             }
         increment_ratio = u2 > 0 ? std::sqrt(du2 / u2) : std::sqrt(du2);
-        report.iterations = it + 1;
+        report.iterations = ++it;
       }
     std::ostringstream s;
     s << "Newton did not converge in " << parameters.max_iterations << " iterations (relative residual "

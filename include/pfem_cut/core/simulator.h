@@ -37,6 +37,7 @@ namespace pfem_cut
     void write_fields(unsigned int step) const;
     void write_summary(const std::string &status) const;
     double validation_value() const;
+    double pressure_roughness() const;
     void   log(const std::string &line) const;
 
     ParameterHandler                     &prm;

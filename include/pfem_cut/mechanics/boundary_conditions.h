@@ -3,6 +3,7 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/tensor.h>
 
+#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,6 +27,13 @@ namespace pfem_cut
     std::map<unsigned int, std::pair<std::array<bool, dim>, Tensor<1, dim>>> velocity;
     /// id → traction [Pa].
     std::map<unsigned int, Tensor<1, dim>> traction;
+    /// Tractions grow linearly from 0 to full over this time (0 = at once).
+    double traction_ramp_time = 0;
+    /// Load factor of the tractions at time t.
+    double traction_factor(double t) const
+    {
+      return traction_ramp_time > 0 ? std::min(t / traction_ramp_time, 1.0) : 1.0;
+    }
     /// Body force per unit volume ρb [N/m³].
     Tensor<1, dim> body_force;
     /// Ids whose reaction force is written to the statistics.

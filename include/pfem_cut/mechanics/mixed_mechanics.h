@@ -71,6 +71,7 @@ namespace pfem_cut
   {
     bool                converged = false;
     unsigned int        iterations = 0;
+    unsigned int        line_search_cuts = 0; ///< halvings of Newton steps
     std::vector<double> residuals; ///< relative residual per iteration
     std::string         failure;   ///< why it failed, with where
   };
