@@ -10,7 +10,8 @@
 //  C. Prescribed flux in at x = 0, convection out at x = L: the steady
 //     profile is linear, hence exact in P1; and in every transient step the
 //     change of heat content equals generated minus lost heat (discrete
-//     energy balance of backward Euler with a consistent capacity matrix).
+//     energy balance of backward Euler, consistent and lumped capacity).
+//  A and C also run with "Lumped capacity" (row-sum lumping): same rate 2.
 //  D. θ-dependent conductivity k = k0(1 + β(θ − θr)) (ThermalMaterial):
 //     Newton converges quadratically, and the steady solution matches the
 //     Kirchhoff-transform solution.
@@ -91,13 +92,14 @@ namespace
   /// relative L2 error ‖e‖ / (Δθ √|Ω|).
   template <int dim>
   double
-  semi_infinite_level(unsigned int nx, unsigned int n_steps, unsigned int &max_newton)
+  semi_infinite_level(unsigned int nx, unsigned int n_steps, unsigned int &max_newton, bool lumped)
   {
     // Cells of aspect ratio 1 (H = h): the mesh resolves the cross-section
     // as finely as the axis, so the 1D solution is approximated isotropically.
     const double L = 3e-3, H = L / nx, T_end = 0.02, theta0 = 293.15, theta_s = 693.15;
     ThermalParameters p;
     p.prescribed_temperature[0] = theta_s; // x = 0 (box id 0)
+    p.lumped_capacity           = lumped;
     Triangulation<dim> tria;
     make_bar(tria, L, H, nx);
     HeatEquation<dim> heat(p);
@@ -125,16 +127,17 @@ namespace
 
   template <int dim>
   void
-  convergence_study(const std::vector<unsigned int> &nx, unsigned int steps0, double rate_tol)
+  convergence_study(const std::vector<unsigned int> &nx, unsigned int steps0, double rate_tol, bool lumped = false)
   {
-    std::printf("== %s: %uD semi-infinite body, step temperature at x = 0, dt ~ h^2\n", dim == 2 ? "A" : "B", dim);
+    std::printf("== %s: %uD semi-infinite body, step temperature at x = 0, dt ~ h^2, %s capacity\n",
+                dim == 2 ? "A" : "B", dim, lumped ? "lumped" : "consistent");
     std::vector<double> err;
     for (unsigned int l = 0; l < nx.size(); ++l)
       {
         const unsigned int steps = steps0 * (1u << (2 * l));
         unsigned int       newton;
         const auto         t0 = std::chrono::steady_clock::now();
-        err.push_back(semi_infinite_level<dim>(nx[l], steps, newton));
+        err.push_back(semi_infinite_level<dim>(nx[l], steps, newton, lumped));
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::printf("   nx = %4u  h = %.3e m  steps = %5u  dt = %.3e s  rel. L2 error = %.4e  max Newton its = %u"
                     "  (%.2f s)\n",
@@ -161,13 +164,14 @@ namespace
   }
 
   void
-  part_c()
+  part_c(bool lumped)
   {
-    std::printf("== C: flux in at x = 0, convection out at x = L (2D)\n");
+    std::printf("== C: flux in at x = 0, convection out at x = L (2D), %s capacity\n", lumped ? "lumped" : "consistent");
     const double L = 1e-3, H = 1e-4, q_in = 1e6, h = 1e4, T_inf = 300.0;
     ThermalParameters p;
     p.prescribed_flux[0] = -q_in; // q̄ = −k∇θ·n > 0 leaves; here heat enters
     p.convection[1]      = Convection{h, T_inf};
+    p.lumped_capacity    = lumped;
     Triangulation<2> tria;
     make_bar(tria, L, H, 10);
     HeatEquation<2> heat(p);
@@ -279,8 +283,10 @@ main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   convergence_study<2>({15, 30, 60, 120, 240}, 4, 0.2);
+  convergence_study<2>({30, 60, 120}, 16, 0.2, true);
   convergence_study<3>({10, 20, 40}, 4, 0.25);
-  part_c();
+  part_c(false);
+  part_c(true);
   part_d();
   std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
   return failures ? 1 : 0;

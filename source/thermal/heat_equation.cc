@@ -315,7 +315,12 @@ namespace pfem_cut
         const double scale = assemble(dt, heat_source_qp, jacobian_qp, true, q_gen, q_lost, round_off);
         report.assembly_seconds += timer.wall_time();
         const double r_abs = residual.l2_norm();
-        const double r     = r_abs == 0 ? 0.0 : r_abs / std::max(scale, round_off);
+        // Relative to the magnitude of the terms; floored so that r < tol
+        // also holds where the residual is at the round-off of the capacity
+        // term ρcθ/Δt (nothing happens: uniform θ, no source, no flux, every
+        // term is round-off and a purely relative measure means nothing).
+        const double floor = round_off / parameters.residual_tolerance;
+        const double r     = r_abs == 0 ? 0.0 : r_abs / std::max(scale, floor);
         report.residuals.push_back(r);
         report.heat_generated = q_gen;
         report.heat_lost      = q_lost;
@@ -324,12 +329,8 @@ namespace pfem_cut
             report.failure = "heat equation: non-finite residual at Newton iteration " + std::to_string(it);
             return report;
           }
-        // Converged on the relative residual; or when the residual is at the
-        // round-off of the capacity term ρcθ/Δt itself (nothing happens:
-        // uniform θ, no source, no flux, where every term is round-off and a
-        // relative measure means nothing); or, after a correction, when the
-        // correction is at round-off level.
-        if (r < parameters.residual_tolerance || r_abs <= round_off || (it > 0 && increment < 1e-14))
+        // Converged on the residual, or after a correction at round-off.
+        if (r < parameters.residual_tolerance || (it > 0 && increment < 1e-14))
           {
             report.converged  = true;
             report.iterations = it;
