@@ -14,6 +14,10 @@
 // plastic range; plus: the J-weighted (reference-volume) variant gives the
 // same rise, thermal softening lowers σ_y by the JC factor, each heat solve
 // takes one Newton iteration, and the mechanical Newton stays quadratic.
+// Part 2 drives the same problem through StaggeredThermal<2> (the time-loop
+// wrapper): off → no DoFs and the isothermal temperature; on → the same rise;
+// a remesh (triangulation rebuilt from the moved vertices) keeps θ and the
+// coupling; add_output() writes a "temperature" field.
 #include <deal.II/base/mpi.h>
 
 #include <pfem_cut/constitutive/hardening_law.h>
@@ -22,12 +26,16 @@
 #include <pfem_cut/geometry/simplex_mesh.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 #include <pfem_cut/thermal/heat_equation.h>
+#include <pfem_cut/thermal/staggered_thermal.h>
+
+#include <deal.II/numerics/data_out.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <numeric>
+#include <sstream>
 
 using namespace pfem_cut;
 
@@ -195,6 +203,91 @@ namespace
     check(max_mech_c < 10, "mechanics Newton quadratic: max r_{k+1}/r_k^2", max_mech_c, 10, 0);
     std::printf("   max mechanical Newton iterations: %u\n", max_mech_its);
   }
+
+  void
+  staggered_driver()
+  {
+    std::printf("== StaggeredThermal<2>: switch, rise, remesh, output\n");
+    const double edge = 1e-3, theta0 = 293.15;
+    const JohnsonCookHardening::Constants jc{860e6, 683e6, 0.47, 0.035, 1.0, 1.0, theta0, 1793.0};
+    const J2Plasticity model(ElasticConstants{}, std::make_unique<JohnsonCookHardening>(jc));
+    SolverParameters   sp;
+    GeometryParameters g;
+    g.shape = "box";
+    g.lower = {0, 0};
+    g.upper = {edge, edge};
+    g.subdivisions = {3, 3};
+    g.grading      = {1, 1};
+    SimplexMesh<2>    mesh = make_initial_mesh<2>(g);
+    MechanicalBoundaryConditions<2> bc;
+    bc.fixed[0]    = {{true, false}};
+    bc.fixed[2]    = {{false, true}};
+    bc.velocity[3] = {std::array<bool, 2>{{false, true}}, Tensor<1, 2>({0.0, -1.0})};
+
+    for (const bool on : {false, true})
+      {
+        Triangulation<2> tria;
+        build_triangulation(mesh, tria);
+        MixedMechanics<2> mech(model, sp);
+        mech.setup(tria);
+        ThermalParameters tp;
+        tp.enabled = on;
+        StaggeredThermal<2> thermal(tp, mech, tria, 500.0);
+        double       rise = 0, t = 0;
+        bool         ok   = true;
+        std::vector<double> xi_old(tria.n_active_cells() * mech.n_q_points(), 0.0);
+        for (unsigned int step = 0; step < 12; ++step)
+          {
+            if (step == 6 && on)
+              {
+                // A "remesh": same connectivity at the moved positions; the
+                // states restart (setup), the temperature is carried over.
+                for (unsigned int v = 0; v < mesh.vertices.size(); ++v)
+                  mesh.vertices[v] = tria.get_vertices()[v];
+                std::vector<double> carried = thermal.vertex_temperature();
+                build_triangulation(mesh, tria);
+                mech.setup(tria);
+                thermal.remeshed(carried);
+                std::fill(xi_old.begin(), xi_old.end(), 0.0);
+              }
+            const NewtonReport mr = mech.solve_step(t, 1e-5, bc);
+            ok = ok && mr.converged;
+            mech.commit();
+            t += 1e-5;
+            const ThermalReport hr = thermal.step(1e-5);
+            ok = ok && hr.converged && hr.iterations <= (on ? 1u : 0u);
+            const auto &s = mech.states();
+            double      r = 0;
+            for (std::size_t k = 0; k < s.size(); ++k)
+              {
+                r += tp.taylor_quinney * s[k].yield_stress * (s[k].xi - xi_old[k]) / tp.heat_capacity / s.size();
+                xi_old[k] = s[k].xi;
+              }
+            rise += r;
+          }
+        if (!on)
+          {
+            check(ok && !thermal.enabled() && thermal.vertex_temperature().empty() &&
+                    thermal.heat_equation() == nullptr,
+                  "off: no temperature DoFs/vector, steps converge trivially", ok, 1, 0);
+            check(thermal.max_temperature() == 500.0, "off: max temperature = isothermal temperature",
+                  thermal.max_temperature(), 500.0, 0);
+            continue;
+          }
+        const double Tmax = thermal.max_temperature();
+        check(ok && std::abs(Tmax - theta0 - rise) <= 1e-6 * rise,
+              "on, with a remesh at step 6: max T - T0 vs chi*sum(sigma_y dxi)/rho_c", Tmax - theta0, rise,
+              1e-6 * rise);
+        DataOut<2> data_out;
+        data_out.attach_dof_handler(mech.get_dof_handler());
+        thermal.add_output(data_out);
+        data_out.build_patches(mech.get_mapping(), 1);
+        std::ostringstream vtu;
+        data_out.write_vtu(vtu);
+        check(vtu.str().find("temperature") != std::string::npos, "on: VTU output has a 'temperature' field",
+              vtu.str().size(), 0, 0);
+      }
+  }
 } // namespace
 
 int
@@ -203,6 +296,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   run<2>();
   run<3>();
+  staggered_driver();
   std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
   return failures ? 1 : 0;
 }

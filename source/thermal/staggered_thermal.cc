@@ -1,0 +1,84 @@
+#include <pfem_cut/thermal/staggered_thermal.h>
+
+#include <algorithm>
+
+namespace pfem_cut
+{
+  template <int dim>
+  StaggeredThermal<dim>::StaggeredThermal(const ThermalParameters &parameters, MixedMechanics<dim> &mechanics,
+                                          const Triangulation<dim> &tria, double isothermal_temperature)
+    : parameters(parameters)
+    , mechanics(mechanics)
+    , tria(tria)
+    , isothermal_temperature(isothermal_temperature)
+  {
+    if (!parameters.enabled)
+      {
+        mechanics.set_temperature(nullptr, isothermal_temperature);
+        return;
+      }
+    heat = std::make_unique<HeatEquation<dim>>(parameters);
+    heat->setup(tria);
+    theta.assign(tria.n_vertices(), parameters.initial_temperature);
+    mechanics.set_temperature(&theta, parameters.initial_temperature);
+  }
+
+  template <int dim>
+  ThermalReport
+  StaggeredThermal<dim>::step(double dt)
+  {
+    if (!heat)
+      {
+        ThermalReport r;
+        r.converged = true;
+        return r;
+      }
+    // Eq. 5 from the committed (converged) states: constant heat generation
+    // during the thermal step (Section 2.3).
+    const std::vector<double> D = heat_source_from_states(mechanics.states(), parameters.taylor_quinney);
+    return heat->solve(dt, D, theta);
+  }
+
+  template <int dim>
+  void
+  StaggeredThermal<dim>::remeshed(std::vector<double> temperature)
+  {
+    if (!heat)
+      return;
+    AssertThrow(temperature.size() == tria.n_vertices(),
+                ExcMessage("StaggeredThermal::remeshed: " + std::to_string(temperature.size()) +
+                           " temperatures for " + std::to_string(tria.n_vertices()) + " vertices"));
+    theta = std::move(temperature);
+    heat->setup(tria);
+    mechanics.set_temperature(&theta, parameters.initial_temperature);
+  }
+
+  template <int dim>
+  double
+  StaggeredThermal<dim>::max_temperature() const
+  {
+    if (!heat || theta.empty())
+      return isothermal_temperature;
+    // Unused vertices (none after build_triangulation) would carry stale
+    // values: take the maximum over vertices that have a DoF.
+    double m = -1e300;
+    const auto &vd = heat->vertex_dofs();
+    for (std::size_t v = 0; v < theta.size(); ++v)
+      if (vd[v] != numbers::invalid_dof_index)
+        m = std::max(m, theta[v]);
+    return m;
+  }
+
+  template <int dim>
+  void
+  StaggeredThermal<dim>::add_output(DataOut<dim> &data_out) const
+  {
+    if (!heat)
+      return;
+    heat->to_dof_vector(theta, output_vector);
+    data_out.add_data_vector(heat->get_dof_handler(), output_vector, "temperature");
+  }
+
+  template class StaggeredThermal<2>;
+  template class StaggeredThermal<3>;
+} // namespace pfem_cut
