@@ -11,7 +11,15 @@ namespace pfem_cut
                       "Space dimension: 2 (plane strain) or 3.");
     prm.enter_subsection("Time");
     prm.declare_entry("Time step", "1.33e-6", Patterns::Double(0), "Δt [s].");
-    prm.declare_entry("Number of steps", "500", Patterns::Integer(0), "Steps to run.");
+    prm.declare_entry("Number of steps", "500", Patterns::Integer(0),
+                      "Nominal steps: the run ends at time (Number of steps)·(Time step).");
+    prm.declare_entry("Minimum time step", "1e-3", Patterns::Double(0),
+                      "A step that fails (Newton diverges or stalls, an element inverts, remeshing "
+                      "fails) is retried with Δt/2, down to this fraction of 'Time step'; below it "
+                      "the run stops with an error.");
+    prm.declare_entry("Easy step iterations", "4", Patterns::Integer(1),
+                      "After a cut-back, Δt doubles again (up to 'Time step') after every step that "
+                      "converged in at most this many Newton iterations.");
     prm.leave_subsection();
     prm.enter_subsection("Output");
     prm.declare_entry("Output directory", "output", Patterns::Anything(),
@@ -35,6 +43,8 @@ namespace pfem_cut
     prm.enter_subsection("Time");
     time_step = prm.get_double("Time step");
     n_steps   = prm.get_integer("Number of steps");
+    min_time_step   = prm.get_double("Minimum time step");
+    easy_iterations = prm.get_integer("Easy step iterations");
     prm.leave_subsection();
     prm.enter_subsection("Output");
     output_directory = prm.get("Output directory");
@@ -46,6 +56,7 @@ namespace pfem_cut
     temperature = prm.get_double("Temperature");
     prm.leave_subsection();
     require_input(time_step > 0, "Time/Time step", "must be > 0");
+    require_input(min_time_step > 0 && min_time_step <= 1, "Time/Minimum time step", "must lie in (0, 1]");
     require_input(thickness > 0, "Physics/Thickness", "must be > 0");
     require_input(!output_directory.empty(), "Output/Output directory", "must not be empty");
   }

@@ -81,33 +81,51 @@ namespace pfem_cut
     if (run_parameters.output_interval > 0)
       write_fields(0);
 
-    const double dt = run_parameters.time_step;
-    for (unsigned int step = 1; step <= run_parameters.n_steps; ++step)
+    const double dt_nominal = run_parameters.time_step;
+    const double end_time   = run_parameters.n_steps * dt_nominal;
+    const double dt_min     = run_parameters.min_time_step * dt_nominal;
+    double       dt         = dt_nominal;
+    unsigned int step       = 0;
+    while (time < end_time * (1 - 1e-12))
       {
-        const NewtonReport report = mechanics->solve_step(time, dt, bc);
+        const double  dt_try = std::min(dt, end_time - time);
+        NewtonReport  report = mechanics->solve_step(time, dt_try, bc);
         std::ostringstream line;
-        line << "step " << step << "/" << run_parameters.n_steps << "  t=" << std::scientific
-             << std::setprecision(4) << time + dt << "  Newton " << report.iterations << ":";
+        line << "step " << step + 1 << " (" << std::fixed << std::setprecision(1) << 100 * (time + dt_try) / end_time
+             << "%)  t=" << std::scientific << std::setprecision(4) << time + dt_try << "  dt=" << std::setprecision(2)
+             << dt_try << "  Newton " << report.iterations << ":";
         for (const double r : report.residuals)
           line << " " << std::setprecision(1) << r;
         if (!report.converged)
           {
             log(line.str());
-            log("ERROR: step " + std::to_string(step) + " at t = " + std::to_string(time + dt) +
-                " failed: " + report.failure);
+            if (dt_try / 2 >= dt_min * (1 - 1e-12))
+              {
+                ++cut_backs;
+                dt = dt_try / 2;
+                log("  cut-back " + std::to_string(cut_backs) + ": " + report.failure + "; retrying with dt = " +
+                    std::to_string(dt));
+                continue;
+              }
+            std::ostringstream msg;
+            msg << "step " << step + 1 << " at t = " << time << " failed with dt = " << dt_try
+                << " (the minimum): " << report.failure;
+            log("ERROR: " + msg.str());
             wall_seconds = wall.wall_time();
-            write_summary("failed: " + report.failure);
+            write_summary("failed: " + msg.str());
             return 1;
           }
         mechanics->commit();
         for (unsigned int v = 0; v < displacement.size(); ++v)
           displacement[v] += mechanics->vertex_increment()[v];
-        time += dt;
+        time += dt_try;
+        ++step;
         ++steps_done;
         newton_total += report.iterations;
+        if (report.iterations <= run_parameters.easy_iterations && dt < dt_nominal)
+          dt = std::min(2 * dt, dt_nominal);
         const double elapsed = wall.wall_time();
-        line << "  ETA " << std::fixed << std::setprecision(0)
-             << elapsed / step * (run_parameters.n_steps - step) << " s";
+        line << "  ETA " << std::fixed << std::setprecision(0) << elapsed / time * (end_time - time) << " s";
         log(line.str());
 
         statistics_file << step << "," << std::setprecision(10) << std::scientific << time << ","
@@ -119,8 +137,8 @@ namespace pfem_cut
               statistics_file << "," << r[d];
           }
         statistics_file << "," << validation_value() << "\n";
-        if (run_parameters.output_interval > 0 &&
-            (step % run_parameters.output_interval == 0 || step == run_parameters.n_steps))
+        const bool last = time >= end_time * (1 - 1e-12);
+        if (run_parameters.output_interval > 0 && (step % run_parameters.output_interval == 0 || last))
           write_fields(step);
       }
     wall_seconds = wall.wall_time();
@@ -198,6 +216,7 @@ namespace pfem_cut
             << std::abs(v - validation.reference) / std::abs(validation.reference) << ",\n";
       }
     s << "  \"pressure_roughness\": " << pressure_roughness() << ",\n";
+    s << "  \"time_step_cut_backs\": " << cut_backs << ",\n";
     s << "  \"steps\": " << steps_done << ",\n  \"newton_iterations_total\": " << newton_total
       << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"n_nodes\": " << tria.n_vertices()
       << ",\n  \"n_cells\": " << tria.n_active_cells() << ",\n  \"n_dofs\": " << mechanics->n_dofs() << "\n}\n";

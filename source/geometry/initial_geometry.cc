@@ -24,8 +24,12 @@ namespace pfem_cut
     prm.declare_entry("Subdivisions", "37, 18", Patterns::List(Patterns::Integer(1)),
                       "Cells per axis (each box cell is split into 2 triangles or 6 tetrahedra).");
     prm.declare_entry("Grading", "", Patterns::List(Patterns::Double()),
-                      "Per-axis power g ≥ 1 that clusters nodes towards the lower corner: "
-                      "x = lower + (upper-lower)·t^g. Empty = uniform.");
+                      "Per-axis power g ≥ 1 that clusters nodes towards 'Cluster point' "
+                      "(default the lower corner): on each side of it, the distance from it grows "
+                      "like t^g. Empty = uniform.");
+    prm.declare_entry("Cluster point", "", Patterns::List(Patterns::Double()),
+                      "Box only: dim coordinates [m] where 'Grading' clusters the nodes, e.g. the "
+                      "edge of a punch. Empty = the lower corner.");
     prm.declare_entry("Boundary regions", "", Patterns::Anything(),
                       "Semicolon-separated 'id: expression' pairs; a boundary face whose "
                       "centroid (x,y,z) makes the expression non-zero gets that id.");
@@ -41,6 +45,7 @@ namespace pfem_cut
     upper            = Utilities::string_to_double(Utilities::split_string_list(prm.get("Upper corner")));
     grading          = Utilities::string_to_double(Utilities::split_string_list(prm.get("Grading")));
     boundary_regions = prm.get("Boundary regions");
+    cluster_point    = Utilities::string_to_double(Utilities::split_string_list(prm.get("Cluster point")));
     for (const int s : Utilities::string_to_int(Utilities::split_string_list(prm.get("Subdivisions"))))
       subdivisions.push_back(s);
     prm.leave_subsection();
@@ -61,6 +66,12 @@ namespace pfem_cut
         require_input(upper.size() == dim, "Geometry/Upper corner", "needs " + std::to_string(dim) + " values");
         for (unsigned int d = 0; d < dim; ++d)
           require_input(upper[d] > lower[d], "Geometry/Upper corner", "must exceed Lower corner in every axis");
+        if (cluster_point.empty())
+          cluster_point = lower;
+        require_input(cluster_point.size() == dim, "Geometry/Cluster point", "needs " + std::to_string(dim) + " values or none");
+        for (unsigned int d = 0; d < dim; ++d)
+          require_input(cluster_point[d] >= lower[d] && cluster_point[d] <= upper[d], "Geometry/Cluster point",
+                        "must lie inside the box");
       }
     for (const auto &[id, expr] : parse_id_list(boundary_regions, "Geometry/Boundary regions"))
       {
@@ -169,15 +180,30 @@ namespace pfem_cut
             p.grading);
       }
     else
-      mesh = structured_simplices<dim>(
-        p.subdivisions,
-        [&](const Point<dim> &t) {
-          Point<dim> x;
-          for (unsigned int d = 0; d < dim; ++d)
-            x[d] = p.lower[d] + t[d] * (p.upper[d] - p.lower[d]);
-          return x;
-        },
-        p.grading);
+      {
+        // Grading about the cluster point c: the unit parameter s ∈ [0,1]
+        // is split at s_c = (c − lower)/(upper − lower), and on each side the
+        // distance from c grows like ((s − s_c)/(side length))^g.
+        std::vector<double> uniform(dim, 1.0);
+        mesh = structured_simplices<dim>(
+          p.subdivisions,
+          [&](const Point<dim> &s) {
+            Point<dim> x;
+            for (unsigned int d = 0; d < dim; ++d)
+              {
+                const double lo = p.lower[d], hi = p.upper[d], c = p.cluster_point[d];
+                const double sc = (c - lo) / (hi - lo), g = p.grading[d];
+                if (s[d] < sc)
+                  x[d] = c - (c - lo) * std::pow((sc - s[d]) / sc, g);
+                else if (s[d] > sc)
+                  x[d] = c + (hi - c) * std::pow((s[d] - sc) / (1 - sc), g);
+                else
+                  x[d] = c;
+              }
+            return x;
+          },
+          uniform);
+      }
 
     // Boundary faces: the faces that belong to exactly one cell.
     mesh.boundary_faces = boundary_faces_of(mesh);

@@ -515,7 +515,10 @@ namespace pfem_cut
       {
         std::string  failure;
         const double r = assemble(bc, contact, t_n, dt, true, failure);
-        const bool   worse = it > 0 && (!failure.empty() || r > r_base);
+        // Near the tolerance the residual is at round-off level and may
+        // rise a little: that is no reason to backtrack.
+        const bool worse =
+          it > 0 && (!failure.empty() || (r > r_base && r > 10 * parameters.residual_tolerance));
         if (worse && backtracks < max_backtracks)
           {
             step_length *= 0.5;

@@ -17,6 +17,11 @@ namespace pfem_cut
     std::string  output_directory = "output";
     double       time_step = 1.33e-6;
     unsigned int n_steps   = 500;
+    /// Adaptive stepping: a failed step is retried with Δt/2 down to this.
+    double       min_time_step = 0;
+    /// Δt doubles back (up to the nominal Δt) after a step with at most
+    /// this many Newton iterations.
+    unsigned int easy_iterations = 4;
     unsigned int output_interval = 10; ///< VTU every N steps (0 = none)
     bool         write_vtu = true;
     double       thickness = 1e-3; ///< 2D out-of-plane thickness [m] for forces

@@ -54,7 +54,7 @@ namespace pfem_cut
     std::vector<Tensor<1, dim>> displacement;
 
     double       time = 0;
-    unsigned int steps_done = 0, newton_total = 0;
+    unsigned int steps_done = 0, newton_total = 0, cut_backs = 0;
     double       wall_seconds = 0;
     mutable std::ofstream log_file, statistics_file;
     mutable std::vector<std::pair<double, std::string>> pvd_records;

@@ -23,8 +23,11 @@ namespace pfem_cut
     std::string               shape = "box";
     std::vector<double>       lower, upper;
     std::vector<unsigned int> subdivisions;
-    /// Power-law grading towards the lower corner per axis: 1 = uniform.
+    /// Power-law grading per axis towards the cluster point: 1 = uniform.
     std::vector<double>       grading;
+    /// Per-axis coordinate where the grading clusters nodes (box only);
+    /// empty = the lower corner.
+    std::vector<double>       cluster_point;
     std::string               boundary_regions;
 
     static void declare_parameters(ParameterHandler &prm);
