@@ -1,6 +1,6 @@
 // Validation: Prandtl's smooth flat punch on a J2 half-space (E/σ_y = 1000,
 // plane strain), prm/validation/prandtl_punch.prm. The mean punch pressure
-// approaches (2+π)σ_y/√3 = 2.9696 σ_y: within 3% on the finest (graded
+// approaches (2+π)σ_y/√3 = 2.9685 σ_y: within 3% on the finest (graded
 // 64×40) mesh, and closer than on the coarser 32×20 mesh.
 // PPP matters: for a nearly incompressible elastic range (ν = 0.49) the
 // pressure of P1/P1 without PPP is more than twice as rough.

@@ -59,10 +59,17 @@ namespace pfem_cut
       std::string out;
       std::size_t pos = what.find("Additional information:");
       std::string text = pos == std::string::npos ? what : what.substr(pos + 23);
+      const std::size_t stack = text.find("Stacktrace");
+      if (stack != std::string::npos)
+        text = text.substr(0, stack);
       for (char c : text)
         out += (c == '\n' ? ' ' : c);
       while (out.find("  ") != std::string::npos)
         out.replace(out.find("  "), 2, " ");
+      while (!out.empty() && (out.front() == ' ' || out.front() == '-'))
+        out.erase(out.begin());
+      while (!out.empty() && (out.back() == ' ' || out.back() == '-'))
+        out.pop_back();
       return out.size() > 400 ? out.substr(0, 400) + "..." : out;
     }
   } // namespace
@@ -115,14 +122,14 @@ namespace pfem_cut
     try
       {
         if (!std::filesystem::exists(file))
-          throw InputError("(file)", "no such parameter file");
+          throw InputError("parameter file", "no such parameter file");
         try
           {
-            prm.parse_input(file, "", true, true);
+            prm.parse_input(file, "", false, false);
           }
         catch (const std::exception &e)
           {
-            throw InputError("(parse)", essence(e.what()));
+            throw InputError("parameter file", essence(e.what()));
           }
         for (const auto &o : overrides)
           apply_override(prm, o);

@@ -1,0 +1,67 @@
+// Bad input gives a one-line error that names the parameter and the file,
+// exit code 2, and no output folder.
+#include <deal.II/base/mpi.h>
+
+#include "scene_runner.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+using namespace pfem_cut;
+
+namespace
+{
+  int failures = 0;
+
+  void
+  expect_error(const std::string &label, const std::string &prm_text, const std::vector<std::string> &overrides,
+               const std::string &must_name)
+  {
+    const std::string file = "bad_" + std::to_string(failures) + "_" + std::to_string(std::hash<std::string>()(label) % 1000) + ".prm";
+    const std::string out  = "bad_output_" + file;
+    std::filesystem::remove_all(out);
+    if (!prm_text.empty())
+      std::ofstream(file) << prm_text;
+    std::vector<std::string> args = {"pfem_cut", prm_text.empty() ? "no_such_file.prm" : file};
+    for (const auto &o : overrides)
+      args.insert(args.end(), {"--set", o});
+    args.insert(args.end(), {"--set", "Output/Output directory=" + out});
+    std::vector<char *> argv;
+    for (auto &a : args)
+      argv.push_back(a.data());
+
+    std::stringstream captured;
+    auto             *old = std::cerr.rdbuf(captured.rdbuf());
+    const int         rc  = main_program(argv.size(), argv.data());
+    std::cerr.rdbuf(old);
+    const std::string msg = captured.str();
+    const bool        one_line = std::count(msg.begin(), msg.end(), '\n') == 1;
+    const bool        ok = rc == 2 && one_line && msg.find(must_name) != std::string::npos &&
+                    msg.find(args[1]) != std::string::npos && !std::filesystem::exists(out);
+    std::cout << (ok ? "PASS " : "FAIL ") << label << ": exit " << rc << ", message: " << msg;
+    failures += !ok;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const std::string good = "set Dimension = 2\nsubsection Time\n  set Number of steps = 1\nend\n";
+  expect_error("unknown parameter", good + "set Bogus entry = 1\n", {}, "Bogus entry");
+  expect_error("bad value", "set Dimension = 4\n", {}, "Dimension");
+  expect_error("missing file", "", {}, "no such parameter file");
+  expect_error("negative modulus", good, {"Constitutive model/J2 plasticity/Young modulus=-2e11"}, "Young modulus");
+  expect_error("incompressible ν for a compressible law", good, {"Constitutive model/neo-hooke/Poisson ratio=0.5",
+               "Constitutive model/Model name=neo-hooke"}, "Poisson ratio");
+  expect_error("unknown model name", good + "subsection Constitutive model\n  set Model name = granite\nend\n", {},
+               "Model name");
+  expect_error("unknown --set parameter", good, {"Solver/Warp factor=9"}, "Solver/Warp factor");
+  expect_error("Tmelt below T0", good, {"Constitutive model/J2 plasticity/Johnson-Cook/Tmelt=200"}, "Tmelt");
+  expect_error("malformed boundary condition", good, {"Boundary conditions/Fixed=0 xy"}, "Boundary conditions/Fixed");
+  expect_error("bad component", good, {"Boundary conditions/Fixed=0: xq"}, "Boundary conditions/Fixed");
+  std::cout << (failures ? "FAILED" : "all passed") << std::endl;
+  return failures ? 1 : 0;
+}
