@@ -26,6 +26,11 @@ namespace pfem_cut
                       "Folder for parameters.prm, log.txt, statistics.csv, summary.json and fields.");
     prm.declare_entry("Output interval", "10", Patterns::Integer(0),
                       "Write VTU fields every N steps (and the last step); 0 = never.");
+    prm.declare_entry("Write VTU", "true", Patterns::Bool(),
+                      "Write fields-NNNNN.vtu and fields.pvd for ParaView at each output step.");
+    prm.declare_entry("Write CSV snapshots", "false", Patterns::Bool(),
+                      "Also write nodes-NNNNN.csv and cells-NNNNN.csv (plain text) at each output step, "
+                      "read by contrib/plot_field.py.");
     prm.declare_entry("Quiet", "false", Patterns::Bool(), "Print no progress line to the terminal.");
     prm.leave_subsection();
     prm.enter_subsection("Physics");
@@ -50,6 +55,8 @@ namespace pfem_cut
     output_directory = prm.get("Output directory");
     output_interval  = prm.get_integer("Output interval");
     quiet            = prm.get_bool("Quiet");
+    write_vtu        = prm.get_bool("Write VTU");
+    write_csv        = prm.get_bool("Write CSV snapshots");
     prm.leave_subsection();
     prm.enter_subsection("Physics");
     thickness   = prm.get_double("Thickness");

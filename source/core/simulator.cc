@@ -226,6 +226,8 @@ namespace pfem_cut
   void
   Simulator<dim>::write_fields(unsigned int step) const
   {
+    if (!run_parameters.write_vtu && !run_parameters.write_csv)
+      return;
     // Cell fields: averages over the quadrature points.
     const unsigned int nq = mechanics->n_q_points();
     const auto        &states = mechanics->states();
@@ -266,9 +268,39 @@ namespace pfem_cut
 
     std::ostringstream name;
     name << "fields-" << std::setw(5) << std::setfill('0') << step << ".vtu";
-    std::ofstream f(std::filesystem::path(run_parameters.output_directory) / name.str());
-    data_out.write_vtu(f);
+    if (run_parameters.write_vtu)
+      {
+        std::ofstream f(std::filesystem::path(run_parameters.output_directory) / name.str());
+        data_out.write_vtu(f);
+      }
     pvd_records.emplace_back(time, name.str());
+    if (run_parameters.write_csv)
+      {
+        // Plain-text snapshot for contrib/plot_field.py: nodes, then cells.
+        std::ostringstream base;
+        base << std::setw(5) << std::setfill('0') << step;
+        std::ofstream nodes(std::filesystem::path(run_parameters.output_directory) / ("nodes-" + base.str() + ".csv"));
+        nodes << (dim == 2 ? "x,y,ux,uy" : "x,y,z,ux,uy,uz") << ",pressure\n" << std::setprecision(9);
+        const auto &vertices = tria.get_vertices();
+        for (unsigned int v = 0; v < vertices.size(); ++v)
+          {
+            for (unsigned int d = 0; d < dim; ++d)
+              nodes << vertices[v][d] << ",";
+            for (unsigned int d = 0; d < dim; ++d)
+              nodes << displacement[v][d] << ",";
+            nodes << mechanics->vertex_pressure()[v] << "\n";
+          }
+        std::ofstream cells(std::filesystem::path(run_parameters.output_directory) / ("cells-" + base.str() + ".csv"));
+        cells << (dim == 2 ? "v0,v1,v2" : "v0,v1,v2,v3")
+              << ",equivalent_plastic_strain,equivalent_plastic_strain_rate,von_mises\n";
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            for (const unsigned int v : cell->vertex_indices())
+              cells << cell->vertex_index(v) << ",";
+            const unsigned int c = cell->active_cell_index();
+            cells << xi(c) << "," << xi_rate(c) << "," << von_mises(c) << "\n";
+          }
+      }
     std::ofstream pvd(std::filesystem::path(run_parameters.output_directory) / "fields.pvd");
     DataOutBase::write_pvd_record(pvd, pvd_records);
   }
