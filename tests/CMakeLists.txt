@@ -29,3 +29,7 @@ foreach(_prm ${_prm_tests})
             ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${_name} ${NUMDIFF_EXECUTABLE})
   set_tests_properties(${_name} PROPERTIES TIMEOUT 900)
 endforeach()
+
+add_test(NAME parameter_reference
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parameter_reference.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/parameter_reference)

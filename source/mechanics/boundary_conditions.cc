@@ -30,7 +30,7 @@ namespace pfem_cut
   MechanicalBoundaryConditions<dim>::declare_parameters(ParameterHandler &prm)
   {
     prm.enter_subsection("Boundary conditions");
-    prm.declare_entry("Fixed", "", Patterns::Anything(),
+    prm.declare_entry("Fixed", "2: xy", Patterns::Anything(),
                       "Zero-displacement components by boundary id: 'id: components; ...', "
                       "e.g. '0: xy; 2: y'.");
     prm.declare_entry("Velocity", "", Patterns::Anything(),
