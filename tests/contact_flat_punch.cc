@@ -67,6 +67,7 @@ namespace
       geo.upper.push_back(W);
     geo.subdivisions = subdivisions;
     geo.grading.assign(dim, 1.0);
+    geo.cluster_point = geo.lower; // make_initial_mesh needs it (parse_parameters fills it)
     const SimplexMesh<dim> mesh = make_initial_mesh<dim>(geo);
     Triangulation<dim>     tria;
     build_triangulation(mesh, tria);

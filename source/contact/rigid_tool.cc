@@ -264,19 +264,24 @@ namespace pfem_cut
     require_input(tip_y < y_hi, "Tool/Tip position",
                   "the tip (y = " + to_string(tip_y) + " m) is at or above the top of the workpiece (y = " +
                     to_string(y_hi) + " m): the cutting depth is not positive, the tool cuts nothing");
+    // Report the deepest particle: it tells how far the tool must move.
+    unsigned int worst     = 0;
+    double       worst_phi = std::numeric_limits<double>::max();
     for (unsigned int k = 0; k < particles.size(); ++k)
       {
         const double phi = signed_distance(particles[k], 0.0);
-        if (phi < min_gap)
-          {
-            std::ostringstream s;
-            s << "the tool starts inside the workpiece: particle " << k << " at (" << particles[k][0] << ", "
-              << particles[k][1] << ") m is " << (phi < 0 ? "inside the tool by " : "closer than the gap, at ")
-              << std::abs(phi) << " m at t = 0. The front of the tool is at x = "
-              << front_x(y_hi, 0.0) << " m, the workpiece reaches x = " << x_hi
-              << " m; move the tip to larger x";
-            throw InputError("Tool/Tip position", s.str());
-          }
+        if (phi < worst_phi)
+          worst_phi = phi, worst = k;
+      }
+    if (worst_phi < min_gap)
+      {
+        std::ostringstream s;
+        s << (worst_phi < 0 ? "the tool starts inside the workpiece: particle " : "the tool starts too close to the workpiece: particle ")
+          << worst << " at (" << particles[worst][0] << ", " << particles[worst][1] << ") m is "
+          << (worst_phi < 0 ? "inside the tool by " : "closer than the gap " + to_string(min_gap) + " m, at ")
+          << std::abs(worst_phi) << " m at t = 0. The front of the tool is at x = " << front_x(y_hi, 0.0)
+          << " m, the workpiece reaches x = " << x_hi << " m; move the tip to larger x";
+        throw InputError("Tool/Tip position", s.str());
       }
   }
 
