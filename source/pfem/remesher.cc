@@ -17,6 +17,8 @@
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -38,7 +40,11 @@ namespace pfem_cut
                       "α-shape factor: a simplex whose circumradius exceeds α·h (h = local mean "
                       "nodal spacing) and that is connected to the outside is removed (Section 3.1). "
                       "Regular simplices have R/h ≈ 0.6–0.7, so α must be ≥ 0.8.");
-    prm.declare_entry("Critical length factor", "0.25", Patterns::Double(),
+    prm.declare_entry("Alpha radius", "smallest enclosing", Patterns::Selection("smallest enclosing|circumradius"),
+                      "Size of a simplex in the α test: the radius of its smallest enclosing ball "
+                      "(= circumradius unless the circumcentre lies outside), or the plain "
+                      "circumradius, which also removes flat boundary caps (see doc/pfem.md).");
+    prm.declare_entry("Critical length factor", "0.2", Patterns::Double(),
                       "One node of every edge shorter than this times h is removed (Section 3.1).");
     prm.declare_entry("Sliver factor", "0.02", Patterns::Double(),
                       "A simplex whose measure is below this times the regular simplex of edge h is a "
@@ -74,6 +80,8 @@ namespace pfem_cut
     prm.enter_subsection("Remeshing");
     interval               = prm.get_integer("Interval");
     alpha                  = prm.get_double("Alpha");
+    alpha_radius           = prm.get("Alpha radius") == "circumradius" ? AlphaRadius::circumradius :
+                                                                          AlphaRadius::smallest_enclosing;
     critical_length_factor = prm.get_double("Critical length factor");
     sliver_factor          = prm.get_double("Sliver factor");
     adaptive_refinement    = prm.get_bool("Adaptive refinement");
@@ -152,26 +160,27 @@ namespace pfem_cut
       std::vector<DT::Vertex_handle> handle;
 
     public:
+      /// (Re)builds the triangulation of the particles with alive[i] != 0,
+      /// vertex info = particle index. Always from scratch, by CGAL's range
+      /// insertion (spatial sort with a fixed-seed shuffle): the result then
+      /// depends on the input only, which incremental vertex removal (whose
+      /// hole retriangulation depends on handle addresses) does not
+      /// guarantee.
       void
-      insert(const std::vector<Point<2>> &x, unsigned int first_id)
+      build(const std::vector<Point<2>> &x, const std::vector<char> &alive)
       {
-        std::vector<std::pair<Kernel::Point_2, unsigned int>> p(x.size());
+        dt.clear();
+        std::vector<std::pair<Kernel::Point_2, unsigned int>> p;
+        p.reserve(x.size());
         for (unsigned int i = 0; i < x.size(); ++i)
-          p[i] = {Kernel::Point_2(x[i][0], x[i][1]), first_id + i};
-        // Range insertion: CGAL sorts spatially (Hilbert, fixed-seed
-        // shuffle), so the result depends on the input only.
+          if (alive[i])
+            p.emplace_back(Kernel::Point_2(x[i][0], x[i][1]), i);
         dt.insert(p.begin(), p.end());
-        handle.assign(first_id + x.size(), DT::Vertex_handle());
+        handle.assign(x.size(), DT::Vertex_handle());
         for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
           handle[v->info()] = v;
       }
       bool has(unsigned int id) const { return handle[id] != DT::Vertex_handle(); }
-      void
-      remove(unsigned int id)
-      {
-        dt.remove(handle[id]);
-        handle[id] = DT::Vertex_handle();
-      }
       void
       extract(std::vector<std::array<unsigned int, 3>> &cells, std::vector<std::array<int, 3>> &nbr)
       {
@@ -202,24 +211,27 @@ namespace pfem_cut
       std::vector<DT::Vertex_handle> handle;
 
     public:
+      /// (Re)builds the triangulation of the particles with alive[i] != 0,
+      /// vertex info = particle index. Always from scratch, by CGAL's range
+      /// insertion (spatial sort with a fixed-seed shuffle): the result then
+      /// depends on the input only, which incremental vertex removal (whose
+      /// hole retriangulation depends on handle addresses) does not
+      /// guarantee.
       void
-      insert(const std::vector<Point<3>> &x, unsigned int first_id)
+      build(const std::vector<Point<3>> &x, const std::vector<char> &alive)
       {
-        std::vector<std::pair<Kernel::Point_3, unsigned int>> p(x.size());
+        dt.clear();
+        std::vector<std::pair<Kernel::Point_3, unsigned int>> p;
+        p.reserve(x.size());
         for (unsigned int i = 0; i < x.size(); ++i)
-          p[i] = {Kernel::Point_3(x[i][0], x[i][1], x[i][2]), first_id + i};
+          if (alive[i])
+            p.emplace_back(Kernel::Point_3(x[i][0], x[i][1], x[i][2]), i);
         dt.insert(p.begin(), p.end());
-        handle.assign(first_id + x.size(), DT::Vertex_handle());
+        handle.assign(x.size(), DT::Vertex_handle());
         for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
           handle[v->info()] = v;
       }
       bool has(unsigned int id) const { return handle[id] != DT::Vertex_handle(); }
-      void
-      remove(unsigned int id)
-      {
-        dt.remove(handle[id]);
-        handle[id] = DT::Vertex_handle();
-      }
       void
       extract(std::vector<std::array<unsigned int, 4>> &cells, std::vector<std::array<int, 4>> &nbr)
       {
@@ -331,6 +343,58 @@ namespace pfem_cut
       return l;
     }
 
+    /// Radius of the smallest ball containing the simplex: the circumradius
+    /// if the circumcentre lies inside (every well-shaped simplex), else the
+    /// smallest ball of a face or an edge that contains all vertices. It
+    /// measures the *extent* of a simplex, unlike the circumradius, which
+    /// also blows up for flat "caps" that are perfectly good material.
+    template <int dim>
+    double
+    enclosing_radius(const Simplex<dim> &x)
+    {
+      const Tensor<1, dim> off = circumcenter_offset<dim>(x);
+      const double         R   = off.norm();
+      if (std::isfinite(R))
+        {
+          const auto l = barycentric<dim>(x, x[0] + off);
+          if (*std::min_element(l.begin(), l.end()) >= 0)
+            return R;
+        }
+      auto contains = [&](const Point<dim> &c, double r) {
+        for (const auto &v : x)
+          if (v.distance(c) > r * (1 + 1e-12))
+            return false;
+        return true;
+      };
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto &e : edges<dim>())
+        {
+          const Point<dim> c = 0.5 * (x[e[0]] + x[e[1]]);
+          const double     r = 0.5 * x[e[0]].distance(x[e[1]]);
+          if (r < best && contains(c, r))
+            best = r;
+        }
+      if constexpr (dim == 3)
+        for (unsigned int skip = 0; skip < 4; ++skip)
+          {
+            std::array<Point<3>, 3> t;
+            unsigned int            k = 0;
+            for (unsigned int v = 0; v < 4; ++v)
+              if (v != skip)
+                t[k++] = x[v];
+            const Tensor<1, 3> ab = t[1] - t[0], ac = t[2] - t[0], n = cross_product_3d(ab, ac);
+            if (n.norm_square() == 0)
+              continue;
+            const Point<3> c = t[0] + (ac.norm_square() * cross_product_3d(n, ab) +
+                                       ab.norm_square() * cross_product_3d(ac, n)) /
+                                        (2 * n.norm_square());
+            const double r = c.distance(t[0]);
+            if (r < best && contains(c, r))
+              best = r;
+          }
+      return std::isfinite(best) ? best : R;
+    }
+
     inline double
     seconds_since(const std::chrono::steady_clock::time_point &t0)
     {
@@ -371,9 +435,9 @@ namespace pfem_cut
     // 3. Delaunay of all particles (Section 3, point 4).
     auto       t0 = std::chrono::steady_clock::now();
     Delaunay<dim> dt;
-    dt.insert(work.positions, 0);
+    std::vector<char> alive(work.size(), 1);
+    dt.build(work.positions, alive);
     rep.seconds_delaunay += seconds_since(t0);
-    std::vector<char> alive(work.size());
     for (unsigned int p = 0; p < work.size(); ++p)
       {
         alive[p] = dt.has(p);
@@ -395,12 +459,21 @@ namespace pfem_cut
     //    follows anisotropic stretching; taking the smallest around p ignores
     //    the long simplices that span a gap or a concavity, which would
     //    otherwise inflate h right where the α-shape must cut.
-    //  - h_K = mean of h_p over the vertices of K.
-    //  - K is removed if R_K > α h_K, or if it is a sliver (measure below the
-    //    sliver factor times the regular simplex of edge h_K), *and* it is
+    //  - h_K = largest h_p over the vertices of K. The largest, not the mean:
+    //    next to a refined region some vertices of a coarse simplex have a
+    //    small h_p, and the mean would cut coarse material away; a simplex
+    //    that spans a gap has *all* its vertices on the gap faces, so the
+    //    largest still measures the spacing there.
+    //  - K is removed if R_K > α h_K, or if it is a sliver, *and* it is
     //    connected to the outside through removed simplices (flood fill from
     //    the convex hull): the α-shape cuts the boundary in from outside and
     //    never opens spurious voids inside the material.
+    // Sliver (Section 3.1): measure below the sliver factor times the regular
+    // simplex with the same mean edge length. A shape test: it does not
+    // depend on the neighbours, so refined regions are not slivers.
+    auto is_sliver = [&](unsigned int c) {
+      return measure[c] < P.sliver_factor * regular_measure<dim>(mean_edge[c]);
+    };
     auto classify = [&]() {
       const auto t = std::chrono::steady_clock::now();
       dt.extract(cells, nbr);
@@ -422,7 +495,9 @@ namespace pfem_cut
           for (const auto &e : edges<dim>())
             l += x[e[0]].distance(x[e[1]]);
           mean_edge[c] = l / edges<dim>().size();
-          radius[c]    = circumcenter_offset<dim>(x).norm();
+          radius[c]    = P.alpha_radius == RemeshParameters::AlphaRadius::circumradius ?
+                           circumcenter_offset<dim>(x).norm() :
+                           enclosing_radius<dim>(x);
           for (const unsigned int v : cells[c])
             hp[v] = std::min(hp[v], mean_edge[c]);
         }
@@ -430,11 +505,11 @@ namespace pfem_cut
         {
           double h = 0;
           for (const unsigned int v : cells[c])
-            h += hp[v];
-          cell_h[c] = h / (dim + 1);
+            h = std::max(h, hp[v]);
+          cell_h[c] = h;
         }
       auto fails = [&](unsigned int c) {
-        return !(radius[c] <= P.alpha * cell_h[c]) || measure[c] < P.sliver_factor * regular_measure<dim>(cell_h[c]);
+        return !(radius[c] <= P.alpha * cell_h[c]) || is_sliver(c);
       };
       keep.assign(nc, 1);
       queue.clear();
@@ -453,6 +528,23 @@ namespace pfem_cut
               queue.push_back(n);
             }
       rep.alpha_removed_cells = queue.size();
+      if (std::getenv("PFEM_DEBUG"))
+        {
+          unsigned int by_alpha = 0, by_sliver = 0;
+          double       max_ratio = 0;
+          for (const int c : queue)
+            {
+              if (!(radius[c] <= P.alpha * cell_h[c]))
+                ++by_alpha;
+              else
+                ++by_sliver;
+            }
+          for (unsigned int c = 0; c < nc; ++c)
+            if (keep[c])
+              max_ratio = std::max(max_ratio, radius[c] / cell_h[c]);
+          std::fprintf(stderr, "classify: %u cells, flood removed %u (alpha %u, sliver %u), kept max R/h %.3f\n", nc,
+                       unsigned(queue.size()), by_alpha, by_sliver, max_ratio);
+        }
       // Boundary particles: vertices of faces between a kept simplex and a
       // removed one or the outside.
       on_boundary.assign(work.size(), 0);
@@ -483,8 +575,10 @@ namespace pfem_cut
     const int corner_protection = 4; // two or more tags: a corner, never removed
 
     // Quality control (Section 3.1): remove one node of every too short edge
-    // and of every interior sliver, update the Delaunay triangulation locally
-    // (CGAL vertex removal), repeat until clean.
+    // and of every interior sliver, re-triangulate, repeat until clean. The
+    // paper updates the mesh locally; we rebuild the Delaunay triangulation
+    // of the survivors from scratch (O(N log N), a few passes at most) because
+    // CGAL's vertex removal is not bit-reproducible between runs.
     auto quality_loop = [&]() {
       for (unsigned int iteration = 0; iteration < P.max_quality_iterations; ++iteration)
         {
@@ -512,7 +606,7 @@ namespace pfem_cut
                     }
                 }
           for (unsigned int c = 0; c < cells.size(); ++c)
-            if (keep[c] && measure[c] < P.sliver_factor * regular_measure<dim>(cell_h[c]))
+            if (keep[c] && is_sliver(c))
               {
                 bool touched = false;
                 for (const unsigned int v : cells[c])
@@ -530,10 +624,8 @@ namespace pfem_cut
             return;
           const auto t = std::chrono::steady_clock::now();
           for (const unsigned int v : victims)
-            {
-              dt.remove(v);
-              alive[v] = 0;
-            }
+            alive[v] = 0;
+          dt.build(work.positions, alive);
           rep.seconds_delaunay += seconds_since(t);
         }
       classify(); // leave a classification of the final triangulation
@@ -601,7 +693,42 @@ namespace pfem_cut
                 split_edges.push_back(key);
                 continue; // handled below, once per edge
               }
-            if (P.insertion_rule == RemeshParameters::InsertionRule::circumcenter)
+            // A simplex on the boundary gets its particle at the centroid of
+            // its largest boundary face: on the surface, with the tags all
+            // face vertices share. An interior particle right under a coarse
+            // surface would leave flat caps between them that the α-shape
+            // removes; refining the surface with the volume avoids that.
+            int          face = -1;
+            double       face_measure = -1;
+            for (unsigned int i = 0; i <= dim; ++i)
+              if (nbr[c][i] < 0 || !keep[nbr[c][i]])
+                {
+                  double fm;
+                  if constexpr (dim == 2)
+                    fm = x[(i + 1) % 3].distance(x[(i + 2) % 3]);
+                  else
+                    {
+                      std::array<Point<3>, 3> t;
+                      unsigned int            k = 0;
+                      for (unsigned int v = 0; v < 4; ++v)
+                        if (v != i)
+                          t[k++] = x[v];
+                      fm = cross_product_3d(t[1] - t[0], t[2] - t[0]).norm();
+                    }
+                  if (fm > face_measure)
+                    face_measure = fm, face = i;
+                }
+            if (face >= 0)
+              {
+                tags = ~std::uint64_t(0);
+                for (unsigned int v = 0; v <= dim; ++v)
+                  {
+                    w[v] = (int(v) == face) ? 0.0 : 1.0 / dim;
+                    if (int(v) != face)
+                      tags &= work.boundary_tags[cells[c][v]];
+                  }
+              }
+            else if (P.insertion_rule == RemeshParameters::InsertionRule::circumcenter)
               {
                 const Point<dim> cc = x[0] + circumcenter_offset<dim>(x);
                 const auto       l  = barycentric<dim>(x, cc);
@@ -680,16 +807,13 @@ namespace pfem_cut
           {
             const auto t = std::chrono::steady_clock::now();
             for (const unsigned int v : coarsen)
-              {
-                dt.remove(v);
-                alive[v] = 0;
-              }
+              alive[v] = 0;
             rep.removed_coarsening = coarsen.size();
             const unsigned int first = work.size();
             for (unsigned int k = 0; k < new_points.size(); ++k)
               work.add_particle(new_points[k], new_tags[k], new_values.data() + std::size_t(k) * nf);
-            dt.insert(new_points, first);
-            alive.resize(work.size(), 0);
+            alive.resize(work.size(), 1);
+            dt.build(work.positions, alive);
             for (unsigned int p = first; p < work.size(); ++p)
               {
                 alive[p] = dt.has(p);

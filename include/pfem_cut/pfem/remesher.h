@@ -29,8 +29,15 @@ namespace pfem_cut
     /// α-shape: a simplex is removed if its circumradius R > α h, with h the
     /// local mean nodal spacing (see doc/pfem.md for h).
     double alpha = 1.3;
+    enum class AlphaRadius
+    {
+      smallest_enclosing,
+      circumradius
+    };
+    /// Which radius R the α test uses (see doc/pfem.md).
+    AlphaRadius alpha_radius = AlphaRadius::smallest_enclosing;
     /// One node of every edge shorter than this times h is removed.
-    double critical_length_factor = 0.25;
+    double critical_length_factor = 0.2;
     /// Sliver: measure below this times the regular simplex of edge h.
     double sliver_factor = 0.02;
     /// h-adaptivity by equidistribution of plastic power (Section 3.2).
