@@ -72,6 +72,7 @@ namespace
     g.upper.assign(dim, edge);
     g.subdivisions.assign(dim, dim == 2 ? 4 : 2);
     g.grading.assign(dim, 1.0);
+    g.cluster_point = g.lower; // make_initial_mesh reads it (parse_parameters would set it)
     Triangulation<dim> tria;
     build_triangulation(make_initial_mesh<dim>(g), tria);
 
@@ -218,6 +219,7 @@ namespace
     g.upper = {edge, edge};
     g.subdivisions = {3, 3};
     g.grading      = {1, 1};
+    g.cluster_point = g.lower;
     SimplexMesh<2>    mesh = make_initial_mesh<2>(g);
     MechanicalBoundaryConditions<2> bc;
     bc.fixed[0]    = {{true, false}};

@@ -56,6 +56,7 @@ namespace
     g.subdivisions.assign(dim, 1);
     g.subdivisions[0] = nx;
     g.grading.assign(dim, 1.0);
+    g.cluster_point = g.lower; // make_initial_mesh reads it (parse_parameters would set it)
     const SimplexMesh<dim> mesh = make_initial_mesh<dim>(g);
     build_triangulation(mesh, tria);
   }
