@@ -12,6 +12,8 @@
 //     change of heat content equals generated minus lost heat (discrete
 //     energy balance of backward Euler, consistent and lumped capacity).
 //  A and C also run with "Lumped capacity" (row-sum lumping): same rate 2.
+//  A2. Δt alone halved on a fine mesh: backward-Euler rate 1 (± 0.15).
+//  C also in 3D (triangular boundary faces).
 //  D. θ-dependent conductivity k = k0(1 + β(θ − θr)) (ThermalMaterial):
 //     Newton converges quadratically, and the steady solution matches the
 //     Kirchhoff-transform solution.
@@ -164,18 +166,47 @@ namespace
       }
   }
 
+  /// Time refinement alone on a fine mesh: backward Euler is first order.
+  void
+  time_study()
+  {
+    std::printf("== A2: 2D semi-infinite body, nx = 240 fixed, dt halved: backward Euler rate 1\n");
+    const std::vector<unsigned int> steps = {4, 8, 16, 32, 64};
+    std::vector<double>             err;
+    for (const unsigned int n : steps)
+      {
+        unsigned int newton;
+        err.push_back(semi_infinite_level<2>(240, n, newton, false));
+        std::printf("   steps = %3u  dt = %.3e s  rel. L2 error = %.4e\n", n, 0.02 / n, err.back());
+      }
+    for (unsigned int l = 1; l < err.size(); ++l)
+      {
+        const double rate     = std::log2(err[l - 1] / err[l]);
+        const bool   asserted = l + 2 >= err.size();
+        char         what[128];
+        std::snprintf(what, sizeof what, "   rate in dt, %u -> %u steps%s", steps[l - 1], steps[l],
+                      asserted ? " (asserted)" : "");
+        if (asserted)
+          check(std::abs(rate - 1.0) <= 0.15, what, rate, 1.0, 0.15);
+        else
+          std::printf("%-60s value % .6e\n", what, rate);
+      }
+  }
+
+  template <int dim>
   void
   part_c(bool lumped)
   {
-    std::printf("== C: flux in at x = 0, convection out at x = L (2D), %s capacity\n", lumped ? "lumped" : "consistent");
+    std::printf("== C: flux in at x = 0, convection out at x = L (%uD), %s capacity\n", dim,
+                lumped ? "lumped" : "consistent");
     const double L = 1e-3, H = 1e-4, q_in = 1e6, h = 1e4, T_inf = 300.0;
     ThermalParameters p;
     p.prescribed_flux[0] = -q_in; // q̄ = −k∇θ·n > 0 leaves; here heat enters
     p.convection[1]      = Convection{h, T_inf};
     p.lumped_capacity    = lumped;
-    Triangulation<2> tria;
+    Triangulation<dim> tria;
     make_bar(tria, L, H, 10);
-    HeatEquation<2> heat(p);
+    HeatEquation<dim> heat(p);
     heat.setup(tria);
     std::vector<double> T(tria.n_vertices(), 293.15);
     // Transient with a uniform source: energy balance per step.
@@ -286,8 +317,10 @@ main(int argc, char **argv)
   convergence_study<2>({15, 30, 60, 120, 240}, 4, 0.2);
   convergence_study<2>({30, 60, 120}, 16, 0.2, true);
   convergence_study<3>({10, 20, 40}, 4, 0.25);
-  part_c(false);
-  part_c(true);
+  time_study();
+  part_c<2>(false);
+  part_c<2>(true);
+  part_c<3>(false);
   part_d();
   std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
   return failures ? 1 : 0;
