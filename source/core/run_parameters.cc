@@ -38,6 +38,9 @@ namespace pfem_cut
                       "Out-of-plane thickness [m] of a 2D (plane-strain) scene; forces are for it.");
     prm.declare_entry("Temperature", "293.15", Patterns::Double(0),
                       "Uniform temperature [K] of an isothermal scene.");
+    prm.declare_entry("Rigid tool", "false", Patterns::Bool(),
+                      "A rigid cutting tool (subsection Tool) in penalty contact (subsection Contact) "
+                      "with the workpiece boundary; writes forces.csv.");
     prm.leave_subsection();
   }
 
@@ -61,6 +64,7 @@ namespace pfem_cut
     prm.enter_subsection("Physics");
     thickness   = prm.get_double("Thickness");
     temperature = prm.get_double("Temperature");
+    rigid_tool  = prm.get_bool("Rigid tool");
     prm.leave_subsection();
     require_input(time_step > 0, "Time/Time step", "must be > 0");
     require_input(min_time_step > 0 && min_time_step <= 1, "Time/Minimum time step", "must lie in (0, 1]");

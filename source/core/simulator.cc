@@ -2,6 +2,7 @@
 #include <pfem_cut/core/simulator.h>
 
 #include <deal.II/base/timer.h>
+#include <pfem_cut/pfem/transfer.h>
 #include <deal.II/numerics/data_out.h>
 
 #include <filesystem>
@@ -20,31 +21,146 @@ namespace pfem_cut
     SolverParameters::declare_parameters(prm);
     ConstitutiveModelFactory::declare_parameters(prm);
     ValidationParameters::declare_parameters(prm);
+    RemeshParameters::declare_parameters(prm);
+    ThermalParameters::declare_parameters(prm);
+    ToolParameters::declare_parameters(prm);
+    ContactParameters::declare_parameters(prm);
   }
 
   template <int dim>
   Simulator<dim>::Simulator(ParameterHandler &prm)
     : prm(prm)
+    , timer(timer_text, TimerOutput::never, TimerOutput::wall_times)
   {
     run_parameters.parse_parameters(prm);
     geometry.parse_parameters(prm, dim);
     bc.parse_parameters(prm);
     solver_parameters.parse_parameters(prm);
     validation.parse_parameters(prm);
+    remesh_parameters.parse_parameters(prm);
+    thermal_parameters.parse_parameters(prm);
     model = ConstitutiveModelFactory::create(prm);
     require_input(validation.quantity != "point displacement" || validation.point.size() == dim,
                   "Validation/Point", "needs " + std::to_string(dim) + " values");
 
     const SimplexMesh<dim> mesh = make_initial_mesh<dim>(geometry);
+    initial_measure             = mesh.total_measure();
+    particle_tags               = boundary_tags_of(mesh);
+
+    if (run_parameters.rigid_tool)
+      {
+        tool_parameters.parse_parameters(prm);
+        contact_parameters.parse_parameters(prm);
+        tool    = std::make_unique<RigidTool<dim>>(tool_parameters);
+        contact = std::make_unique<PenaltyContact<dim>>(*tool, contact_parameters);
+        // The tool must start outside the workpiece and cut into it.
+        tool->check_clear_of(mesh.vertices);
+        double y_min = 1e300, y_max = -1e300;
+        for (const auto &v : mesh.vertices)
+          y_min = std::min(y_min, v[1]), y_max = std::max(y_max, v[1]);
+        require_input(tool_parameters.tip_position[1] > y_min, "Tool/Tip position",
+                      "the cutting depth " + std::to_string(y_max - tool_parameters.tip_position[1]) +
+                        " m is larger than the block height " + std::to_string(y_max - y_min) + " m");
+      }
+    if (remesh_parameters.interval > 0)
+      remesher = std::make_unique<Remesher<dim>>(remesh_parameters);
+
     build_triangulation(mesh, tria);
     mechanics = std::make_unique<MixedMechanics<dim>>(*model, solver_parameters);
     mechanics->setup(tria);
-    mechanics->set_temperature(nullptr, run_parameters.temperature);
+    thermal = std::make_unique<StaggeredThermal<dim>>(thermal_parameters, *mechanics, tria, run_parameters.temperature);
     displacement.assign(tria.n_vertices(), Tensor<1, dim>());
   }
 
   template <int dim>
   Simulator<dim>::~Simulator() = default;
+
+  template <int dim>
+  bool
+  Simulator<dim>::remesh(std::string &message)
+  {
+    TimerOutput::Scope scope(timer, "remeshing");
+    // Points 1–3: smoothing Gauss → nodes; the particles carry everything.
+    std::vector<std::string> names;
+    for (unsigned int d = 0; d < dim; ++d)
+      names.push_back(std::string("u") + "xyz"[d]);
+    for (unsigned int d = 0; d < dim; ++d)
+      names.push_back(std::string("du") + "xyz"[d]);
+    names.push_back("p");
+    if (thermal->enabled())
+      names.push_back("T");
+    ParticleCloud<dim> cloud(names);
+    cloud.resize(tria.n_vertices());
+    cloud.positions     = tria.get_vertices();
+    cloud.boundary_tags = particle_tags;
+    for (unsigned int v = 0; v < cloud.size(); ++v)
+      {
+        double *f = cloud.fields_of(v);
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            f[d]       = displacement[v][d];
+            f[dim + d] = mechanics->vertex_increment()[v][d];
+          }
+        f[2 * dim] = mechanics->vertex_pressure()[v];
+        if (thermal->enabled())
+          f[2 * dim + 1] = thermal->vertex_temperature()[v];
+      }
+    const unsigned int first_material =
+      transfer::smooth_to_vertices(tria, mechanics->get_quadrature(), mechanics->states(), cloud);
+
+    // Points 4–5: Delaunay, α-shape, quality control, refinement.
+    double measure = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      measure += cell->measure();
+    const RemeshResult<dim> result =
+      remesher->remesh(cloud, measure, n_bodies, first_material + transfer::plastic_power_offset);
+    if (!result.report.success)
+      {
+        message = "remeshing failed: " + result.report.message;
+        return false;
+      }
+    ++remeshes;
+    particles_inserted += result.report.inserted;
+    particles_removed += result.report.particles_in + result.report.inserted - result.report.particles_out;
+    max_remesh_measure_change = std::max(max_remesh_measure_change, std::abs(result.report.relative_change));
+    n_bodies = result.report.bodies;
+
+    // Point 6: rebuild the triangulation and transfer nodes → Gauss.
+    try
+      {
+        build_triangulation(result.mesh, tria);
+      }
+    catch (const std::exception &e)
+      {
+        message = std::string("remeshing produced an invalid mesh: ") + e.what();
+        return false;
+      }
+    particle_tags = result.cloud.boundary_tags;
+    mechanics->setup(tria);
+    transfer::interpolate_to_quadrature(tria, mechanics->get_quadrature(), result.cloud, mechanics->states());
+    const unsigned int            n = result.cloud.size();
+    std::vector<Tensor<1, dim>>   du(n);
+    std::vector<double>           p(n), T;
+    displacement.assign(n, Tensor<1, dim>());
+    for (unsigned int v = 0; v < n; ++v)
+      {
+        const double *f = result.cloud.fields_of(v);
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            displacement[v][d] = f[d];
+            du[v][d]           = f[dim + d];
+          }
+        p[v] = f[2 * dim];
+        if (thermal->enabled())
+          T.push_back(f[2 * dim + 1]);
+      }
+    mechanics->set_vertex_fields(du, p);
+    if (thermal->enabled())
+      thermal->remeshed(T);
+    else
+      mechanics->set_temperature(nullptr, run_parameters.temperature);
+    return true;
+  }
 
   template <int dim>
   void
@@ -74,10 +190,19 @@ namespace pfem_cut
       for (unsigned int d = 0; d < dim; ++d)
         statistics_file << ",reaction_" << id << "_" << "xyz"[d];
     statistics_file << ",validation_value\n";
+    if (tool)
+      {
+        forces_file.open(out / "forces.csv");
+        forces_file << "step,time,tool_displacement,cutting_force,feed_force,newton_iterations,n_nodes,n_cells,"
+                       "dt,max_penetration,active_contact_nodes,max_temperature\n";
+        tool_output = std::make_unique<ToolOutput<dim>>(*tool, out.string());
+      }
 
     Timer wall;
     log("pfem_cut: " + std::to_string(dim) + "D, " + std::to_string(tria.n_active_cells()) + " cells, " +
-        std::to_string(tria.n_vertices()) + " nodes, " + std::to_string(mechanics->n_dofs()) + " dofs");
+        std::to_string(tria.n_vertices()) + " nodes, " + std::to_string(mechanics->n_dofs()) + " dofs" +
+        (remesher ? ", PFEM remeshing every " + std::to_string(remesh_parameters.interval) + " step(s)" : "") +
+        (tool ? ", rigid tool" : "") + (thermal->enabled() ? ", thermally coupled" : ", isothermal"));
     if (run_parameters.output_interval > 0)
       write_fields(0);
 
@@ -86,10 +211,30 @@ namespace pfem_cut
     const double dt_min     = run_parameters.min_time_step * dt_nominal;
     double       dt         = dt_nominal;
     unsigned int step       = 0;
+    bool         remeshed_this_step = false;
+    auto fail = [&](const std::string &why) {
+      log("ERROR: " + why);
+      wall_seconds = wall.wall_time();
+      write_summary("failed: " + why);
+      return 1;
+    };
     while (time < end_time * (1 - 1e-12))
       {
-        const double  dt_try = std::min(dt, end_time - time);
-        NewtonReport  report = mechanics->solve_step(time, dt_try, bc);
+        // PFEM points 1–6, every `Interval` steps (not again on a retry).
+        if (remesher && step > 0 && step % remesh_parameters.interval == 0 && !remeshed_this_step)
+          {
+            std::string message;
+            if (!remesh(message))
+              return fail("step " + std::to_string(step + 1) + " at t = " + std::to_string(time) + ": " + message);
+            remeshed_this_step = true;
+          }
+
+        const double dt_try = std::min(dt, end_time - time);
+        NewtonReport report;
+        {
+          TimerOutput::Scope scope(timer, "mechanics (Newton)");
+          report = mechanics->solve_step(time, dt_try, bc, contact.get());
+        }
         std::ostringstream line;
         line << "step " << step + 1 << " (" << std::fixed << std::setprecision(1) << 100 * (time + dt_try) / end_time
              << "%)  t=" << std::scientific << std::setprecision(4) << time + dt_try << "  dt=" << std::setprecision(2)
@@ -110,24 +255,35 @@ namespace pfem_cut
             std::ostringstream msg;
             msg << "step " << step + 1 << " at t = " << time << " failed with dt = " << dt_try
                 << " (the minimum): " << report.failure;
-            log("ERROR: " + msg.str());
-            wall_seconds = wall.wall_time();
-            write_summary("failed: " + msg.str());
-            return 1;
+            return fail(msg.str());
           }
         mechanics->commit();
         for (unsigned int v = 0; v < displacement.size(); ++v)
           displacement[v] += mechanics->vertex_increment()[v];
+        {
+          TimerOutput::Scope scope(timer, "thermal");
+          const ThermalReport thermal_report = thermal->step(dt_try);
+          if (!thermal_report.converged)
+            return fail("step " + std::to_string(step + 1) + ": the heat equation did not converge: " +
+                        thermal_report.failure);
+        }
         time += dt_try;
+        last_dt = dt_try;
         ++step;
         ++steps_done;
+        remeshed_this_step = false;
         newton_total += report.iterations;
         if (report.iterations <= run_parameters.easy_iterations && dt < dt_nominal)
           dt = std::min(2 * dt, dt_nominal);
         const double elapsed = wall.wall_time();
-        line << "  ETA " << std::fixed << std::setprecision(0) << elapsed / time * (end_time - time) << " s";
+        if (tool)
+          line << "  Fc=" << std::setprecision(3) << contact->cutting_force(dim == 2 ? run_parameters.thickness : 1.0)
+               << " N";
+        line << "  nodes " << tria.n_vertices() << "  ETA " << std::fixed << std::setprecision(0)
+             << elapsed / time * (end_time - time) << " s";
         log(line.str());
 
+        TimerOutput::Scope scope(timer, "output");
         statistics_file << step << "," << std::setprecision(10) << std::scientific << time << ","
                         << report.iterations << "," << tria.n_vertices() << "," << tria.n_active_cells();
         for (const unsigned int id : bc.reaction_ids)
@@ -137,15 +293,38 @@ namespace pfem_cut
               statistics_file << "," << r[d];
           }
         statistics_file << "," << validation_value() << "\n";
+        if (tool)
+          write_force_row(step, report.iterations);
         const bool last = time >= end_time * (1 - 1e-12);
         if (run_parameters.output_interval > 0 && (step % run_parameters.output_interval == 0 || last))
           write_fields(step);
       }
     wall_seconds = wall.wall_time();
+    timer.print_summary();
+    log(timer_text.str());
+    log("mechanics: assembly " + std::to_string(mechanics->assembly_seconds) + " s, linear solve " +
+        std::to_string(mechanics->solve_seconds) + " s");
     write_summary("completed");
     log("done: " + std::to_string(steps_done) + " steps, " + std::to_string(newton_total) +
-        " Newton iterations, " + std::to_string(wall_seconds) + " s");
+        " Newton iterations, " + std::to_string(cut_backs) + " cut-backs, " + std::to_string(remeshes) +
+        " remeshes, " + std::to_string(wall_seconds) + " s");
     return 0;
+  }
+
+  template <int dim>
+  void
+  Simulator<dim>::write_force_row(unsigned int step, unsigned int iterations)
+  {
+    const double       scale = dim == 2 ? run_parameters.thickness : 1.0;
+    const double       travel = tool->velocity().norm() * time;
+    const double       fc = contact->cutting_force(scale), ff = contact->feed_force(scale);
+    const auto        &rec = contact->record();
+    force_history.push_back({travel, fc, ff});
+    max_penetration = std::max(max_penetration, rec.max_penetration);
+    forces_file << step << "," << std::setprecision(10) << std::scientific << time << "," << travel << "," << fc
+                << "," << ff << "," << iterations << "," << tria.n_vertices() << "," << tria.n_active_cells() << ","
+                << last_dt << "," << rec.max_penetration << "," << rec.n_active << "," << thermal->max_temperature()
+                << std::endl;
   }
 
   template <int dim>
@@ -217,6 +396,40 @@ namespace pfem_cut
       }
     s << "  \"pressure_roughness\": " << pressure_roughness() << ",\n";
     s << "  \"time_step_cut_backs\": " << cut_backs << ",\n";
+    if (remesher)
+      s << "  \"remeshes\": " << remeshes << ",\n  \"particles_inserted\": " << particles_inserted
+        << ",\n  \"particles_removed\": " << particles_removed << ",\n  \"max_remesh_measure_change\": "
+        << max_remesh_measure_change << ",\n  \"bodies\": " << n_bodies << ",\n";
+    if (thermal->enabled())
+      s << "  \"max_temperature\": " << thermal->max_temperature() << ",\n";
+    if (tool && !force_history.empty())
+      {
+        // Steady state: mean and standard deviation over the last third of
+        // the tool travel.
+        const double travel = force_history.back()[0];
+        for (const unsigned int k : {1u, 2u})
+          {
+            double sum = 0, sum2 = 0;
+            unsigned int n = 0;
+            for (const auto &f : force_history)
+              if (f[0] >= 2.0 / 3.0 * travel)
+                sum += f[k], sum2 += f[k] * f[k], ++n;
+            const double mean = sum / std::max(n, 1u);
+            const double sd   = std::sqrt(std::max(sum2 / std::max(n, 1u) - mean * mean, 0.0));
+            const char  *name = k == 1 ? "cutting_force" : "feed_force";
+            s << "  \"steady_" << name << "_mean\": " << mean << ",\n  \"steady_" << name << "_std\": " << sd
+              << ",\n";
+          }
+        s << "  \"tool_travel\": " << travel << ",\n  \"max_penetration\": " << max_penetration << ",\n";
+      }
+    {
+      const auto phases = timer.get_summary_data(TimerOutput::total_wall_time);
+      s << "  \"phase_seconds\": {";
+      for (const auto &[name, seconds] : phases)
+        s << "\"" << name << "\": " << seconds << ", ";
+      s << "\"assembly\": " << mechanics->assembly_seconds << ", \"linear solve\": " << mechanics->solve_seconds
+        << "},\n";
+    }
     s << "  \"steps\": " << steps_done << ",\n  \"newton_iterations_total\": " << newton_total
       << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"n_nodes\": " << tria.n_vertices()
       << ",\n  \"n_cells\": " << tria.n_active_cells() << ",\n  \"n_dofs\": " << mechanics->n_dofs() << "\n}\n";
@@ -226,7 +439,7 @@ namespace pfem_cut
   void
   Simulator<dim>::write_fields(unsigned int step) const
   {
-    if (!run_parameters.write_vtu && !run_parameters.write_csv)
+    if (!run_parameters.write_vtu && !run_parameters.write_csv && !tool_output)
       return;
     // Cell fields: averages over the quadrature points.
     const unsigned int nq = mechanics->n_q_points();
@@ -264,6 +477,18 @@ namespace pfem_cut
     data_out.add_data_vector(xi, "equivalent_plastic_strain");
     data_out.add_data_vector(xi_rate, "equivalent_plastic_strain_rate");
     data_out.add_data_vector(von_mises, "von_mises");
+    // Nodal velocity Δu/Δt and the boundary flag of the particles.
+    dealii::Vector<double> velocity(dh.n_dofs());
+    for (unsigned int v = 0; v < vd.size(); ++v)
+      {
+        for (unsigned int d = 0; d < dim; ++d)
+          velocity(vd[v][d]) = last_dt > 0 ? mechanics->vertex_increment()[v][d] / last_dt : 0.0;
+        velocity(vd[v][dim]) = mechanics->vertex_boundary_measure()[v] > 0 ? 1.0 : 0.0;
+      }
+    std::vector<std::string> vnames(dim, "velocity");
+    vnames.push_back("boundary_particle");
+    data_out.add_data_vector(velocity, vnames, DataOut<dim>::type_dof_data, interp);
+    thermal->add_output(data_out);
     data_out.build_patches(mechanics->get_mapping(), 1);
 
     std::ostringstream name;
@@ -274,13 +499,25 @@ namespace pfem_cut
         data_out.write_vtu(f);
       }
     pvd_records.emplace_back(time, name.str());
+    if (tool_output)
+      {
+        tool_output->write(step, time);
+        std::ostringstream tname;
+        tname << "tool-" << std::setw(5) << std::setfill('0') << step << ".csv";
+        std::ofstream t(std::filesystem::path(run_parameters.output_directory) / tname.str());
+        t << "x,y\n" << std::setprecision(9);
+        for (const auto &x : tool->outline(time))
+          t << x[0] << "," << x[1] << "\n";
+      }
     if (run_parameters.write_csv)
       {
         // Plain-text snapshot for contrib/plot_field.py: nodes, then cells.
         std::ostringstream base;
         base << std::setw(5) << std::setfill('0') << step;
         std::ofstream nodes(std::filesystem::path(run_parameters.output_directory) / ("nodes-" + base.str() + ".csv"));
-        nodes << (dim == 2 ? "x,y,ux,uy" : "x,y,z,ux,uy,uz") << ",pressure\n" << std::setprecision(9);
+        nodes << (dim == 2 ? "x,y,ux,uy" : "x,y,z,ux,uy,uz") << ",pressure,boundary"
+              << (thermal->enabled() ? ",temperature" : "") << "\n"
+              << std::setprecision(9);
         const auto &vertices = tria.get_vertices();
         for (unsigned int v = 0; v < vertices.size(); ++v)
           {
@@ -288,7 +525,10 @@ namespace pfem_cut
               nodes << vertices[v][d] << ",";
             for (unsigned int d = 0; d < dim; ++d)
               nodes << displacement[v][d] << ",";
-            nodes << mechanics->vertex_pressure()[v] << "\n";
+            nodes << mechanics->vertex_pressure()[v] << "," << (mechanics->vertex_boundary_measure()[v] > 0);
+            if (thermal->enabled())
+              nodes << "," << thermal->vertex_temperature()[v];
+            nodes << "\n";
           }
         std::ofstream cells(std::filesystem::path(run_parameters.output_directory) / ("cells-" + base.str() + ".csv"));
         cells << (dim == 2 ? "v0,v1,v2" : "v0,v1,v2,v3")

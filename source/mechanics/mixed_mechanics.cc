@@ -107,6 +107,11 @@ namespace pfem_cut
               }
           }
 
+    double volume = 0;
+    for (const auto &cell : t.active_cell_iterators())
+      volume += cell->measure();
+    length_scale = std::pow(volume / t.n_active_cells(), 1.0 / dim);
+
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
     matrix.clear();
@@ -187,6 +192,7 @@ namespace pfem_cut
       matrix = 0;
     internal_force = 0;
     dealii::Vector<double> volume_scale(dof_handler.n_dofs());
+    double                 total_volume = 0;
     double                 external_norm2 = 0;
 
     const double kappa = model.bulk_modulus();
@@ -257,6 +263,7 @@ namespace pfem_cut
                 tau[d][e] = resp.tau_dev[d][e] + (d == e ? p : 0.0);
 
             cell_vol += w;
+            total_volume += w;
             for (unsigned int a = 0; a < nv; ++a)
               Nw_sum[a] += N[a] * w;
 
@@ -424,8 +431,16 @@ namespace pfem_cut
     const double force_scale = std::sqrt(reaction_norm2 + external_norm2 + contact_norm2);
     assembly_seconds += timer.wall_time();
     // A body at rest has zero residuals and zero scales: that is converged.
-    const double r_u = ru2 == 0 ? 0.0 : std::sqrt(ru2) / std::max(force_scale, 1e-30);
-    const double r_p = rp2 == 0 ? 0.0 : std::sqrt(rp2) / std::max(std::sqrt(vs2), 1e-30);
+    // Floors: the force and volume change of a strain of 1e-6 (μ·1e-6 on the
+    // boundary; 1e-6 of the volume), so that a body at rest, whose residual
+    // is round-off, counts as converged.
+    double boundary_total = 0;
+    for (const double m : boundary_measure)
+      boundary_total += m;
+    const double force_floor  = 1e-6 * mu * boundary_total;
+    const double volume_floor = 1e-6 * total_volume / std::sqrt(double(vertex_to_dof.size()));
+    const double r_u = std::sqrt(ru2) / std::max(force_scale, force_floor);
+    const double r_p = std::sqrt(rp2) / std::max(std::sqrt(vs2), volume_floor);
     if (!std::isfinite(r_u) || !std::isfinite(r_p))
       failure = "non-finite residual (r_u = " + std::to_string(r_u) + ", r_p = " + std::to_string(r_p) + ")";
     return std::max(r_u, r_p);
@@ -560,7 +575,10 @@ namespace pfem_cut
               du2 += du(vd[d]) * du(vd[d]);
               u2 += solution(vd[d]) * solution(vd[d]);
             }
-        increment_ratio = u2 > 0 ? std::sqrt(du2 / u2) : std::sqrt(du2);
+        // Floor: a displacement of 1e-6 of the mean cell size per vertex, so
+        // that a body (nearly) at rest can converge.
+        const double u_floor2 = std::pow(1e-6 * length_scale, 2) * vertex_to_dof.size();
+        increment_ratio       = std::sqrt(du2 / std::max(u2, u_floor2));
         report.iterations = ++it;
       }
     std::ostringstream s;

@@ -1,15 +1,23 @@
 #pragma once
 
 #include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/timer.h>
 #include <deal.II/grid/tria.h>
 
 #include <pfem_cut/constitutive/constitutive_model.h>
+#include <pfem_cut/contact/penalty_contact.h>
+#include <pfem_cut/contact/rigid_tool.h>
 #include <pfem_cut/core/run_parameters.h>
 #include <pfem_cut/geometry/initial_geometry.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
+#include <pfem_cut/pfem/particle_cloud.h>
+#include <pfem_cut/pfem/remesher.h>
+#include <pfem_cut/thermal/staggered_thermal.h>
+#include <pfem_cut/thermal/thermal_parameters.h>
 
 #include <fstream>
+#include <sstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,8 +29,19 @@ namespace pfem_cut
 
   /**
    * One scene: reads the parameters, owns the mesh and the physics modules,
-   * and runs the time loop. Parsing and checking happen in the constructor,
-   * so that bad input fails before any output is written.
+   * and runs the time loop of Section 3 (points 1–8):
+   *
+   *   [remesh: smooth Gauss→nodes, particles, Delaunay + α-shape + quality
+   *    + refinement, rebuild, nodes→Gauss]  (every `Remeshing/Interval` steps)
+   *   mechanical Newton step at frozen temperature, with tool contact
+   *   commit (mesh → x_{n+1}),  thermal step (Eq. 5 heat),  output.
+   *
+   * Only what the scene switches on exists: no remesher with Interval = 0,
+   * no tool or contact without `Physics/Rigid tool`, no temperature DoFs
+   * without `Thermal/Enabled`.
+   *
+   * Parsing and checking happen in the constructor, so that bad input fails
+   * before any output is written.
    */
   template <int dim>
   class Simulator
@@ -34,8 +53,11 @@ namespace pfem_cut
     int run();
 
   private:
+    /// PFEM points 1–7 (Section 3); returns false with `message` on failure.
+    bool remesh(std::string &message);
     void write_fields(unsigned int step) const;
     void write_summary(const std::string &status) const;
+    void write_force_row(unsigned int step, unsigned int iterations);
     double validation_value() const;
     double pressure_roughness() const;
     void   log(const std::string &line) const;
@@ -46,17 +68,38 @@ namespace pfem_cut
     MechanicalBoundaryConditions<dim>     bc;
     SolverParameters                      solver_parameters;
     ValidationParameters                  validation;
+    RemeshParameters                      remesh_parameters;
+    ThermalParameters                     thermal_parameters;
+    ToolParameters                        tool_parameters;
+    ContactParameters                     contact_parameters;
     std::unique_ptr<ConstitutiveModel>    model;
     Triangulation<dim>                    tria;
     std::unique_ptr<MixedMechanics<dim>>  mechanics;
+    std::unique_ptr<StaggeredThermal<dim>> thermal;
+    std::unique_ptr<Remesher<dim>>        remesher;
+    std::unique_ptr<RigidTool<dim>>       tool;
+    std::unique_ptr<PenaltyContact<dim>>  contact;
+    std::unique_ptr<ToolOutput<dim>>      tool_output;
 
+    /// Boundary-tag masks of the particles (the initial geometry's ids).
+    std::vector<std::uint64_t> particle_tags;
     /// Per-vertex total displacement (the particles' displacement field).
     std::vector<Tensor<1, dim>> displacement;
+    double                      initial_measure = 0;
+    unsigned int                n_bodies = 1;
 
     double       time = 0;
-    unsigned int steps_done = 0, newton_total = 0, cut_backs = 0;
+    unsigned int steps_done = 0, newton_total = 0, cut_backs = 0, remeshes = 0;
+    unsigned int particles_inserted = 0, particles_removed = 0;
+    double       max_remesh_measure_change = 0;
     double       wall_seconds = 0;
-    mutable std::ofstream log_file, statistics_file;
+    double       last_dt = 0;
+    /// (tool displacement, cutting force, feed force) per step [m, N, N].
+    std::vector<std::array<double, 3>> force_history;
+    double       max_penetration = 0;
+    mutable std::ostringstream timer_text;
+    mutable TimerOutput timer;
+    mutable std::ofstream log_file, statistics_file, forces_file;
     mutable std::vector<std::pair<double, std::string>> pvd_records;
   };
 

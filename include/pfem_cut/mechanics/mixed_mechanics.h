@@ -132,6 +132,14 @@ namespace pfem_cut
     /// Commits the converged step: states, pressure, and moves the mesh.
     void commit();
 
+    /// After a remesh: the last step's increment (for the extrapolated
+    /// initial guess) and the pressure, per vertex of the new mesh.
+    void set_vertex_fields(const std::vector<Tensor<1, dim>> &increment, const std::vector<double> &pressure)
+    {
+      vertex_du = increment;
+      vertex_p  = pressure;
+    }
+
     /// Vertex values (index = triangulation vertex index).
     const std::vector<Tensor<1, dim>> &vertex_increment() const { return vertex_du; }
     std::vector<double>                &vertex_pressure() { return vertex_p; }
@@ -188,6 +196,7 @@ namespace pfem_cut
     std::vector<double>                                          vertex_p;
     const std::vector<double> *temperature = nullptr;
     double                     uniform_temperature = 293.15;
+    double                     length_scale = 1; ///< mean cell size
     Tensor<1, dim>             total_contact_force;
   };
 } // namespace pfem_cut
