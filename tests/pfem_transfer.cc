@@ -41,24 +41,25 @@ namespace
   double
   linear(const Point<dim> &x)
   {
-    double f = 0.1 + 0.3 * x[0] - 0.2 * x[1];
+    double f = 0.3 + 0.3 * x[0] - 0.2 * x[1]; // > 0 on the blocks used
     if constexpr (dim == 3)
       f += 0.15 * x[2];
     return f;
   }
 
-  /// A smooth SPD tensor field (not linear), made unimodular.
+  /// A smooth SPD tensor field (not linear), b = M Mᵀ with M upper
+  /// triangular with positive diagonal, made unimodular.
   template <int dim>
   SymmetricTensor<2, 3>
   be_field(const Point<dim> &x, double amplitude)
   {
-    SymmetricTensor<2, 3> b = unit_symmetric_tensor<3>();
-    b[0][0] += amplitude * (0.5 + 0.4 * std::sin(3 * x[0]));
-    b[1][1] += amplitude * (0.3 + 0.2 * std::cos(2 * x[1]));
-    b[0][1] = amplitude * 0.3 * std::sin(x[0] + x[1]);
+    Tensor<2, 3> M = unit_symmetric_tensor<3>();
+    M[0][0] += amplitude * (0.5 + 0.4 * std::sin(3 * x[0]));
+    M[1][1] += amplitude * (0.3 + 0.2 * std::cos(2 * x[1]));
+    M[0][1] = amplitude * 0.3 * std::sin(x[0] + x[1]);
     if constexpr (dim == 3)
-      b[1][2] = amplitude * 0.2 * std::cos(x[2]);
-    return transfer::unimodular(b);
+      M[1][2] = amplitude * 0.2 * std::cos(x[2]);
+    return transfer::unimodular(symmetrize(M * transpose(M)));
   }
 
   template <int dim>
