@@ -100,6 +100,9 @@ namespace pfem_cut
    * the active vertices of its last call. MixedMechanics calls it once per
    * Newton iteration and last on the converged state, so after a converged
    * solve_step the record is that of the converged step.
+   *
+   * Stateless between calls apart from that record (mutable): not
+   * thread-safe, one object per solver.
    */
   template <int dim>
   class PenaltyContact : public NodalContribution<dim>
