@@ -108,7 +108,7 @@ namespace pfem_cut
 
     // Everything the loops touch is allocated here, once per assembly.
     FullMatrix<double>                   cell_matrix(dpc, dpc);
-    dealii::Vector<double>               cell_rhs(dpc), cell_scale(dpc);
+    dealii::Vector<double>               cell_rhs(dpc), cell_scale(dpc), cell_level(dpc);
     std::vector<types::global_dof_index> dofs(dpc);
     std::vector<double>                  N(dpc), th(dpc), th_old(dpc);
     std::vector<Tensor<1, dim>>          G(dpc);
@@ -133,7 +133,7 @@ namespace pfem_cut
         cell_matrix = 0;
         cell_rhs    = 0;
         cell_scale  = 0;
-        double cell_level[dim + 1] = {};
+        cell_level  = 0;
         const unsigned int c0 = cell->active_cell_index() * nq;
 
         for (unsigned int q = 0; q < nq; ++q)
@@ -169,7 +169,7 @@ namespace pfem_cut
                 const double src  = N[i] * D * w0;
                 cell_rhs(i) += cap + cond - src;
                 cell_scale(i) += std::abs(cap) + std::abs(cond) + std::abs(src);
-                cell_level[i] += N[i] * c * std::abs(t) * inv_dt * w0;
+                cell_level(i) += N[i] * c * std::abs(t) * inv_dt * w0;
                 if (!with_matrix)
                   continue;
                 for (unsigned int j = 0; j < dpc; ++j)
@@ -192,7 +192,7 @@ namespace pfem_cut
         for (unsigned int i = 0; i < dpc; ++i)
           {
             scale(dofs[i]) += cell_scale(i);
-            level(dofs[i]) += cell_level[i];
+            level(dofs[i]) += cell_level(i);
           }
       }
 
