@@ -6,7 +6,8 @@ The first line of REFERENCE_FILE names what to extract: '# columns: FILE col1
 col2 ...' takes those columns of that CSV (statistics.csv or forces.csv),
 every row; '# summary: key1 key2' takes those keys of summary.json. Without
 a reference yet, pass the header line on stdin via the environment variable
-PFEM_CUT_HEADER. Prints the header line, then the values.
+PFEM_CUT_HEADER (several header lines separated by '|'). Prints each header
+line, then its values.
 """
 import csv
 import json
@@ -17,7 +18,7 @@ out_dir, reference = sys.argv[1], sys.argv[2]
 if os.path.exists(reference):
     header_lines = [l for l in open(reference) if l.startswith("#")]
 else:
-    header_lines = [os.environ["PFEM_CUT_HEADER"] + "\n"]
+    header_lines = [h.strip() + "\n" for h in os.environ["PFEM_CUT_HEADER"].split("|")]
 for header in header_lines:
     kind, _, rest = header[1:].partition(":")
     fields = rest.split()

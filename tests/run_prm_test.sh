@@ -7,6 +7,8 @@
 set -euo pipefail
 exe=$1; name=$2; src=$3; work=$4; numdiff=$5
 rm -rf "$work"; mkdir -p "$work"
+# Scene files may include others by paths relative to tests/.
+cd "$src"
 "$exe" "$src/$name.prm" --set "Output/Output directory=$work/output" --set "Output/Quiet=true" \
   > "$work/stdout.txt" 2>&1 || { cat "$work/stdout.txt"; exit 1; }
 /usr/bin/python3 "$src/extract_results.py" "$work/output" "$src/$name.output" > "$work/$name.output"

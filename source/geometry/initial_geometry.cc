@@ -191,8 +191,9 @@ namespace pfem_cut
             Point<dim> x;
             for (unsigned int d = 0; d < dim; ++d)
               {
-                const double lo = p.lower[d], hi = p.upper[d], c = p.cluster_point[d];
-                const double sc = (c - lo) / (hi - lo), g = p.grading[d];
+                const double lo = p.lower[d], hi = p.upper[d];
+                const double c  = p.cluster_point.empty() ? lo : p.cluster_point[d];
+                const double sc = (c - lo) / (hi - lo), g = p.grading.empty() ? 1.0 : p.grading[d];
                 if (s[d] < sc)
                   x[d] = c - (c - lo) * std::pow((sc - s[d]) / sc, g);
                 else if (s[d] > sc)

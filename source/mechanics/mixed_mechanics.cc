@@ -391,12 +391,12 @@ namespace pfem_cut
           total_contact_force += f;
           contact_norm2 += f.norm_square();
         };
+        FullMatrix<double>                   kl(dim, dim);
+        std::vector<types::global_dof_index> kd(dim);
         system.add_stiffness = [&](unsigned int a, unsigned int b, const Tensor<2, dim> &k) {
           if (!with_matrix)
             return;
           AssertThrow(a == b, ExcMessage("nodal stiffness couples only a vertex with itself"));
-          FullMatrix<double>                   kl(dim, dim);
-          std::vector<types::global_dof_index> kd(dim);
           for (unsigned int d = 0; d < dim; ++d)
             {
               kd[d] = vertex_to_dof[a][d];
@@ -441,6 +441,8 @@ namespace pfem_cut
     const double volume_floor = 1e-6 * total_volume / std::sqrt(double(vertex_to_dof.size()));
     const double r_u = std::sqrt(ru2) / std::max(force_scale, force_floor);
     const double r_p = std::sqrt(rp2) / std::max(std::sqrt(vs2), volume_floor);
+    last_residual_norms = {std::sqrt(ru2), std::sqrt(rp2), std::max(force_scale, force_floor),
+                           std::max(std::sqrt(vs2), volume_floor)};
     if (!std::isfinite(r_u) || !std::isfinite(r_p))
       failure = "non-finite residual (r_u = " + std::to_string(r_u) + ", r_p = " + std::to_string(r_p) + ")";
     return std::max(r_u, r_p);
@@ -523,17 +525,27 @@ namespace pfem_cut
     // Backtracking line search: a step that raises the residual, or inverts
     // an element, is halved (up to max_backtracks times) before the next
     // Newton iteration; the assembly at the trial point serves both.
+    // The merit function of the line search uses the scales of the step's
+    // first iterate, frozen: the relative residual's own scale contains the
+    // contact forces of the iterate, which change by orders of magnitude
+    // when nodes enter or leave contact.
     const unsigned int max_backtracks = 8;
-    double             step_length = 1, r_base = 0;
+    double             step_length = 1, merit_base = 0;
+    std::array<double, 2> frozen_scale{};
+    auto merit = [&]() {
+      return std::hypot(last_residual_norms[0] / frozen_scale[0], last_residual_norms[1] / frozen_scale[1]);
+    };
     unsigned int       backtracks = 0;
     for (unsigned int it = 0; it <= parameters.max_iterations;)
       {
         std::string  failure;
         const double r = assemble(bc, contact, t_n, dt, true, failure);
+        if (it == 0 && failure.empty())
+          frozen_scale = {last_residual_norms[2], last_residual_norms[3]};
         // Near the tolerance the residual is at round-off level and may
         // rise a little: that is no reason to backtrack.
-        const bool worse =
-          it > 0 && (!failure.empty() || (r > r_base && r > 10 * parameters.residual_tolerance));
+        const bool worse = it > 0 && (!failure.empty() ||
+                                      (merit() > merit_base && r > 10 * parameters.residual_tolerance));
         if (worse && backtracks < max_backtracks)
           {
             step_length *= 0.5;
@@ -567,7 +579,7 @@ namespace pfem_cut
         solution += du;
         step_length = 1;
         backtracks  = 0;
-        r_base      = r;
+        merit_base  = merit();
         double du2 = 0, u2 = 0;
         for (const auto &vd : vertex_to_dof)
           for (unsigned int d = 0; d < dim; ++d)

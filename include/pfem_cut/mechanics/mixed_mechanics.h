@@ -197,6 +197,8 @@ namespace pfem_cut
     const std::vector<double> *temperature = nullptr;
     double                     uniform_temperature = 293.15;
     double                     length_scale = 1; ///< mean cell size
+    /// |R_u|, |R_p| of the last assembly and their scales.
+    std::array<double, 4>      last_residual_norms{};
     Tensor<1, dim>             total_contact_force;
   };
 } // namespace pfem_cut
