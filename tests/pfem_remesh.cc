@@ -288,8 +288,9 @@ namespace
           std::abs(r.report.relative_change), 1e-12);
     const double h = 1.0 / (dim == 2 ? 10 : 6);
     const double ref = dim == 2 ? std::sqrt(3.0) / 4 * h * h : h * h * h / (6 * std::sqrt(2.0));
-    check(r.report.min_cell_measure > 0.02 * ref, std::to_string(dim) + "D quality: min cell measure / regular",
-          r.report.min_cell_measure / ref, 0.02);
+    const double sf = RemeshParameters().sliver_factor;
+    check(r.report.min_cell_measure > sf * ref, std::to_string(dim) + "D quality: min cell measure / regular",
+          r.report.min_cell_measure / ref, sf);
   }
 
   // -------------------------------------------------------------- refinement

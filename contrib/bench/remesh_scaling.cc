@@ -1,7 +1,8 @@
 // Remesh time against particle count (doc/pfem.md): jittered block clouds,
 // 1e3..1e6 particles in 2D and 1e3..1e5 in 3D, default RemeshParameters,
 // one remesh per size (best of `repeats`). Prints CSV:
-//   dim,particles,cells,seconds_total,seconds_delaunay,seconds_alpha
+//   dim,particles,cells,seconds_total,seconds_delaunay,seconds_alpha,relative_change,
+//   quality_passes,removed,status
 #include <pfem_cut/pfem/remesher.h>
 
 #include <algorithm>
@@ -20,6 +21,8 @@ namespace
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
     return double(state >> 11) / double(1ULL << 53) - 0.5;
   }
+
+  RemeshParameters parameters;
 
   template <int dim>
   void
@@ -52,7 +55,7 @@ namespace
     RemeshResult<dim> r;
     for (unsigned int rep = 0; rep < repeats; ++rep)
       {
-        r = Remesher<dim>(RemeshParameters()).remesh(cloud, 1.0, 1);
+        r = Remesher<dim>(parameters).remesh(cloud, 1.0, 1);
         if (r.report.seconds_total < best)
           {
             best = r.report.seconds_total;
@@ -60,8 +63,9 @@ namespace
             al   = r.report.seconds_alpha;
           }
       }
-    std::printf("%d,%u,%u,%.6f,%.6f,%.6f,%.3e,%s\n", dim, cloud.size(), r.report.cells, best, dl, al,
-                r.report.relative_change, r.report.success ? "ok" : "FAILED");
+    std::printf("%d,%u,%u,%.6f,%.6f,%.6f,%.3e,%u,%u,%s\n", dim, cloud.size(), r.report.cells, best, dl, al,
+                r.report.relative_change, r.report.quality_iterations,
+                r.report.removed_short_edge + r.report.removed_sliver, r.report.success ? "ok" : "FAILED");
     std::fflush(stdout);
   }
 } // namespace
@@ -69,8 +73,11 @@ namespace
 int
 main(int argc, char **argv)
 {
+  // Arguments: [max N 2D] [max N 3D] [Sliver factor]
   const unsigned int max2 = argc > 1 ? std::atoi(argv[1]) : 1000000, max3 = argc > 2 ? std::atoi(argv[2]) : 100000;
-  std::printf("dim,particles,cells,seconds_total,seconds_delaunay,seconds_alpha,relative_change,status\n");
+  if (argc > 3)
+    parameters.sliver_factor = std::atof(argv[3]);
+  std::printf("dim,particles,cells,seconds_total,seconds_delaunay,seconds_alpha,relative_change,quality_passes,removed,status\n");
   for (double n = 1e3; n <= max2 * 1.0001; n *= std::sqrt(10.0))
     run<2>(std::lround(n), n < 1e5 ? 3 : 1);
   for (double n = 1e3; n <= max3 * 1.0001; n *= std::sqrt(10.0))

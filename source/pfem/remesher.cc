@@ -17,8 +17,6 @@
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -46,7 +44,7 @@ namespace pfem_cut
                       "circumradius, which also removes flat boundary caps (see doc/pfem.md).");
     prm.declare_entry("Critical length factor", "0.2", Patterns::Double(),
                       "One node of every edge shorter than this times h is removed (Section 3.1).");
-    prm.declare_entry("Sliver factor", "0.02", Patterns::Double(),
+    prm.declare_entry("Sliver factor", "0.01", Patterns::Double(),
                       "A simplex whose measure is below this times the regular simplex of edge h is a "
                       "sliver: removed at the boundary, a node removed inside (Section 3.1).");
     prm.declare_entry("Adaptive refinement", "false", Patterns::Bool(),
@@ -528,23 +526,6 @@ namespace pfem_cut
               queue.push_back(n);
             }
       rep.alpha_removed_cells = queue.size();
-      if (std::getenv("PFEM_DEBUG"))
-        {
-          unsigned int by_alpha = 0, by_sliver = 0;
-          double       max_ratio = 0;
-          for (const int c : queue)
-            {
-              if (!(radius[c] <= P.alpha * cell_h[c]))
-                ++by_alpha;
-              else
-                ++by_sliver;
-            }
-          for (unsigned int c = 0; c < nc; ++c)
-            if (keep[c])
-              max_ratio = std::max(max_ratio, radius[c] / cell_h[c]);
-          std::fprintf(stderr, "classify: %u cells, flood removed %u (alpha %u, sliver %u), kept max R/h %.3f\n", nc,
-                       unsigned(queue.size()), by_alpha, by_sliver, max_ratio);
-        }
       // Boundary particles: vertices of faces between a kept simplex and a
       // removed one or the outside.
       on_boundary.assign(work.size(), 0);

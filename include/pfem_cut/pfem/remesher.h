@@ -39,7 +39,7 @@ namespace pfem_cut
     /// One node of every edge shorter than this times h is removed.
     double critical_length_factor = 0.2;
     /// Sliver: measure below this times the regular simplex of edge h.
-    double sliver_factor = 0.02;
+    double sliver_factor = 0.01;
     /// h-adaptivity by equidistribution of plastic power (Section 3.2).
     bool   adaptive_refinement = false;
     /// TOL: an element whose plastic power ∫_K σ_y ξ̇ exceeds it is refined.
