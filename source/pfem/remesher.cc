@@ -420,6 +420,17 @@ namespace pfem_cut
     const auto  t_start = std::chrono::steady_clock::now();
     const auto &P       = parameters;
 
+    AssertThrow(input.boundary_tags.empty() || input.boundary_tags.size() == input.size(),
+                ExcMessage("Remesher: " + std::to_string(input.boundary_tags.size()) + " tag masks for " +
+                           std::to_string(input.size()) + " particles"));
+    AssertThrow(input.values.size() == std::size_t(input.size()) * input.n_fields(),
+                ExcMessage("Remesher: the cloud has " + std::to_string(input.values.size()) + " nodal values, expected " +
+                           std::to_string(input.size()) + " particles x " + std::to_string(input.n_fields()) +
+                           " fields"));
+    AssertThrow(plastic_power_field == numbers::invalid_unsigned_int || plastic_power_field < input.n_fields(),
+                ExcMessage("Remesher: plastic power field " + std::to_string(plastic_power_field) + " of " +
+                           std::to_string(input.n_fields())));
+
     RemeshResult<dim> result;
     RemeshReport     &rep = result.report;
     rep.particles_in      = input.size();
