@@ -1,0 +1,669 @@
+#!/usr/bin/python3
+"""Speed against error for the 2D cutting scene (issue 6).
+
+One command runs prm/cut2d.prm over a grid
+  * initial particle spacings h (uniform particles, TOL refinement off),
+  * the same spacings with TOL refinement on,
+  * time-step sizes at one spacing (same tool travel),
+records per run wall/CPU time, peak memory, particles/DoFs, Newton
+iterations, the per-phase times of summary.json (deal.II TimerOutput),
+the steady cutting/feed force and the maximum temperature, and writes
+doc/performance.md, doc/figures/perf_*.png and doc/figures/perf_*.csv.
+Every number in the markdown is computed here from the run outputs.
+
+    /usr/bin/python3 contrib/bench_cut.py --quick          # < 10 min
+    /usr/bin/python3 contrib/bench_cut.py                  # full, < 60 min
+    /usr/bin/python3 contrib/bench_cut.py --binary /path/to/pfem_cut
+    /usr/bin/python3 contrib/bench_cut.py --quick --reuse  # re-render from existing runs
+
+Runs are sequential (one pfem_cut at a time); per-run CPU time and peak
+memory come from os.wait4 on the child (its own rusage), cross-checked with
+resource.getrusage(RUSAGE_CHILDREN) deltas.
+"""
+
+import argparse
+import datetime
+import json
+import math
+import os
+import re
+import resource
+import shutil
+import subprocess
+import sys
+import time
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
+
+BLOCK_X = 3.7  # mm
+BLOCK_Y = 1.8  # mm
+TRAVEL_MM = 2.22  # 500 × 1.33e-6 s × 3.3333 m/s
+DT_NOMINAL = 1.33e-6
+STEPS_NOMINAL = 500
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+
+# ----------------------------------------------------------------- the grid
+
+# Each variant: spacings [mm] of the uniform and TOL series, the spacing of
+# the time-step series and its Δt factors, and the fraction of the 500
+# nominal steps (the travel shrinks with it; Δt stays 1.33e-6 s).
+VARIANTS = {
+    "quick": dict(spacings=[0.2, 0.15, 0.1, 0.075], tol_spacings=[0.2, 0.15, 0.1, 0.075],
+                  dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=0.16),
+    "full": dict(spacings=[0.2, 0.15, 0.1, 0.075, 0.05], tol_spacings=[0.2, 0.15, 0.1],
+                 dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=1.0),
+}
+
+QUANTITIES = [("steady_cutting_force_mean", "cutting force", "N"),
+              ("steady_feed_force_mean", "feed force", "N"),
+              ("max_temperature", "max temperature", "K")]
+
+
+def subdivisions(h):
+    return max(1, round(BLOCK_X / h)), max(1, round(BLOCK_Y / h))
+
+
+def make_runs(variant, tol, min_size_factor, max_size_factor):
+    v = VARIANTS[variant]
+    steps = max(1, round(STEPS_NOMINAL * v["step_fraction"]))
+    runs = []
+
+    def add(series, h, refine, dt_factor):
+        nx, ny = subdivisions(h)
+        n = max(1, round(steps / dt_factor))
+        name = "h%.3f_%s_dt%.2f" % (h, "tol" if refine else "uni", dt_factor)
+        sets = {"Geometry/Subdivisions": "%d,%d" % (nx, ny),
+                "Time/Time step": "%.6g" % (DT_NOMINAL * dt_factor),
+                "Time/Number of steps": str(n),
+                "Remeshing/Adaptive refinement": "true" if refine else "false"}
+        if refine:
+            sets["Remeshing/Refinement tolerance"] = "%.6g" % tol
+            sets["Remeshing/Minimum element size"] = "%.6g" % (min_size_factor * h * 1e-3)
+            sets["Remeshing/Maximum element size"] = "%.6g" % (max_size_factor * h * 1e-3)
+        for r in runs:
+            if r["name"] == name:
+                r["series"].append(series)
+                return
+        runs.append(dict(name=name, series=[series], h=h, nx=nx, ny=ny, refine=refine,
+                         dt_factor=dt_factor, dt=DT_NOMINAL * dt_factor, steps=n, sets=sets))
+
+    for h in v["spacings"]:
+        add("uniform", h, False, 1.0)
+    for h in v["tol_spacings"]:
+        add("tol", h, True, 1.0)
+    for f in v["dt_factors"]:
+        add("dt", v["dt_spacing"], False, f)
+    return runs, steps
+
+# ----------------------------------------------------------------- running
+
+
+def read_json(path):
+    with open(path) as f:
+        text = f.read()
+    # C++ streams write nan/inf, which JSON does not know.
+    text = re.sub(r"(?<=[:\s])-?nan\b", "NaN", text)
+    text = re.sub(r"(?<=[:\s])inf\b", "Infinity", text)
+    text = re.sub(r"(?<=[:\s])-inf\b", "-Infinity", text)
+    return json.loads(text)
+
+
+def read_forces(path):
+    rows = []
+    if not os.path.exists(path):
+        return rows
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        for line in f:
+            parts = line.strip().split(",")
+            if len(parts) == len(header):
+                try:
+                    rows.append({k: float(x) for k, x in zip(header, parts)})
+                except ValueError:
+                    pass
+    return rows
+
+
+def loadavg():
+    try:
+        return os.getloadavg()
+    except OSError:
+        return (float("nan"),) * 3
+
+
+def run_one(binary, prm, run, outdir, reuse):
+    d = os.path.join(outdir, run["name"])
+    meta_path = os.path.join(d, "bench_meta.json")
+    if reuse and os.path.exists(meta_path) and os.path.exists(os.path.join(d, "summary.json")):
+        with open(meta_path) as f:
+            meta = json.load(f)
+        print("  reuse %s" % run["name"], flush=True)
+    else:
+        if os.path.isdir(d):
+            shutil.rmtree(d)
+        os.makedirs(d)
+        sets = dict(run["sets"])
+        sets.update({"Output/Output interval": "0", "Output/Write CSV snapshots": "false",
+                     "Output/Quiet": "true", "Output/Output directory": d})
+        cmd = [binary, prm]
+        for k, v in sets.items():
+            cmd += ["--set", "%s=%s" % (k, v)]
+        la0 = loadavg()
+        ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        with open(os.path.join(d, "bench_stdout.txt"), "w") as out:
+            p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
+            _, status, ru = os.wait4(p.pid, 0)
+            p.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.perf_counter() - t0
+        ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        la1 = loadavg()
+        meta = dict(cmd=cmd, returncode=p.returncode, wall=wall,
+                    cpu_user=ru.ru_utime, cpu_sys=ru.ru_stime, maxrss_kb=ru.ru_maxrss,
+                    cpu_children_delta=(ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime),
+                    maxrss_children_kb=ru1.ru_maxrss, load_before=la0, load_after=la1)
+        with open(meta_path, "w") as f:
+            json.dump(meta, f, indent=1)
+        print("  %-22s rc=%d wall %.1f s cpu %.1f s rss %.0f MB load %.1f" %
+              (run["name"], p.returncode, wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024, la1[0]),
+              flush=True)
+    res = dict(run)
+    res.update(meta)
+    res["cpu"] = meta["cpu_user"] + meta["cpu_sys"]
+    sp = os.path.join(d, "summary.json")
+    res["summary"] = read_json(sp) if os.path.exists(sp) else {}
+    res["forces"] = read_forces(os.path.join(d, "forces.csv"))
+    s = res["summary"]
+    res["ok"] = meta["returncode"] == 0 and s.get("status") == "completed"
+    res["status"] = s.get("status", "no summary (rc=%d)" % meta["returncode"])
+    fr = res["forces"]
+    res["mean_nodes"] = sum(r["n_nodes"] for r in fr) / len(fr) if fr else s.get("n_nodes", float("nan"))
+    res["steps_done"] = s.get("steps", len(fr))
+    res["time_per_step"] = meta["wall"] / res["steps_done"] if res["steps_done"] else float("nan")
+    return res
+
+# ----------------------------------------------------------------- analysis
+
+
+def richardson(hs, fs):
+    """f(h) = f0 + C h^p through the three finest points (any ratios).
+    Returns (f0, p) or None if the sequence is not monotone/asymptotic."""
+    if len(hs) < 3:
+        return None
+    pts = sorted(zip(hs, fs))[:3]
+    (h1, f1), (h2, f2), (h3, f3) = pts
+    d21, d32 = f2 - f1, f3 - f2
+    if d21 == 0 or d32 == 0 or (d21 > 0) != (d32 > 0):
+        return None
+    r21, r32 = h2 / h1, h3 / h2
+
+    def g(p):  # d32/d21 = h2^p (r32^p - 1) / (h1^p (r21^p - 1))
+        return r21 ** p * (r32 ** p - 1) / (r21 ** p - 1) - d32 / d21
+
+    lo, hi = 0.2, 6.0
+    if g(lo) * g(hi) > 0:
+        return None
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if g(lo) * g(mid) <= 0:
+            hi = mid
+        else:
+            lo = mid
+    p = 0.5 * (lo + hi)
+    if not P_RANGE[0] <= p <= P_RANGE[1]:
+        return None
+    C = d21 / (h2 ** p - h1 ** p)
+    return f1 - C * h1 ** p, p
+
+
+# Observed orders outside this range are taken as "not in the asymptotic
+# range" (P1 elements: 1 to 2 expected) and the extrapolation is not used.
+P_RANGE = (0.5, 3.0)
+
+
+def fit_power(xs, ys):
+    lx = [math.log(x) for x in xs]
+    ly = [math.log(y) for y in ys]
+    n = len(lx)
+    if n < 2:
+        return float("nan"), float("nan")
+    mx, my = sum(lx) / n, sum(ly) / n
+    sxx = sum((x - mx) ** 2 for x in lx)
+    b = sum((x - mx) * (y - my) for x, y in zip(lx, ly)) / sxx
+    return b, math.exp(my - b * mx)
+
+
+def phase(res, key):
+    return float(res["summary"].get("phase_seconds", {}).get(key, float("nan")))
+
+
+def pareto(points):
+    """Non-dominated (time, error) points, sorted by time."""
+    pts = sorted(p for p in points if p[1] > 0 and math.isfinite(p[1]))
+    front, best = [], float("inf")
+    for t, e, lab in pts:
+        if e < best:
+            front.append((t, e, lab))
+            best = e
+    return front
+
+# ----------------------------------------------------------------- output
+
+
+def sh(cmd):
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, check=False).stdout.strip()
+    except OSError:
+        return ""
+
+
+def machine_info():
+    model = ""
+    for line in sh(["lscpu"]).splitlines():
+        if line.startswith("Model name"):
+            model = line.split(":", 1)[1].strip()
+    mem = ""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemTotal"):
+                    mem = "%.1f GB" % (int(line.split()[1]) / 1024 ** 2)
+    except OSError:
+        pass
+    return dict(nproc=sh(["nproc"]), model=model, mem=mem, host=os.uname().nodename,
+                kernel=os.uname().release)
+
+
+def git_info(binary, source):
+    if source is None:
+        # build/pfem_cut → the source tree above it
+        source = os.path.dirname(os.path.dirname(os.path.abspath(binary)))
+    commit = sh(["git", "-C", source, "rev-parse", "HEAD"])
+    dirty = sh(["git", "-C", source, "status", "--porcelain", "--untracked-files=no"])
+    subject = sh(["git", "-C", source, "log", "-1", "--format=%s"])
+    return dict(source=source, commit=commit or "unknown", dirty=bool(dirty), subject=subject)
+
+
+def fmt(x, spec="%.3g"):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return spec % x
+
+
+def write_outputs(results, args, steps, started, finished):
+    figdir = args.figdir
+    os.makedirs(figdir, exist_ok=True)
+    ok = [r for r in results if r["ok"]]
+    uni = sorted([r for r in ok if "uniform" in r["series"]], key=lambda r: -r["h"])
+    tol = sorted([r for r in ok if "tol" in r["series"]], key=lambda r: -r["h"])
+    dts = sorted([r for r in ok if "dt" in r["series"]], key=lambda r: -r["dt"])
+
+    # Reference: the finest uniform run at nominal Δt (spatial), the
+    # smallest Δt of the Δt series (temporal).
+    ref = min(uni, key=lambda r: r["h"]) if uni else None
+    ref_dt = min(dts, key=lambda r: r["dt"]) if dts else None
+    rich = {}
+    for key, _, _ in QUANTITIES:
+        pts = [(r["h"], r["summary"].get(key)) for r in uni if r["summary"].get(key) is not None]
+        rich[key] = richardson([p[0] for p in pts], [p[1] for p in pts])
+
+    def err(r, key):
+        v = r["summary"].get(key)
+        if v is None:
+            return float("nan")
+        base = ref_dt if ("dt" in r["series"] and "uniform" not in r["series"] and ref_dt) else ref
+        b = base["summary"].get(key) if base else None
+        if b is None or b == 0:
+            return float("nan")
+        return abs(v - b) / abs(b)
+
+    def err_rich(r, key):
+        if rich.get(key) is None:
+            return float("nan")
+        v = r["summary"].get(key)
+        f0 = rich[key][0]
+        return abs(v - f0) / abs(f0) if v is not None and f0 != 0 else float("nan")
+
+    for r in results:
+        r["err"] = {k: (err(r, k) if r["ok"] else float("nan")) for k, _, _ in QUANTITIES}
+        r["err_rich"] = {k: (err_rich(r, k) if r["ok"] else float("nan")) for k, _, _ in QUANTITIES}
+
+    # ---- CSV of everything
+    cols = ["name", "series", "h_mm", "nx", "ny", "refine", "dt", "steps", "status", "wall_s", "cpu_s",
+            "cpu_over_wall", "maxrss_MB", "n_nodes_final", "n_nodes_mean", "n_dofs_final", "newton_total",
+            "newton_per_step", "cut_backs", "time_per_step_s", "Fc_N", "Fc_std_N", "Ff_N", "Ff_std_N",
+            "Tmax_K", "err_Fc", "err_Ff", "err_Tmax", "err_rich_Fc", "err_rich_Ff", "err_rich_Tmax",
+            "load_before", "load_after"]
+    phase_keys = []
+    for r in results:
+        for k in r["summary"].get("phase_seconds", {}):
+            if k not in phase_keys:
+                phase_keys.append(k)
+    with open(os.path.join(figdir, "perf_runs.csv"), "w") as f:
+        f.write(",".join(cols + ["phase_" + k.replace(" ", "_").replace("(", "").replace(")", "")
+                                 for k in phase_keys]) + "\n")
+        for r in results:
+            s = r["summary"]
+            nd = r["steps_done"] or float("nan")
+            vals = [r["name"], "+".join(r["series"]), r["h"], r["nx"], r["ny"], int(r["refine"]), r["dt"],
+                    r["steps"], r["status"].replace(",", ";"), r["wall"], r["cpu"], r["cpu"] / r["wall"],
+                    r["maxrss_kb"] / 1024, s.get("n_nodes"), r["mean_nodes"], s.get("n_dofs"),
+                    s.get("newton_iterations_total"), (s.get("newton_iterations_total") or 0) / nd,
+                    s.get("time_step_cut_backs"), r["time_per_step"],
+                    s.get("steady_cutting_force_mean"), s.get("steady_cutting_force_std"),
+                    s.get("steady_feed_force_mean"), s.get("steady_feed_force_std"), s.get("max_temperature"),
+                    r["err"]["steady_cutting_force_mean"], r["err"]["steady_feed_force_mean"],
+                    r["err"]["max_temperature"], r["err_rich"]["steady_cutting_force_mean"],
+                    r["err_rich"]["steady_feed_force_mean"], r["err_rich"]["max_temperature"],
+                    r["load_before"][0], r["load_after"][0]]
+            vals += [s.get("phase_seconds", {}).get(k) for k in phase_keys]
+            f.write(",".join("" if v is None else (("%.6g" % v) if isinstance(v, float) else str(v))
+                             for v in vals) + "\n")
+
+    # ---- Pareto plots, one per quantity
+    markers = {"uniform": ("o", "C0", "uniform particles"), "tol": ("s", "C1", "TOL refinement on"),
+               "dt": ("^", "C2", "Δt series (h = %g mm), vs smallest Δt" % (dts[0]["h"] if dts else 0))}
+    for key, label, unit in QUANTITIES:
+        fig, ax = plt.subplots(figsize=(6, 4.2))
+        allpts = []
+        for series, (m, c, lab) in markers.items():
+            rs = [r for r in ok if series in r["series"] and r["err"][key] > 0]
+            if series == "dt":
+                rs = [r for r in rs if "uniform" not in r["series"]]
+            if not rs:
+                continue
+            ax.loglog([r["wall"] for r in rs], [r["err"][key] for r in rs], m, color=c, label=lab, ms=7)
+            for r in rs:
+                tag = ("h=%g" % r["h"]) if series != "dt" else ("Δt×%g" % r["dt_factor"])
+                ax.annotate(tag, (r["wall"], r["err"][key]), textcoords="offset points", xytext=(4, 3),
+                            fontsize=7)
+                if series != "dt":
+                    allpts.append((r["wall"], r["err"][key], r["name"]))
+        front = pareto(allpts)
+        if len(front) > 1:
+            ax.loglog([p[0] for p in front], [p[1] for p in front], "k--", lw=0.8, label="Pareto front")
+        ax.axhline(0.02, color="grey", lw=0.6, ls=":", label="2 %")
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.set_xlabel("wall time [s]")
+        ax.set_ylabel("relative error in steady %s" % label if "force" in label else "relative error in %s" % label)
+        ax.set_title("%s error vs wall time (ref. %s, not shown)" % (label, ref["name"] if ref else "–"),
+                     fontsize=9)
+        ax.grid(True, which="both", lw=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(figdir, "perf_pareto_%s.png" % key.split("_")[1 if "steady" in key else 0]),
+                    dpi=110)
+        plt.close(fig)
+
+    # ---- time per step vs N
+    nom = [r for r in ok if r["dt_factor"] == 1.0]
+    fit_uni = fit_power([r["mean_nodes"] for r in uni], [r["time_per_step"] for r in uni]) if len(uni) >= 2 \
+        else (float("nan"), float("nan"))
+    fit_all = fit_power([r["mean_nodes"] for r in nom], [r["time_per_step"] for r in nom]) if len(nom) >= 2 \
+        else (float("nan"), float("nan"))
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for series, (m, c, lab) in list(markers.items())[:2]:
+        rs = [r for r in nom if series in r["series"]]
+        if rs:
+            ax.loglog([r["mean_nodes"] for r in rs], [r["time_per_step"] for r in rs], m, color=c, label=lab)
+            rs_solve = [r for r in rs if phase(r, "linear solve") > 0]
+            ax.loglog([r["mean_nodes"] for r in rs_solve],
+                      [phase(r, "linear solve") / r["steps_done"] for r in rs_solve], m, mfc="none", color=c,
+                      label=lab + ": linear solve only")
+    if uni and math.isfinite(fit_uni[0]):
+        xs = [min(r["mean_nodes"] for r in nom), max(r["mean_nodes"] for r in nom)]
+        ax.loglog(xs, [fit_uni[1] * x ** fit_uni[0] for x in xs], "k--", lw=0.8,
+                  label="fit (uniform): ∝ N^%.2f" % fit_uni[0])
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("N = particles (mean over the run)")
+    ax.set_ylabel("wall time per step [s]")
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figdir, "perf_time_per_step.png"), dpi=110)
+    plt.close(fig)
+
+    # ---- markdown
+    mi = machine_info()
+    gi = git_info(args.binary, args.source)
+    L = []
+    w = L.append
+    variant = "quick" if args.quick else "full"
+    v = VARIANTS[variant]
+    travel = steps * DT_NOMINAL * 3.3333e3
+    w("# Performance: speed against error (2D cut)\n")
+    w("Generated by `contrib/bench_cut.py%s`; every number on this page is computed by that script from "
+      "the run outputs (`summary.json`, `forces.csv`, the child's rusage). Raw data: "
+      "`doc/figures/perf_runs.csv`.\n" % (" --quick" if args.quick else ""))
+    w("## Machine and code\n")
+    w("* machine: %s, `nproc` = %s, %s RAM, Linux %s" % (mi["model"], mi["nproc"], mi["mem"], mi["kernel"]))
+    w("* binary: `%s`, built from commit `%s`%s (\"%s\")" %
+      (args.binary, gi["commit"], " **with uncommitted changes**" if gi["dirty"] else "", gi["subject"]))
+    w("* date (UTC): %s – %s, %.1f min of benchmarking" %
+      (started.strftime("%Y-%m-%d %H:%M"), finished.strftime("%H:%M"), (finished - started).total_seconds() / 60))
+    las = [r["load_before"][0] for r in results] + [r["load_after"][0] for r in results]
+    las = [x for x in las if math.isfinite(x)]
+    if las:
+        w("* **shared machine**: the 1-min load average during the runs was %.1f–%.1f on %s cores (other "
+          "sessions were compiling and running). Wall times are therefore pessimistic and noisy; CPU "
+          "times are the better measure of cost." % (min(las), max(las), mi["nproc"]))
+    w("* runs are sequential, one `pfem_cut` at a time, no output (`Output interval = 0`, no CSV snapshots, "
+      "quiet).\n")
+    w("Rerun: `/usr/bin/python3 contrib/bench_cut.py%s --binary %s` (`--reuse` re-renders this page from "
+      "existing run directories in `%s`; without `--quick` the full grid runs).\n" %
+      (" --quick" if args.quick else "", args.binary, args.outdir))
+
+    w("## The grid (%s variant)\n" % variant)
+    w("* scene: `%s` with %d steps of Δt = %.3g s (%.0f%% of the 500 nominal steps): %.3f mm of tool "
+      "travel instead of %.2f mm. Steady values are the mean over the last third of that travel "
+      "(summary.json), so they are the quantities *of this shortened scene*." %
+      (os.path.relpath(args.prm, REPO), steps, DT_NOMINAL, 100 * v["step_fraction"], travel, TRAVEL_MM))
+    w("* uniform particles: h = %s mm (`Geometry/Subdivisions` = round(3.7/h), round(1.8/h))." %
+      ", ".join("%g" % h for h in v["spacings"]))
+    w("* TOL refinement on: h = %s mm, `Refinement tolerance` = %g W/m, `Minimum element size` = %g·h, `Maximum element size` = %g·h (coarsening of the cold bulk "
+      "allowed up to that)." % (", ".join("%g" % h for h in v["tol_spacings"]), args.tol, args.min_size_factor,
+                               args.max_size_factor))
+    w("* time steps: h = %g mm, Δt = %s × 1.33e-6 s, the same travel." %
+      (v["dt_spacing"], ", ".join("%g" % f for f in v["dt_factors"])))
+    w("* error: relative to the **finest uniform run** `%s` (h = %g mm) for the spatial series, and to the "
+      "smallest Δt (`%s`) for the Δt series. Richardson extrapolation f(h) = f0 + C h^p through the three "
+      "finest uniform runs:" % (ref["name"] if ref else "–", ref["h"] if ref else float("nan"),
+                                ref_dt["name"] if ref_dt else "–"))
+    for key, label, unit in QUANTITIES:
+        rr = rich[key]
+        if rr is None:
+            w("  * %s: not applicable (the three finest values are not monotone, or the observed order is "
+              "outside [%g, %g]: not in the asymptotic range); errors against the finest run only." %
+              (label, P_RANGE[0], P_RANGE[1]))
+        else:
+            w("  * %s: f0 = %.4g %s, observed order p = %.2f (column `err_rich_*` of perf_runs.csv)." %
+              (label, rr[0], unit, rr[1]))
+    if tol and ref and args.min_size_factor * min(r["h"] for r in tol) < ref["h"]:
+        w("* caution: TOL refinement refines the shear zone down to %g·h, i.e. to %g mm in `%s`, finer than "
+          "the uniform reference (%g mm). There the \"error\" of the TOL runs contains the reference's own "
+          "discretization error and is not an error of the TOL run alone." %
+          (args.min_size_factor, args.min_size_factor * min(r["h"] for r in tol),
+           min(tol, key=lambda r: r["h"])["name"], ref["h"]))
+    failed = [r for r in results if not r["ok"]]
+    if failed:
+        w("* failed runs (not in the plots): " + "; ".join("`%s`: %s" % (r["name"], r["status"]) for r in failed))
+    w("")
+
+    w("## Results\n")
+    w("| run | h [mm] | TOL | Δt [s] | steps | N mean (final) | DoFs final | Newton/step | cut-backs | wall [s] | "
+      "CPU [s] | s/step | peak RSS [MB] | Fc [N] | Ff [N] | Tmax [K] | err Fc | err Ff | err Tmax |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in results:
+        s = r["summary"]
+        nd = r["steps_done"] or float("nan")
+        w("| %s | %g | %s | %.3g | %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["name"] + ("" if r["ok"] else " (**%s**)" % r["status"]), r["h"], "on" if r["refine"] else "off",
+            r["dt"], r["steps_done"], fmt(r["mean_nodes"], "%.0f"), s.get("n_nodes", "–"), s.get("n_dofs", "–"),
+            fmt((s.get("newton_iterations_total") or float("nan")) / nd, "%.2f"), s.get("time_step_cut_backs", "–"),
+            fmt(r["wall"], "%.1f"), fmt(r["cpu"], "%.1f"), fmt(r["time_per_step"], "%.3f"),
+            fmt(r["maxrss_kb"] / 1024, "%.0f"),
+            fmt(s.get("steady_cutting_force_mean"), "%.1f"), fmt(s.get("steady_feed_force_mean"), "%.1f"),
+            fmt(s.get("max_temperature"), "%.0f"),
+            fmt(100 * r["err"]["steady_cutting_force_mean"], "%.2f%%"),
+            fmt(100 * r["err"]["steady_feed_force_mean"], "%.2f%%"),
+            fmt(100 * r["err"]["max_temperature"], "%.2f%%")))
+    # temporal errors of the Δt series (against its smallest Δt)
+    if ref_dt is not None and len(dts) > 1:
+        w("\nΔt series at h = %g mm, errors against the smallest Δt (`%s`):\n" % (ref_dt["h"], ref_dt["name"]))
+        w("| run | Δt [s] | steps | Newton/step | cut-backs | wall [s] | CPU [s] | Fc [N] | Ff [N] | Tmax [K] | "
+          "err Fc | err Ff | err Tmax |")
+        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in dts:
+            s = r["summary"]
+            e = {}
+            for key, _, _ in QUANTITIES:
+                b = ref_dt["summary"].get(key)
+                e[key] = abs(s.get(key) - b) / abs(b) if s.get(key) is not None and b else float("nan")
+            r["err_dt"] = e
+            w("| %s | %.3g | %d | %.2f | %s | %.1f | %.1f | %s | %s | %s | %s | %s | %s |" % (
+                r["name"], r["dt"], r["steps_done"], (s.get("newton_iterations_total") or 0) / r["steps_done"],
+                s.get("time_step_cut_backs", "–"), r["wall"], r["cpu"],
+                fmt(s.get("steady_cutting_force_mean"), "%.1f"), fmt(s.get("steady_feed_force_mean"), "%.1f"),
+                fmt(s.get("max_temperature"), "%.0f"),
+                fmt(100 * e["steady_cutting_force_mean"], "%.2f%%"), fmt(100 * e["steady_feed_force_mean"], "%.2f%%"),
+                fmt(100 * e["max_temperature"], "%.2f%%")))
+    w("\nErrors of the reference runs are 0 by definition; in the first table the Δt-only runs are compared "
+      "with the smallest Δt, all others with the finest uniform run. N mean is the particle count averaged over the "
+      "steps (forces.csv), DoFs are those of the u–p system at the end (3 per particle in 2D).\n")
+    w("![cutting force error vs wall time](figures/perf_pareto_cutting.png)\n")
+    w("![feed force error vs wall time](figures/perf_pareto_feed.png)\n")
+    w("![max temperature error vs wall time](figures/perf_pareto_max.png)\n")
+
+    # phases
+    w("## Phase breakdown (deal.II TimerOutput, summary.json `phase_seconds`)\n")
+    w("`pfem_cut` times these sections: %s. `assembly` and `linear solve` are inside `mechanics (Newton)`; "
+      "\"Newton rest\" = Newton − assembly − linear solve (residual-only evaluations in the line search, "
+      "contact search, Newton bookkeeping). Return mapping is part of assembly. Smoothing/transfer, "
+      "Delaunay/α-shape/quality and refinement are all inside `remeshing` (together with the rebuild of "
+      "the triangulation and the DoF setup) and are not timed separately by the program.\n" %
+      ", ".join("`%s`" % k for k in phase_keys))
+    w("| run | wall [s] | remeshing | Newton | assembly | linear solve | Newton rest | thermal | output | "
+      "non-solve / solve | remeshing / step |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in ok:
+        rem, newt, asm, sol = phase(r, "remeshing"), phase(r, "mechanics (Newton)"), phase(r, "assembly"), \
+            phase(r, "linear solve")
+        th, outp = phase(r, "thermal"), phase(r, "output")
+        total = r["summary"].get("wall_seconds", r["wall"])
+        r["non_solve_ratio"] = (total - sol) / sol if sol > 0 else float("nan")
+        r["remesh_frac"] = rem / total if total > 0 else float("nan")
+
+        def pc(x):
+            return "%.1f (%.0f%%)" % (x, 100 * x / total) if math.isfinite(x) and total > 0 else "–"
+        w("| %s | %.1f | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["name"], total, pc(rem), pc(newt), pc(asm), pc(sol), pc(newt - asm - sol), pc(th), pc(outp),
+            fmt(r["non_solve_ratio"], "%.2f"), fmt(100 * r["remesh_frac"], "%.1f%%")))
+    w("\nPercentages are of the program's own wall time (summary.json `wall_seconds`; setup before the time "
+      "loop excluded). non-solve / solve = (wall − linear solve) / linear solve.\n")
+
+    w("## Time per step against N\n")
+    w("![time per step vs N](figures/perf_time_per_step.png)\n")
+    nmin = min((r["mean_nodes"] for r in nom), default=float("nan"))
+    nmax = max((r["mean_nodes"] for r in nom), default=float("nan"))
+    w("Least-squares fit of log(wall time per step) against log(N) at Δt = 1.33e-6 s: **exponent %s** over the "
+      "uniform runs (N = %s–%s), %s over uniform and TOL runs together. Only N ≈ %s–%s particles were "
+      "covered, not the 1e3–1e5 the issue asks for (finer runs do not fit the time budget at the current "
+      "speed).\n" % (fmt(fit_uni[0], "%.2f"), fmt(min((r["mean_nodes"] for r in uni), default=float("nan")), "%.0f"),
+                      fmt(max((r["mean_nodes"] for r in uni), default=float("nan")), "%.0f"),
+                      fmt(fit_all[0], "%.2f"), fmt(nmin, "%.0f"), fmt(nmax, "%.0f")))
+
+    # targets
+    w("## Targets of issue 6\n")
+    # default resolution: coarsest uniform run with cutting-force error ≤ 2 %
+    cand = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
+    default = max(cand, key=lambda r: r["h"]) if cand else ref
+    if default is not None:
+        est = default["time_per_step"] * STEPS_NOMINAL
+        w("1. **≤ 60 s for the full scene at the default resolution — not met.** The coarsest uniform "
+          "spacing whose steady cutting-force error is ≤ 2%% against the finest run (h = %g mm) is h = %g mm "
+          "(`%s`, error %.2f%%)%s. It took %.3f s per step here, i.e. about %.0f s for 500 steps at that time "
+          "per step, against the target 60 s. The "
+          "default `prm/cut2d.prm` (h = 0.05 mm) %s." % (
+              ref["h"], default["h"], default["name"], 100 * default["err"]["steady_cutting_force_mean"],
+              " — that is the reference itself, so no coarser run qualifies" if default is ref else "",
+              default["time_per_step"], est,
+              ("was not run in this variant" if not any(abs(r["h"] - 0.05) < 1e-9 for r in uni) else
+               "took %.3f s per step" % [r for r in uni if abs(r["h"] - 0.05) < 1e-9][0]["time_per_step"])))
+        if est <= 60:
+            L[-1] = L[-1].replace("not met", "met by this estimate")
+    ratios = [r["non_solve_ratio"] for r in ok if math.isfinite(r.get("non_solve_ratio", float("nan")))]
+    if ratios:
+        w("2. **Non-solve ≤ 50%% of the linear-solve time — %s.** (wall − linear solve) / linear solve "
+          "is %.2f–%.2f over the runs (median %.2f)." % (
+              "met" if max(ratios) <= 0.5 else ("met in some runs only" if min(ratios) <= 0.5 else "not met"),
+              min(ratios), max(ratios), sorted(ratios)[len(ratios) // 2]))
+    fr = [r["remesh_frac"] for r in ok if math.isfinite(r.get("remesh_frac", float("nan")))]
+    if fr:
+        w("3. **Remeshing ≤ 10%% of the step time — %s.** Remeshing is %.1f–%.1f%% of the wall time "
+          "(median %.1f%%)." % ("met" if max(fr) <= 0.10 else ("met in some runs only" if min(fr) <= 0.10
+                                                                 else "not met"),
+                                100 * min(fr), 100 * max(fr), 100 * sorted(fr)[len(fr) // 2]))
+    cw = [r["cpu"] / r["wall"] for r in ok if r["wall"] > 0]
+    if cw:
+        w("4. Both cores: CPU/wall = %.2f–%.2f per run (1.0 = one core busy, 2.0 = both). %s" % (
+              min(cw), max(cw), "No run kept more than one core busy: on this loaded machine the runs did not "
+              "even get one full core, and the program shows no parallel speed-up to measure here." if max(cw) < 1.2
+              else "Values above 1 show the parallel part (assembly/solver threads)."))
+    nps = [(r["summary"].get("newton_iterations_total") or 0) / r["steps_done"] for r in ok if r["steps_done"]]
+    if nps:
+        w("5. Newton: %.2f–%.2f iterations per step (mean over each run)." % (min(nps), max(nps)))
+    w("\nNot measured by this harness: whether a parallel direct solver helps (the program offers no switch "
+      "for it), allocations in hot loops, and the sub-phases of remeshing.\n")
+
+    with open(args.doc, "w") as f:
+        f.write("\n".join(L) + "\n")
+    print("wrote %s and %s/perf_*" % (args.doc, figdir))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="coarse grid, fewer steps (< 10 min)")
+    ap.add_argument("--binary", default=os.path.join(REPO, "build", "pfem_cut"))
+    ap.add_argument("--source", default=None, help="git tree of the binary (default: two levels above it)")
+    ap.add_argument("--prm", default=os.path.join(REPO, "prm", "cut2d.prm"))
+    ap.add_argument("--outdir", default=None, help="run directories (default /tmp/bench_cut_<variant>)")
+    ap.add_argument("--doc", default=os.path.join(REPO, "doc", "performance.md"))
+    ap.add_argument("--figdir", default=os.path.join(REPO, "doc", "figures"))
+    ap.add_argument("--tol", type=float, default=2e4, help="Refinement tolerance for the TOL runs [W/m]")
+    ap.add_argument("--min-size-factor", type=float, default=0.5,
+                    help="Minimum element size = this × h for the TOL runs")
+    ap.add_argument("--max-size-factor", type=float, default=2.0,
+                    help="Maximum element size (coarsening limit) = this × h for the TOL runs")
+    ap.add_argument("--reuse", action="store_true", help="do not rerun runs whose outputs exist")
+    ap.add_argument("--list", action="store_true", help="print the grid and exit")
+    args = ap.parse_args()
+    variant = "quick" if args.quick else "full"
+    if args.outdir is None:
+        args.outdir = "/tmp/bench_cut_" + variant
+    args.binary = os.path.abspath(args.binary)
+    runs, steps = make_runs(variant, args.tol, args.min_size_factor, args.max_size_factor)
+    if args.list:
+        for r in runs:
+            print(r["name"], r["series"], r["sets"])
+        return 0
+    if not os.access(args.binary, os.X_OK):
+        sys.exit("no executable %s" % args.binary)
+    os.makedirs(args.outdir, exist_ok=True)
+    started = datetime.datetime.now(datetime.timezone.utc)
+    print("%s variant, %d runs, binary %s, outputs in %s" % (variant, len(runs), args.binary, args.outdir),
+          flush=True)
+    results = [run_one(args.binary, args.prm, r, args.outdir, args.reuse) for r in runs]
+    finished = datetime.datetime.now(datetime.timezone.utc)
+    write_outputs(results, args, steps, started, finished)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
