@@ -33,7 +33,9 @@ endforeach()
 # dropped by the linker.
 add_library(pfem_cut_core SHARED ${PFEM_CUT_SOURCES})
 target_include_directories(pfem_cut_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
-target_link_libraries(pfem_cut_core Eigen3::Eigen)
+# The mechanics calls UMFPACK's C interface directly on the Trilinos CSR arrays.
+find_library(UMFPACK_LIBRARY umfpack REQUIRED)
+target_link_libraries(pfem_cut_core Eigen3::Eigen ${UMFPACK_LIBRARY})
 deal_ii_setup_target(pfem_cut_core)
 set_target_properties(pfem_cut_core PROPERTIES BUILD_RPATH ${CMAKE_BINARY_DIR})
 

@@ -14,6 +14,7 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <Epetra_CrsMatrix.h>
+#include <suitesparse/umfpack.h>
 #include <Epetra_Vector.h>
 
 #include <cmath>
@@ -31,9 +32,10 @@ namespace pfem_cut
                       "Relative residual: |R_u| / force scale and |R_p| / volume-change scale.");
     prm.declare_entry("Increment tolerance", "1e-8", Patterns::Double(0),
                       "Relative Newton correction |δu| / |Δu|.");
-    prm.declare_entry("Linear solver", "direct", Patterns::Selection("direct|gmres"),
-                      "'direct': Trilinos Amesos (MUMPS). 'gmres': Trilinos GMRES with ILU, for "
-                      "large 3D runs.");
+    prm.declare_entry("Linear solver", "umfpack", Patterns::Selection("umfpack|direct|gmres"),
+                      "'umfpack': UMFPACK on the Trilinos matrix's CSR arrays (no copy), symbolic "
+                      "factorization reused while the mesh stays; the fastest for 2D. 'direct': "
+                      "Trilinos Amesos with MUMPS. 'gmres': Trilinos GMRES with ILU(1), for large 3D runs.");
     prm.declare_entry("Iterative tolerance", "1e-10", Patterns::Double(0),
                       "Relative tolerance of the GMRES solve.");
     prm.declare_entry("PPP alpha", "1", Patterns::Double(0),
@@ -67,6 +69,21 @@ namespace pfem_cut
     , quadrature(2)
     , face_quadrature(2)
   {}
+
+  template <int dim>
+  MixedMechanics<dim>::~MixedMechanics()
+  {
+    release_factorization();
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::release_factorization()
+  {
+    if (umfpack_symbolic)
+      umfpack_di_free_symbolic(&umfpack_symbolic);
+    umfpack_symbolic = nullptr;
+  }
 
   template <int dim>
   void
@@ -112,6 +129,7 @@ namespace pfem_cut
       volume += cell->measure();
     length_scale = std::pow(volume / t.n_active_cells(), 1.0 / dim);
 
+    release_factorization();
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
     matrix.clear();
@@ -172,8 +190,24 @@ namespace pfem_cut
     const unsigned int nq  = quadrature.size();
     const unsigned int dpc = fe.n_dofs_per_cell();
     const unsigned int nv  = dim + 1;
-    FEValues<dim> fe_values(mapping, fe, quadrature,
-                            update_values | update_gradients | update_JxW_values | update_quadrature_points);
+    // Affine P1 simplices: shape values at the quadrature points are those
+    // of the reference cell, gradients are constant per cell and JxW is
+    // w_q·|det J_K|. Computing them directly is several times cheaper than
+    // FEValues with MappingFE, which is generic in the mapping.
+    std::vector<std::array<double, dim + 1>> N_ref(nq);
+    for (unsigned int q = 0; q < nq; ++q)
+      {
+        const Point<dim> &xq = quadrature.point(q);
+        double            sum = 0;
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            N_ref[q][d + 1] = xq[d];
+            sum += xq[d];
+          }
+        N_ref[q][0] = 1.0 - sum;
+      }
+    Tensor<2, dim> jacobian;
+    std::array<double, dim * dim * dim * dim> c_local;
 
     FullMatrix<double>                   cell_matrix(dpc, dpc);
     dealii::Vector<double>               cell_rhs(dpc);
@@ -204,8 +238,22 @@ namespace pfem_cut
 
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        fe_values.reinit(cell);
         cell->get_dof_indices(dofs);
+        // Geometry of the cell: J_K = [x_1 − x_0, ..., x_dim − x_0].
+        const Point<dim> x0 = cell->vertex(0);
+        for (unsigned int d = 0; d < dim; ++d)
+          for (unsigned int e = 0; e < dim; ++e)
+            jacobian[d][e] = cell->vertex(e + 1)[d] - x0[d];
+        const double         det_jacobian = determinant(jacobian);
+        const Tensor<2, dim> jacobian_inv = invert(jacobian);
+        // ∇N_0 = −Σ rows of J_K⁻¹, ∇N_a = row a−1 of J_K⁻¹ (as a vector).
+        gX[0] = Tensor<1, dim>();
+        for (unsigned int a = 1; a < nv; ++a)
+          {
+            for (unsigned int d = 0; d < dim; ++d)
+              gX[a][d] = jacobian_inv[a - 1][d];
+            gX[0] -= gX[a];
+          }
         cell_matrix = 0;
         cell_rhs    = 0;
         double cell_vol = 0;
@@ -214,13 +262,9 @@ namespace pfem_cut
 
         for (unsigned int q = 0; q < nq; ++q)
           {
-            // Scalar P1 values and reference-config gradients per node.
-            for (unsigned int i = 0; i < dpc; ++i)
-              if (comp[i] == 0)
-                {
-                  N[node[i]]  = fe_values.shape_value(i, q);
-                  gX[node[i]] = fe_values.shape_grad(i, q);
-                }
+            for (unsigned int a = 0; a < nv; ++a)
+              N[a] = N_ref[q][a];
+            const double JxW = quadrature.weight(q) * std::abs(det_jacobian);
             Tensor<2, dim> grad_du;
             double         p = 0, theta = 0;
             for (unsigned int a = 0; a < nv; ++a)
@@ -238,7 +282,7 @@ namespace pfem_cut
               {
                 std::ostringstream s;
                 s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
-                  << " at x = " << fe_values.quadrature_point(q);
+                  << " near x = " << cell->center();
                 failure = s.str();
                 return 0;
               }
@@ -251,7 +295,7 @@ namespace pfem_cut
             model.update(inc, committed[k], trial[k], resp);
 
             const double lnJ = std::log(trial[k].J);
-            const double w   = fe_values.JxW(q) / committed[k].J; // dV_0
+            const double w   = JxW / committed[k].J; // dV_0
             const Tensor<2, dim> f_inv = invert(f_d);
             for (unsigned int a = 0; a < nv; ++a)
               gx[a] = gX[a] * f_inv; // (∇_x N)_j = (∇_X N)_k f⁻¹_kj
@@ -275,7 +319,7 @@ namespace pfem_cut
                     double r = 0;
                     for (unsigned int e = 0; e < dim; ++e)
                       r += tau[ci][e] * gx[a][e];
-                    cell_rhs(i) += r * w - N[a] * bc.body_force[ci] * fe_values.JxW(q) * j;
+                    cell_rhs(i) += r * w - N[a] * bc.body_force[ci] * JxW * j;
                   }
                 else
                   {
@@ -286,6 +330,14 @@ namespace pfem_cut
 
             if (!with_matrix)
               continue;
+            // c = c_dev − 2p𝕀 on the dim×dim block, unrolled once per point.
+            for (unsigned int a1 = 0; a1 < dim; ++a1)
+              for (unsigned int b1 = 0; b1 < dim; ++b1)
+                for (unsigned int a2 = 0; a2 < dim; ++a2)
+                  for (unsigned int b2 = 0; b2 < dim; ++b2)
+                    c_local[((a1 * dim + b1) * dim + a2) * dim + b2] =
+                      resp.c_dev[a1][b1][a2][b2] -
+                      p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0));
             for (unsigned int i = 0; i < dpc; ++i)
               {
                 const unsigned int ci = comp[i], a = node[i];
@@ -298,11 +350,7 @@ namespace pfem_cut
                         // Material part: ∇N_a c ∇N_b with c = c_dev − 2p𝕀.
                         for (unsigned int l = 0; l < dim; ++l)
                           for (unsigned int n = 0; n < dim; ++n)
-                            {
-                              double c = resp.c_dev[ci][l][cj][n];
-                              c -= p * ((ci == cj && l == n ? 1.0 : 0.0) + (ci == n && l == cj ? 1.0 : 0.0));
-                              kij += gx[a][l] * c * gx[b][n];
-                            }
+                            kij += gx[a][l] * c_local[((ci * dim + l) * dim + cj) * dim + n] * gx[b][n];
                         // Geometric part δ_ij ∇N_a·τ·∇N_b.
                         if (ci == cj)
                           kij += gx[a] * (tau * gx[b]);
@@ -331,7 +379,7 @@ namespace pfem_cut
                     {
                       double m_ab = 0;
                       for (unsigned int q = 0; q < nq; ++q)
-                        m_ab += fe_values.shape_value(i, q) * fe_values.shape_value(jj, q) * fe_values.JxW(q) /
+                        m_ab += N_ref[q][node[i]] * N_ref[q][node[jj]] * quadrature.weight(q) * std::abs(det_jacobian) /
                                 committed[cell->active_cell_index() * nq + q].J;
                       const double s_ab = scale * (m_ab - Nw_sum[node[i]] * Nw_sum[node[jj]] / cell_vol);
                       const double pb   = solution(dofs[jj]);
@@ -471,7 +519,33 @@ namespace pfem_cut
     Epetra_Vector &bv = *b.trilinos_vector()(0);
     bv.Multiply(1.0, scaling, bv, 0.0);
 
-    if (parameters.linear_solver == "direct")
+    if (parameters.linear_solver == "umfpack")
+      {
+        // UMFPACK on the Trilinos matrix's own CSR arrays, no copy: CSR of
+        // A is CSC of Aᵀ, so solve with UMFPACK_At. The symbolic
+        // factorization depends only on the sparsity pattern and is reused
+        // until the mesh changes (setup()).
+        if (!A.StorageOptimized())
+          A.OptimizeStorage();
+        int    *row_ptr = nullptr, *cols = nullptr;
+        double *values = nullptr;
+        A.ExtractCrsDataPointers(row_ptr, cols, values);
+        const int n = A.NumMyRows();
+        if (!umfpack_symbolic)
+          {
+            const int status = umfpack_di_symbolic(n, n, row_ptr, cols, values, &umfpack_symbolic, nullptr, nullptr);
+            AssertThrow(status == UMFPACK_OK, ExcMessage("UMFPACK symbolic factorization failed: " + std::to_string(status)));
+          }
+        void     *numeric = nullptr;
+        const int status  = umfpack_di_numeric(row_ptr, cols, values, umfpack_symbolic, &numeric, nullptr, nullptr);
+        AssertThrow(status == UMFPACK_OK || status == UMFPACK_WARNING_singular_matrix,
+                    ExcMessage("UMFPACK numeric factorization failed: " + std::to_string(status)));
+        Epetra_Vector &bv_ = *b.trilinos_vector()(0);
+        Epetra_Vector &xv_ = *x.trilinos_vector()(0);
+        umfpack_di_solve(UMFPACK_At, row_ptr, cols, values, &xv_[0], &bv_[0], numeric, nullptr, nullptr);
+        umfpack_di_free_numeric(&numeric);
+      }
+    else if (parameters.linear_solver == "direct")
       {
         SolverControl                  control(1, 0);
         TrilinosWrappers::SolverDirect solver(control,

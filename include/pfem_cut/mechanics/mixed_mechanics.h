@@ -27,7 +27,7 @@ namespace pfem_cut
     unsigned int max_iterations  = 15;
     double       residual_tolerance  = 1e-8;
     double       increment_tolerance = 1e-8;
-    std::string  linear_solver   = "direct";
+    std::string  linear_solver   = "umfpack";
     double       iterative_tolerance = 1e-10;
     /// α of the PPP term (α/μ)∫(N−Ñ)(N−Ñ)ᵀ (Eq. 4); 0 switches PPP off.
     double       ppp_alpha = 1.0;
@@ -95,6 +95,9 @@ namespace pfem_cut
     static constexpr unsigned int n_components = dim + 1;
 
     MixedMechanics(const ConstitutiveModel &model, const SolverParameters &parameters);
+    ~MixedMechanics();
+    MixedMechanics(const MixedMechanics &) = delete;
+    MixedMechanics &operator=(const MixedMechanics &) = delete;
 
     /// Distributes DoFs on `tria` (the caller owns it and keeps it alive).
     /// Material states are reset to the virgin state.
@@ -168,6 +171,9 @@ namespace pfem_cut
     double assemble(const MechanicalBoundaryConditions<dim> &bc, const NodalContribution<dim> *contact,
                     double t_n, double dt, bool with_matrix, std::string &failure);
     void   solve_linear(dealii::Vector<double> &du);
+    void   release_factorization();
+    /// UMFPACK symbolic factorization of the current sparsity pattern.
+    void  *umfpack_symbolic = nullptr;
 
     const ConstitutiveModel &model;
     const SolverParameters  &parameters;
