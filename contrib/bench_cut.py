@@ -12,9 +12,10 @@ doc/performance.md, doc/figures/perf_*.png and doc/figures/perf_*.csv.
 Every number in the markdown is computed here from the run outputs.
 
     /usr/bin/python3 contrib/bench_cut.py --quick          # < 10 min
-    /usr/bin/python3 contrib/bench_cut.py                  # full, < 60 min
+    /usr/bin/python3 contrib/bench_cut.py                  # full grid, 500 steps (> 30 min here)
     /usr/bin/python3 contrib/bench_cut.py --binary /path/to/pfem_cut
     /usr/bin/python3 contrib/bench_cut.py --quick --reuse  # re-render from existing runs
+    /usr/bin/python3 contrib/bench_cut.py --quick --reuse --full-dir /tmp/bench_cut_full  # + completed full runs
 
 Runs are sequential (one pfem_cut at a time); per-run CPU time and peak
 memory come from os.wait4 on the child (its own rusage), cross-checked with
@@ -175,6 +176,8 @@ def run_one(binary, prm, run, outdir, reuse):
               flush=True)
     res = dict(run)
     res.update(meta)
+    res["t_end"] = os.path.getmtime(meta_path)  # also right for reused runs
+    res["t_start"] = res["t_end"] - meta["wall"]
     res["cpu"] = meta["cpu_user"] + meta["cpu_sys"]
     sp = os.path.join(d, "summary.json")
     res["summary"] = read_json(sp) if os.path.exists(sp) else {}
@@ -446,7 +449,7 @@ def write_outputs(results, args, steps, started, finished):
     w("* machine: %s, `nproc` = %s, %s RAM, Linux %s" % (mi["model"], mi["nproc"], mi["mem"], mi["kernel"]))
     w("* binary: `%s`, built from commit `%s`%s (\"%s\")" %
       (args.binary, gi["commit"], " **with uncommitted changes**" if gi["dirty"] else "", gi["subject"]))
-    w("* date (UTC): %s – %s, %.1f min of benchmarking" %
+    w("* date (UTC): %s – %s, %.1f min from the start of the first run to the end of the last" %
       (started.strftime("%Y-%m-%d %H:%M"), finished.strftime("%H:%M"), (finished - started).total_seconds() / 60))
     las = [r["load_before"][0] for r in results] + [r["load_after"][0] for r in results]
     las = [x for x in las if math.isfinite(x)]
@@ -458,13 +461,14 @@ def write_outputs(results, args, steps, started, finished):
       "quiet).\n")
     w("Rerun: `/usr/bin/python3 contrib/bench_cut.py%s --binary %s` (`--reuse` re-renders this page from "
       "existing run directories in `%s`; without `--quick` the full grid runs).\n" %
-      (" --quick" if args.quick else "", args.binary, args.outdir))
+      (" --quick" if args.quick else "", args.binary + (" --full-dir " + args.full_dir if args.full_dir else ""),
+       args.outdir))
 
     w("## The grid (%s variant)\n" % variant)
     w("* scene: `%s` with %d steps of Δt = %.3g s (%.0f%% of the 500 nominal steps): %.3f mm of tool "
       "travel instead of %.2f mm. Steady values are the mean over the last third of that travel "
       "(summary.json), so they are the quantities *of this shortened scene*." %
-      (os.path.relpath(args.prm, REPO), steps, DT_NOMINAL, 100 * v["step_fraction"], travel, TRAVEL_MM))
+      (args.prm, steps, DT_NOMINAL, 100 * v["step_fraction"], travel, TRAVEL_MM))
     w("* uniform particles: h = %s mm (`Geometry/Subdivisions` = round(3.7/h), round(1.8/h))." %
       ", ".join("%g" % h for h in v["spacings"]))
     w("* TOL refinement on: h = %s mm, `Refinement tolerance` = %g W/m, `Minimum element size` = %g·h, `Maximum element size` = %g·h (coarsening of the cold bulk "
@@ -580,24 +584,83 @@ def write_outputs(results, args, steps, started, finished):
                       fmt(fit_all[0], "%.2f"), fmt(nmin, "%.0f"), fmt(nmax, "%.0f")))
 
     # targets
-    w("## Targets of issue 6\n")
+    # completed runs of the full variant (500 steps), if any: --full-dir
+    full = []
+    if args.full_dir and os.path.isdir(args.full_dir):
+        for fr_ in make_runs("full", args.tol, args.min_size_factor, args.max_size_factor)[0]:
+            if os.path.exists(os.path.join(args.full_dir, fr_["name"], "bench_meta.json")):
+                full.append(run_one(args.binary, args.prm, fr_, args.full_dir, True))
+    if full:
+        fok = [r for r in full if r["ok"] and "uniform" in r["series"]]
+        fref = min(fok, key=lambda r: r["h"]) if fok else None
+        w("## Full scene (500 steps, 2.22 mm): the runs of the full variant that completed\n")
+        w("From `%s` (same binary, same harness, run %s UTC). Only these runs of the full grid exist (not "
+          "run/completed: %s); together they took %.1f min wall on "
+          "this loaded machine (the missing runs would add to that). Errors against the finest of them (`%s`).\n" % (
+              args.full_dir, datetime.datetime.fromtimestamp(min(r["t_start"] for r in full),
+                                                              datetime.timezone.utc).strftime("%Y-%m-%d %H:%M"),
+              ", ".join("`%s`" % n for n in sorted(set(x["name"] for x in make_runs(
+                  "full", args.tol, args.min_size_factor, args.max_size_factor)[0]) - set(r["name"] for r in full)))
+              or "none", sum(r["wall"] for r in full) / 60, fref["name"] if fref else "–"))
+        w("| run | status | steps | cut-backs | N mean | Newton/step | wall [s] | CPU [s] | s/step | Fc [N] | "
+          "Ff [N] | Tmax [K] | err Fc | err Ff | err Tmax | non-solve / solve | remeshing / step |")
+        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in full:
+            sm = r["summary"]
+            e = {}
+            for key, _, _ in QUANTITIES:
+                b = fref["summary"].get(key) if fref else None
+                e[key] = abs(sm.get(key) - b) / abs(b) if r["ok"] and sm.get(key) is not None and b else float("nan")
+            r["err_full"] = e
+            sol = phase(r, "linear solve")
+            tot = sm.get("wall_seconds", r["wall"])
+            w("| %s | %s | %s | %s | %s | %s | %.1f | %.1f | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                r["name"], "ok" if r["ok"] else r["status"][:90], r["steps_done"], sm.get("time_step_cut_backs", "–"),
+                fmt(r["mean_nodes"], "%.0f"),
+                fmt((sm.get("newton_iterations_total") or float("nan")) / (r["steps_done"] or float("nan")), "%.2f"),
+                r["wall"], r["cpu"], fmt(r["time_per_step"], "%.3f"),
+                fmt(sm.get("steady_cutting_force_mean"), "%.1f"), fmt(sm.get("steady_feed_force_mean"), "%.1f"),
+                fmt(sm.get("max_temperature"), "%.0f"),
+                fmt(100 * e["steady_cutting_force_mean"], "%.2f%%"), fmt(100 * e["steady_feed_force_mean"], "%.2f%%"),
+                fmt(100 * e["max_temperature"], "%.2f%%"),
+                fmt((tot - sol) / sol if sol > 0 else float("nan"), "%.2f"),
+                fmt(100 * phase(r, "remeshing") / tot if tot else float("nan"), "%.1f%%")))
+        fu = [r for r in fok if r is not fref and r["err_full"]["steady_cutting_force_mean"] <= 0.02]
+        dflt = max(fu, key=lambda r: r["h"]) if fu else fref
+        if dflt is not None:
+            w("\nFull scene, target 1: the coarsest completed uniform spacing with a steady cutting-force error "
+              "≤ 2%% against `%s` is h = %g mm (`%s`%s): **%.1f s wall, %.1f s CPU for the 500-step scene — "
+              "target ≤ 60 s %s.**\n" % (
+                  fref["name"], dflt["h"], dflt["name"],
+                  ", the reference itself: no coarser run qualifies" if dflt is fref else
+                  ", error %.2f%%" % (100 * dflt["err_full"]["steady_cutting_force_mean"]),
+                  dflt["wall"], dflt["cpu"], "met" if dflt["wall"] <= 60 else "not met"))
+    w("## Targets of issue 6 (from the %s grid above)\n" % variant)
     # default resolution: coarsest uniform run with cutting-force error ≤ 2 %
     cand = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
     default = max(cand, key=lambda r: r["h"]) if cand else ref
     if default is not None:
-        est = default["time_per_step"] * STEPS_NOMINAL
-        w("1. **≤ 60 s for the full scene at the default resolution — not met.** The coarsest uniform "
+        full_scene = default["steps"] == STEPS_NOMINAL
+        if full_scene:
+            est, how = default["wall"], "measured: the whole 500-step scene took %.1f s wall (%.1f s CPU)" % (
+                default["wall"], default["cpu"])
+        else:
+            est = default["time_per_step"] * STEPS_NOMINAL
+            how = ("estimated from the shortened scene: %.3f s per step × 500 = %.0f s wall (%.0f s CPU)" %
+                   (default["time_per_step"], est, default["cpu"] / default["steps_done"] * STEPS_NOMINAL))
+        w("1. **≤ 60 s for the full scene at the default resolution — %s.** The coarsest uniform "
           "spacing whose steady cutting-force error is ≤ 2%% against the finest run (h = %g mm) is h = %g mm "
-          "(`%s`, error %.2f%%)%s. It took %.3f s per step here, i.e. about %.0f s for 500 steps at that time "
-          "per step, against the target 60 s. The "
-          "default `prm/cut2d.prm` (h = 0.05 mm) %s." % (
+          "(`%s`, error %.2f%%)%s. At that resolution: %s, against the target 60 s." % (
+              ("met" if est <= 60 else "not met") + ("" if full_scene else " (estimate)"),
               ref["h"], default["h"], default["name"], 100 * default["err"]["steady_cutting_force_mean"],
-              " — that is the reference itself, so no coarser run qualifies" if default is ref else "",
-              default["time_per_step"], est,
-              ("was not run in this variant" if not any(abs(r["h"] - 0.05) < 1e-9 for r in uni) else
-               "took %.3f s per step" % [r for r in uni if abs(r["h"] - 0.05) < 1e-9][0]["time_per_step"])))
-        if est <= 60:
-            L[-1] = L[-1].replace("not met", "met by this estimate")
+              " — that is the reference itself, so no coarser run qualifies" if default is ref else "", how))
+        d05 = [r for r in uni if abs(r["h"] - 0.05) < 1e-9]
+        if d05:
+            r = d05[0]
+            w("   The resolution of the current `prm/cut2d.prm` (h = 0.05 mm) took %.1f s wall, %.1f s CPU for "
+              "%d steps (%.3f s per step)." % (r["wall"], r["cpu"], r["steps_done"], r["time_per_step"]))
+        else:
+            w("   The resolution of the current `prm/cut2d.prm` (h = 0.05 mm) was not run in this variant.")
     ratios = [r["non_solve_ratio"] for r in ok if math.isfinite(r.get("non_solve_ratio", float("nan")))]
     if ratios:
         w("2. **Non-solve ≤ 50%% of the linear-solve time — %s.** (wall − linear solve) / linear solve "
@@ -632,7 +695,9 @@ def main():
     ap.add_argument("--quick", action="store_true", help="coarse grid, fewer steps (< 10 min)")
     ap.add_argument("--binary", default=os.path.join(REPO, "build", "pfem_cut"))
     ap.add_argument("--source", default=None, help="git tree of the binary (default: two levels above it)")
-    ap.add_argument("--prm", default=os.path.join(REPO, "prm", "cut2d.prm"))
+    ap.add_argument("--prm", default=None,
+                    help="scene (default: prm/cut2d.prm of the binary's source tree, so that scene and "
+                         "binary stay consistent while others edit the main tree)")
     ap.add_argument("--outdir", default=None, help="run directories (default /tmp/bench_cut_<variant>)")
     ap.add_argument("--doc", default=os.path.join(REPO, "doc", "performance.md"))
     ap.add_argument("--figdir", default=os.path.join(REPO, "doc", "figures"))
@@ -642,12 +707,21 @@ def main():
     ap.add_argument("--max-size-factor", type=float, default=2.0,
                     help="Maximum element size (coarsening limit) = this × h for the TOL runs")
     ap.add_argument("--reuse", action="store_true", help="do not rerun runs whose outputs exist")
+    ap.add_argument("--no-run", action="store_true",
+                    help="render from the existing run directories only, leave missing runs out")
+    ap.add_argument("--full-dir", default=None,
+                    help="also tabulate the completed runs of the full variant found in this directory")
     ap.add_argument("--list", action="store_true", help="print the grid and exit")
     args = ap.parse_args()
     variant = "quick" if args.quick else "full"
     if args.outdir is None:
         args.outdir = "/tmp/bench_cut_" + variant
     args.binary = os.path.abspath(args.binary)
+    if args.prm is None:
+        src = args.source or os.path.dirname(os.path.dirname(args.binary))
+        args.prm = os.path.join(src, "prm", "cut2d.prm")
+        if not os.path.exists(args.prm):
+            args.prm = os.path.join(REPO, "prm", "cut2d.prm")
     runs, steps = make_runs(variant, args.tol, args.min_size_factor, args.max_size_factor)
     if args.list:
         for r in runs:
@@ -659,8 +733,19 @@ def main():
     started = datetime.datetime.now(datetime.timezone.utc)
     print("%s variant, %d runs, binary %s, outputs in %s" % (variant, len(runs), args.binary, args.outdir),
           flush=True)
+    if args.no_run:
+        missing = [r["name"] for r in runs
+                   if not os.path.exists(os.path.join(args.outdir, r["name"], "bench_meta.json"))]
+        if missing:
+            print("not run (left out): " + ", ".join(missing))
+        runs = [r for r in runs if r["name"] not in missing]
+        args.reuse = True
     results = [run_one(args.binary, args.prm, r, args.outdir, args.reuse) for r in runs]
     finished = datetime.datetime.now(datetime.timezone.utc)
+    if results:  # the span of the runs themselves (also when they are reused)
+        utc = datetime.timezone.utc
+        started = datetime.datetime.fromtimestamp(min(r["t_start"] for r in results), utc)
+        finished = datetime.datetime.fromtimestamp(max(r["t_end"] for r in results), utc)
     write_outputs(results, args, steps, started, finished)
     return 0
 
