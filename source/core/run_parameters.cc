@@ -28,6 +28,9 @@ namespace pfem_cut
                       "Write VTU fields every N steps (and the last step); 0 = never.");
     prm.declare_entry("Write VTU", "true", Patterns::Bool(),
                       "Write fields-NNNNN.vtu and fields.pvd for ParaView at each output step.");
+    prm.declare_entry("Write HDF5", "false", Patterns::Bool(),
+                      "Also write fields-NNNNN.h5 with fields.xdmf (ParaView opens the series) and, with a "
+                      "tool, forces.h5 with the force history.");
     prm.declare_entry("Write CSV snapshots", "false", Patterns::Bool(),
                       "Also write nodes-NNNNN.csv and cells-NNNNN.csv (plain text) at each output step, "
                       "read by contrib/plot_field.py.");
@@ -60,6 +63,7 @@ namespace pfem_cut
     quiet            = prm.get_bool("Quiet");
     write_vtu        = prm.get_bool("Write VTU");
     write_csv        = prm.get_bool("Write CSV snapshots");
+    write_hdf5       = prm.get_bool("Write HDF5");
     prm.leave_subsection();
     prm.enter_subsection("Physics");
     thickness   = prm.get_double("Thickness");

@@ -1,6 +1,7 @@
 #include <pfem_cut/core/input_error.h>
 #include <pfem_cut/core/simulator.h>
 
+#include <deal.II/base/hdf5.h>
 #include <deal.II/base/timer.h>
 #include <pfem_cut/pfem/transfer.h>
 #include <deal.II/numerics/data_out.h>
@@ -248,8 +249,10 @@ namespace pfem_cut
               {
                 ++cut_backs;
                 dt = dt_try / 2;
-                log("  cut-back " + std::to_string(cut_backs) + ": " + report.failure + "; retrying with dt = " +
-                    std::to_string(dt));
+                std::ostringstream cut;
+                cut << "  cut-back " << cut_backs << ": " << report.failure << "; retrying with dt = "
+                    << std::scientific << std::setprecision(3) << dt;
+                log(cut.str());
                 continue;
               }
             std::ostringstream msg;
@@ -298,6 +301,18 @@ namespace pfem_cut
         const bool last = time >= end_time * (1 - 1e-12);
         if (run_parameters.output_interval > 0 && (step % run_parameters.output_interval == 0 || last))
           write_fields(step);
+      }
+    if (run_parameters.write_hdf5 && tool)
+      {
+        // The force history as HDF5 datasets too (forces.h5).
+        HDF5::File          h5(run_parameters.output_directory + "/forces.h5", HDF5::File::FileAccessMode::create,
+                      MPI_COMM_SELF);
+        std::vector<double> d, fc, ff;
+        for (const auto &f : force_history)
+          d.push_back(f[0]), fc.push_back(f[1]), ff.push_back(f[2]);
+        h5.write_dataset("tool_displacement", d);
+        h5.write_dataset("cutting_force", fc);
+        h5.write_dataset("feed_force", ff);
       }
     wall_seconds = wall.wall_time();
     timer.print_summary();
@@ -439,7 +454,7 @@ namespace pfem_cut
   void
   Simulator<dim>::write_fields(unsigned int step) const
   {
-    if (!run_parameters.write_vtu && !run_parameters.write_csv && !tool_output)
+    if (!run_parameters.write_vtu && !run_parameters.write_csv && !run_parameters.write_hdf5 && !tool_output)
       return;
     // Cell fields: averages over the quadrature points.
     const unsigned int nq = mechanics->n_q_points();
@@ -497,6 +512,17 @@ namespace pfem_cut
       {
         std::ofstream f(std::filesystem::path(run_parameters.output_directory) / name.str());
         data_out.write_vtu(f);
+      }
+    if (run_parameters.write_hdf5)
+      {
+        // HDF5 heavy data + one XDMF index that ParaView opens as a series.
+        const std::string h5 = "fields-" + name.str().substr(7, 5) + ".h5";
+        const std::string dir = run_parameters.output_directory;
+        DataOutBase::DataOutFilter filter(DataOutBase::DataOutFilterFlags(true, true));
+        data_out.write_filtered_data(filter);
+        data_out.write_hdf5_parallel(filter, dir + "/" + h5, MPI_COMM_SELF);
+        xdmf_entries.push_back(data_out.create_xdmf_entry(filter, h5, time, MPI_COMM_SELF));
+        data_out.write_xdmf_file(xdmf_entries, dir + "/fields.xdmf", MPI_COMM_SELF);
       }
     pvd_records.emplace_back(time, name.str());
     if (tool_output)

@@ -26,7 +26,7 @@ namespace pfem_cut
   SolverParameters::declare_parameters(ParameterHandler &prm)
   {
     prm.enter_subsection("Solver");
-    prm.declare_entry("Max Newton iterations", "15", Patterns::Integer(1),
+    prm.declare_entry("Max Newton iterations", "25", Patterns::Integer(1),
                       "Newton-Raphson iterations before the step counts as failed.");
     prm.declare_entry("Residual tolerance", "1e-8", Patterns::Double(0),
                       "Relative residual: |R_u| / force scale and |R_p| / volume-change scale.");
@@ -58,6 +58,8 @@ namespace pfem_cut
     ppp_alpha                 = prm.get_double("PPP alpha");
     extrapolate_initial_guess = prm.get_bool("Extrapolate initial guess");
     prm.leave_subsection();
+    require_input(residual_tolerance > 0, "Solver/Residual tolerance", "must be > 0");
+    require_input(increment_tolerance > 0, "Solver/Increment tolerance", "must be > 0");
   }
 
   template <int dim>
@@ -604,7 +606,7 @@ namespace pfem_cut
     // contact forces of the iterate, which change by orders of magnitude
     // when nodes enter or leave contact.
     const unsigned int max_backtracks = 8;
-    double             step_length = 1, merit_base = 0;
+    double             step_length = 1, merit_base = 0, r_base = 0;
     std::array<double, 2> frozen_scale{};
     auto merit = [&]() {
       return std::hypot(last_residual_norms[0] / frozen_scale[0], last_residual_norms[1] / frozen_scale[1]);
@@ -618,8 +620,10 @@ namespace pfem_cut
           frozen_scale = {last_residual_norms[2], last_residual_norms[3]};
         // Near the tolerance the residual is at round-off level and may
         // rise a little: that is no reason to backtrack.
-        const bool worse = it > 0 && (!failure.empty() ||
-                                      (merit() > merit_base && r > 10 * parameters.residual_tolerance));
+        // A step is rejected only if both measures got worse: the frozen
+        // merit (robust when contact forces jump) and the relative residual.
+        const bool worse = it > 0 && (!failure.empty() || (merit() > merit_base && r > r_base &&
+                                                          r > 10 * parameters.residual_tolerance));
         if (worse && backtracks < max_backtracks)
           {
             step_length *= 0.5;
@@ -654,6 +658,7 @@ namespace pfem_cut
         step_length = 1;
         backtracks  = 0;
         merit_base  = merit();
+        r_base      = r;
         double du2 = 0, u2 = 0;
         for (const auto &vd : vertex_to_dof)
           for (unsigned int d = 0; d < dim; ++d)

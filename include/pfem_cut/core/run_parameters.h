@@ -24,6 +24,7 @@ namespace pfem_cut
     unsigned int easy_iterations = 4;
     unsigned int output_interval = 10; ///< VTU every N steps (0 = none)
     bool         write_vtu = true;
+    bool         write_hdf5 = false; ///< HDF5 + XDMF fields, forces.h5
     bool         write_csv = false; ///< plain-text snapshots for the plot scripts
     double       thickness = 1e-3; ///< 2D out-of-plane thickness [m] for forces
     double       temperature = 293.15; ///< uniform temperature when isothermal [K]

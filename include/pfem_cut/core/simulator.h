@@ -1,6 +1,7 @@
 #pragma once
 
 #include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/data_out_base.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/grid/tria.h>
 
@@ -101,6 +102,7 @@ namespace pfem_cut
     mutable TimerOutput timer;
     mutable std::ofstream log_file, statistics_file, forces_file;
     mutable std::vector<std::pair<double, std::string>> pvd_records;
+    mutable std::vector<XDMFEntry>                      xdmf_entries;
   };
 
   /// Creates and runs the scene in `prm` with the Dimension it names.

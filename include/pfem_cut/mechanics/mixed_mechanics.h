@@ -24,7 +24,7 @@ namespace pfem_cut
   /// Newton–Raphson and linear-solver settings ("subsection Solver").
   struct SolverParameters
   {
-    unsigned int max_iterations  = 15;
+    unsigned int max_iterations  = 25;
     double       residual_tolerance  = 1e-8;
     double       increment_tolerance = 1e-8;
     std::string  linear_solver   = "umfpack";
