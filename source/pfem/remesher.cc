@@ -147,6 +147,32 @@ namespace pfem_cut
     template <int dim>
     class Delaunay;
 
+    inline Kernel::Point_2 to_cgal(const Point<2> &x) { return Kernel::Point_2(x[0], x[1]); }
+    inline Kernel::Point_3 to_cgal(const Point<3> &x) { return Kernel::Point_3(x[0], x[1], x[2]); }
+
+    /// (Re)builds `dt` from the particles with alive[i] != 0, vertex info =
+    /// particle index, and the index → vertex handle table. Always from
+    /// scratch, by CGAL's range insertion (spatial sort with a fixed-seed
+    /// shuffle): the result then depends on the input only, which
+    /// incremental vertex removal (whose hole retriangulation depends on
+    /// handle addresses) does not guarantee.
+    template <class DT, int dim>
+    void
+    build_delaunay(DT &dt, std::vector<typename DT::Vertex_handle> &handle, const std::vector<Point<dim>> &x,
+                   const std::vector<char> &alive)
+    {
+      dt.clear();
+      std::vector<std::pair<decltype(to_cgal(x[0])), unsigned int>> p;
+      p.reserve(x.size());
+      for (unsigned int i = 0; i < x.size(); ++i)
+        if (alive[i])
+          p.emplace_back(to_cgal(x[i]), i);
+      dt.insert(p.begin(), p.end());
+      handle.assign(x.size(), typename DT::Vertex_handle());
+      for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+        handle[v->info()] = v;
+    }
+
     template <>
     class Delaunay<2>
     {
@@ -158,25 +184,10 @@ namespace pfem_cut
       std::vector<DT::Vertex_handle> handle;
 
     public:
-      /// (Re)builds the triangulation of the particles with alive[i] != 0,
-      /// vertex info = particle index. Always from scratch, by CGAL's range
-      /// insertion (spatial sort with a fixed-seed shuffle): the result then
-      /// depends on the input only, which incremental vertex removal (whose
-      /// hole retriangulation depends on handle addresses) does not
-      /// guarantee.
       void
       build(const std::vector<Point<2>> &x, const std::vector<char> &alive)
       {
-        dt.clear();
-        std::vector<std::pair<Kernel::Point_2, unsigned int>> p;
-        p.reserve(x.size());
-        for (unsigned int i = 0; i < x.size(); ++i)
-          if (alive[i])
-            p.emplace_back(Kernel::Point_2(x[i][0], x[i][1]), i);
-        dt.insert(p.begin(), p.end());
-        handle.assign(x.size(), DT::Vertex_handle());
-        for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
-          handle[v->info()] = v;
+        build_delaunay(dt, handle, x, alive);
       }
       bool has(unsigned int id) const { return handle[id] != DT::Vertex_handle(); }
       void
@@ -209,25 +220,10 @@ namespace pfem_cut
       std::vector<DT::Vertex_handle> handle;
 
     public:
-      /// (Re)builds the triangulation of the particles with alive[i] != 0,
-      /// vertex info = particle index. Always from scratch, by CGAL's range
-      /// insertion (spatial sort with a fixed-seed shuffle): the result then
-      /// depends on the input only, which incremental vertex removal (whose
-      /// hole retriangulation depends on handle addresses) does not
-      /// guarantee.
       void
       build(const std::vector<Point<3>> &x, const std::vector<char> &alive)
       {
-        dt.clear();
-        std::vector<std::pair<Kernel::Point_3, unsigned int>> p;
-        p.reserve(x.size());
-        for (unsigned int i = 0; i < x.size(); ++i)
-          if (alive[i])
-            p.emplace_back(Kernel::Point_3(x[i][0], x[i][1], x[i][2]), i);
-        dt.insert(p.begin(), p.end());
-        handle.assign(x.size(), DT::Vertex_handle());
-        for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
-          handle[v->info()] = v;
+        build_delaunay(dt, handle, x, alive);
       }
       bool has(unsigned int id) const { return handle[id] != DT::Vertex_handle(); }
       void
