@@ -6,6 +6,7 @@
 int
 main(int argc, char **argv)
 {
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  // One MPI rank; the thread count is set from Solver/Threads.
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, dealii::numbers::invalid_unsigned_int);
   return pfem_cut::main_program(argc, argv);
 }

@@ -1,6 +1,7 @@
 #include <pfem_cut/core/input_error.h>
 #include <pfem_cut/core/simulator.h>
 
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/hdf5.h>
 #include <deal.II/base/timer.h>
 #include <pfem_cut/pfem/transfer.h>
@@ -37,6 +38,8 @@ namespace pfem_cut
     geometry.parse_parameters(prm, dim);
     bc.parse_parameters(prm);
     solver_parameters.parse_parameters(prm);
+    MultithreadInfo::set_thread_limit(solver_parameters.threads == 0 ? numbers::invalid_unsigned_int :
+                                                                       solver_parameters.threads);
     validation.parse_parameters(prm);
     remesh_parameters.parse_parameters(prm);
     thermal_parameters.parse_parameters(prm);
@@ -113,6 +116,8 @@ namespace pfem_cut
     double measure = 0;
     for (const auto &cell : tria.active_cell_iterators())
       measure += cell->measure();
+    if (tool)
+      remesher->set_obstacle([this](const Point<dim> &x) { return tool->signed_distance(x, time); });
     const RemeshResult<dim> result =
       remesher->remesh(cloud, measure, n_bodies, first_material + transfer::plastic_power_offset);
     if (!result.report.success)
@@ -245,6 +250,15 @@ namespace pfem_cut
         if (!report.converged)
           {
             log(line.str());
+            if (tool && report.worst_vertex >= 0)
+              {
+                Point<dim> x;
+                for (unsigned int d = 0; d < dim; ++d)
+                  x[d] = report.worst_position[d];
+                std::ostringstream where;
+                where << ", tool distance " << std::setprecision(3) << tool->signed_distance(x, time + dt_try);
+                report.failure += where.str();
+              }
             if (dt_try / 2 >= dt_min * (1 - 1e-12))
               {
                 ++cut_backs;
@@ -254,6 +268,13 @@ namespace pfem_cut
                     << std::scientific << std::setprecision(3) << dt;
                 log(cut.str());
                 continue;
+              }
+            // The last converged state (after its remesh) is valid data and
+            // shows where the run got stuck; the failed iterate is not kept.
+            if (run_parameters.output_interval > 0)
+              {
+                write_fields(step);
+                log("wrote the last converged state (step " + std::to_string(step) + ") for inspection");
               }
             std::ostringstream msg;
             msg << "step " << step + 1 << " at t = " << time << " failed with dt = " << dt_try

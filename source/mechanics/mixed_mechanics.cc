@@ -2,6 +2,7 @@
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
 #include <deal.II/base/timer.h>
+#include <deal.II/base/work_stream.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_values.h>
@@ -17,6 +18,7 @@
 #include <suitesparse/umfpack.h>
 #include <Epetra_Vector.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -30,7 +32,7 @@ namespace pfem_cut
                       "Newton-Raphson iterations before the step counts as failed.");
     prm.declare_entry("Residual tolerance", "1e-8", Patterns::Double(0),
                       "Relative residual: |R_u| / force scale and |R_p| / volume-change scale.");
-    prm.declare_entry("Increment tolerance", "1e-8", Patterns::Double(0),
+    prm.declare_entry("Increment tolerance", "1e-6", Patterns::Double(0),
                       "Relative Newton correction |δu| / |Δu|.");
     prm.declare_entry("Linear solver", "umfpack", Patterns::Selection("umfpack|direct|gmres"),
                       "'umfpack': UMFPACK on the Trilinos matrix's CSR arrays (no copy), symbolic "
@@ -43,6 +45,9 @@ namespace pfem_cut
                       "Dimensionless and mesh-independent; 1 as in Dohrmann & Bochev. 0 = no PPP.");
     prm.declare_entry("Extrapolate initial guess", "true", Patterns::Bool(),
                       "Start Newton from the last step's increment scaled by Δt_{n+1}/Δt_n.");
+    prm.declare_entry("Threads", "0", Patterns::Integer(0),
+                      "Threads of the cell assembly (WorkStream; results do not depend on it). "
+                      "0: all cores, or DEAL_II_NUM_THREADS if set.");
     prm.leave_subsection();
   }
 
@@ -57,6 +62,7 @@ namespace pfem_cut
     iterative_tolerance       = prm.get_double("Iterative tolerance");
     ppp_alpha                 = prm.get_double("PPP alpha");
     extrapolate_initial_guess = prm.get_bool("Extrapolate initial guess");
+    threads                   = prm.get_integer("Threads");
     prm.leave_subsection();
     require_input(residual_tolerance > 0, "Solver/Residual tolerance", "must be > 0");
     require_input(increment_tolerance > 0, "Solver/Increment tolerance", "must be > 0");
@@ -70,7 +76,43 @@ namespace pfem_cut
     , mapping(FE_SimplexP<dim>(1))
     , quadrature(2)
     , face_quadrature(2)
-  {}
+  {
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    comp.resize(dpc);
+    node.resize(dpc);
+    for (unsigned int i = 0; i < dpc; ++i)
+      {
+        comp[i] = fe.system_to_component_index(i).first;
+        node[i] = fe.system_to_component_index(i).second;
+      }
+    // Affine P1 simplices: shape values at the quadrature points are those
+    // of the reference cell, gradients are constant per cell and JxW is
+    // w_q·|det J_K|. Computing them directly is several times cheaper than
+    // FEValues with MappingFE, which is generic in the mapping.
+    N_ref.resize(quadrature.size());
+    for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const Point<dim> &xq  = quadrature.point(q);
+        double            sum = 0;
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            N_ref[q][d + 1] = xq[d];
+            sum += xq[d];
+          }
+        N_ref[q][0] = 1.0 - sum;
+      }
+  }
+
+  template <int dim>
+  unsigned int
+  MixedMechanics<dim>::csr_position(const int *row_ptr, const int *cols, unsigned int row, unsigned int col)
+  {
+    const int *begin = cols + row_ptr[row], *end = cols + row_ptr[row + 1];
+    const int *it    = std::lower_bound(begin, end, int(col));
+    AssertThrow(it != end && *it == int(col),
+                ExcMessage("entry (" + std::to_string(row) + ", " + std::to_string(col) + ") is not in the sparsity pattern"));
+    return it - cols;
+  }
 
   template <int dim>
   MixedMechanics<dim>::~MixedMechanics()
@@ -136,6 +178,33 @@ namespace pfem_cut
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
     matrix.clear();
     matrix.reinit(dsp);
+    {
+      // CSR positions of the local matrices (the layout stays until the
+      // next setup(): values are only ever changed in place).
+      Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
+      if (!A.StorageOptimized())
+        A.OptimizeStorage();
+      int    *row_ptr = nullptr, *cols = nullptr;
+      double *values  = nullptr;
+      A.ExtractCrsDataPointers(row_ptr, cols, values);
+      for (int r = 0; r < A.NumMyRows(); ++r)
+        AssertThrow(std::is_sorted(cols + row_ptr[r], cols + row_ptr[r + 1]),
+                    ExcMessage("the CSR columns of the Trilinos matrix are not sorted"));
+      const unsigned int                   dpc = fe.n_dofs_per_cell();
+      std::vector<types::global_dof_index> dofs(dpc);
+      cell_matrix_positions.resize(std::size_t(t.n_active_cells()) * dpc * dpc);
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        {
+          cell->get_dof_indices(dofs);
+          unsigned int *position = &cell_matrix_positions[std::size_t(cell->active_cell_index()) * dpc * dpc];
+          for (unsigned int i = 0; i < dpc; ++i)
+            for (unsigned int j = 0; j < dpc; ++j)
+              position[i * dpc + j] = csr_position(row_ptr, cols, dofs[i], dofs[j]);
+        }
+      diagonal_position.resize(dof_handler.n_dofs());
+      for (unsigned int r = 0; r < dof_handler.n_dofs(); ++r)
+        diagonal_position[r] = csr_position(row_ptr, cols, r, r);
+    }
 
     solution.reinit(dof_handler.n_dofs());
     residual.reinit(dof_handler.n_dofs());
@@ -180,6 +249,217 @@ namespace pfem_cut
   }
 
   template <int dim>
+  struct MixedMechanics<dim>::CellScratch
+  {
+    std::array<double, dim + 1>                N{}, Nw_sum{};
+    std::array<Tensor<1, dim>, dim + 1>        gX, gx;
+    std::array<double, dim * dim * dim * dim>  c_local{};
+    StrainIncrement                            inc;
+    StressResponse                             resp;
+  };
+
+  template <int dim>
+  struct MixedMechanics<dim>::CellCopy
+  {
+    unsigned int                         cell = 0;
+    std::vector<types::global_dof_index> dofs;
+    FullMatrix<double>                   matrix;
+    dealii::Vector<double>               rhs;
+    std::array<double, dim + 1>          volume_scale{};
+    double                               volume = 0;
+    std::string                          failure;
+  };
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::assemble_cell(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                                     CellScratch                                         &scratch,
+                                     CellCopy                                            &copy,
+                                     double                                               dt,
+                                     const Tensor<1, dim>                                &body_force,
+                                     bool                                                 with_matrix)
+  {
+    const unsigned int nq  = quadrature.size();
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    const unsigned int nv  = dim + 1;
+    auto &N      = scratch.N;
+    auto &Nw_sum = scratch.Nw_sum;
+    auto &gX     = scratch.gX;
+    auto &gx     = scratch.gx;
+    auto &c_local = scratch.c_local;
+    auto &inc    = scratch.inc;
+    auto &resp   = scratch.resp;
+    inc.dt       = dt;
+
+    const double kappa = model.bulk_modulus();
+    const double mu    = model.shear_modulus();
+    const double alpha = parameters.ppp_alpha;
+
+    copy.cell = cell->active_cell_index();
+    copy.failure.clear();
+    copy.dofs.resize(dpc);
+    cell->get_dof_indices(copy.dofs);
+    if (with_matrix)
+      {
+        copy.matrix.reinit(dpc, dpc); // no reallocation after the first cell
+        copy.matrix = 0;
+      }
+    copy.rhs.reinit(dpc);
+    copy.volume_scale.fill(0.0);
+    copy.volume = 0;
+    auto &cell_matrix = copy.matrix;
+    auto &cell_rhs    = copy.rhs;
+    auto &vscale      = copy.volume_scale;
+
+    // Geometry of the cell: J_K = [x_1 − x_0, ..., x_dim − x_0].
+    Tensor<2, dim>   jacobian;
+    const Point<dim> x0 = cell->vertex(0);
+    for (unsigned int d = 0; d < dim; ++d)
+      for (unsigned int e = 0; e < dim; ++e)
+        jacobian[d][e] = cell->vertex(e + 1)[d] - x0[d];
+    const double         det_jacobian = determinant(jacobian);
+    const Tensor<2, dim> jacobian_inv = invert(jacobian);
+    // ∇N_0 = −Σ rows of J_K⁻¹, ∇N_a = row a−1 of J_K⁻¹ (as a vector).
+    gX[0] = Tensor<1, dim>();
+    for (unsigned int a = 1; a < nv; ++a)
+      {
+        for (unsigned int d = 0; d < dim; ++d)
+          gX[a][d] = jacobian_inv[a - 1][d];
+        gX[0] -= gX[a];
+      }
+    Nw_sum.fill(0.0);
+    double cell_vol = 0;
+
+    for (unsigned int q = 0; q < nq; ++q)
+      {
+        for (unsigned int a = 0; a < nv; ++a)
+          N[a] = N_ref[q][a];
+        const double   JxW = quadrature.weight(q) * std::abs(det_jacobian);
+        Tensor<2, dim> grad_du;
+        double         p = 0, theta = 0;
+        for (unsigned int a = 0; a < nv; ++a)
+          {
+            const auto &vd = vertex_to_dof[cell->vertex_index(a)];
+            for (unsigned int d = 0; d < dim; ++d)
+              for (unsigned int e = 0; e < dim; ++e)
+                grad_du[d][e] += solution(vd[d]) * gX[a][e];
+            p += solution(vd[dim]) * N[a];
+            theta += N[a] * (temperature ? (*temperature)[cell->vertex_index(a)] : uniform_temperature);
+          }
+        Tensor<2, dim> f_d = unit_symmetric_tensor<dim>() + grad_du;
+        const double   j   = determinant(f_d);
+        if (!(j > 0))
+          {
+            std::ostringstream s;
+            s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
+              << " near x = " << cell->center();
+            copy.failure = s.str();
+            return;
+          }
+        inc.f = unit_symmetric_tensor<3>();
+        for (unsigned int d = 0; d < dim; ++d)
+          for (unsigned int e = 0; e < dim; ++e)
+            inc.f[d][e] = f_d[d][e];
+        inc.temperature = theta;
+        const unsigned int k = cell->active_cell_index() * nq + q;
+        model.update(inc, committed[k], trial[k], resp);
+
+        const double         lnJ   = std::log(trial[k].J);
+        const double         w     = JxW / committed[k].J; // dV_0
+        const Tensor<2, dim> f_inv = invert(f_d);
+        for (unsigned int a = 0; a < nv; ++a)
+          gx[a] = gX[a] * f_inv; // (∇_x N)_j = (∇_X N)_k f⁻¹_kj
+
+        // τ = p 1 + s (Table 1 (iii)), restricted to the dim×dim block.
+        Tensor<2, dim> tau;
+        for (unsigned int d = 0; d < dim; ++d)
+          for (unsigned int e = 0; e < dim; ++e)
+            tau[d][e] = resp.tau_dev[d][e] + (d == e ? p : 0.0);
+
+        cell_vol += w;
+        for (unsigned int a = 0; a < nv; ++a)
+          Nw_sum[a] += N[a] * w;
+
+        for (unsigned int i = 0; i < dpc; ++i)
+          {
+            const unsigned int ci = comp[i], a = node[i];
+            if (ci < dim)
+              {
+                double r = 0;
+                for (unsigned int e = 0; e < dim; ++e)
+                  r += tau[ci][e] * gx[a][e];
+                cell_rhs(i) += r * w - N[a] * body_force[ci] * JxW * j;
+              }
+            else
+              {
+                cell_rhs(i) += N[a] * (lnJ - p / kappa) * w;
+                vscale[a] += N[a] * (std::abs(lnJ) + std::abs(p) / kappa) * w;
+              }
+          }
+
+        if (!with_matrix)
+          continue;
+        // c = c_dev − 2p𝕀 on the dim×dim block, unrolled once per point.
+        for (unsigned int a1 = 0; a1 < dim; ++a1)
+          for (unsigned int b1 = 0; b1 < dim; ++b1)
+            for (unsigned int a2 = 0; a2 < dim; ++a2)
+              for (unsigned int b2 = 0; b2 < dim; ++b2)
+                c_local[((a1 * dim + b1) * dim + a2) * dim + b2] =
+                  resp.c_dev[a1][b1][a2][b2] -
+                  p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0));
+        for (unsigned int i = 0; i < dpc; ++i)
+          {
+            const unsigned int ci = comp[i], a = node[i];
+            for (unsigned int jj = 0; jj < dpc; ++jj)
+              {
+                const unsigned int cj = comp[jj], b = node[jj];
+                double             kij = 0;
+                if (ci < dim && cj < dim)
+                  {
+                    // Material part: ∇N_a c ∇N_b with c = c_dev − 2p𝕀.
+                    for (unsigned int l = 0; l < dim; ++l)
+                      for (unsigned int n = 0; n < dim; ++n)
+                        kij += gx[a][l] * c_local[((ci * dim + l) * dim + cj) * dim + n] * gx[b][n];
+                    // Geometric part δ_ij ∇N_a·τ·∇N_b.
+                    if (ci == cj)
+                      kij += gx[a] * (tau * gx[b]);
+                  }
+                else if (ci < dim && cj == dim)
+                  kij = gx[a][ci] * N[b];
+                else if (ci == dim && cj < dim)
+                  kij = N[a] * gx[b][cj];
+                else
+                  kij = -N[a] * N[b] / kappa;
+                cell_matrix(i, jj) += kij * w;
+              }
+          }
+      }
+    copy.volume = cell_vol;
+
+    // PPP (Section 2.2): −(α/μ) ∫_e (N−Ñ)(p−p̃), Ñ the element mean, via
+    // ∫(N_a−Ñ_a)(p−p̃) = ∫N_a p − (∫N_a)(∫p)/|e| with P1 p = Σ p_b N_b.
+    if (alpha > 0)
+      {
+        const double scale = alpha / mu;
+        for (unsigned int i = 0; i < dpc; ++i)
+          if (comp[i] == dim)
+            for (unsigned int jj = 0; jj < dpc; ++jj)
+              if (comp[jj] == dim)
+                {
+                  double m_ab = 0;
+                  for (unsigned int q = 0; q < nq; ++q)
+                    m_ab += N_ref[q][node[i]] * N_ref[q][node[jj]] * quadrature.weight(q) * std::abs(det_jacobian) /
+                            committed[copy.cell * nq + q].J;
+                  const double s_ab = scale * (m_ab - Nw_sum[node[i]] * Nw_sum[node[jj]] / cell_vol);
+                  const double pb   = solution(copy.dofs[jj]);
+                  cell_rhs(i) -= s_ab * pb;
+                  if (with_matrix)
+                    cell_matrix(i, jj) -= s_ab;
+                }
+      }
+  }
+
+  template <int dim>
   double
   MixedMechanics<dim>::assemble(const MechanicalBoundaryConditions<dim> &bc,
                                 const NodalContribution<dim>            *contact,
@@ -188,218 +468,63 @@ namespace pfem_cut
                                 bool                                     with_matrix,
                                 std::string                             &failure)
   {
-    Timer timer;
-    const unsigned int nq  = quadrature.size();
+    Timer              timer;
     const unsigned int dpc = fe.n_dofs_per_cell();
-    const unsigned int nv  = dim + 1;
-    // Affine P1 simplices: shape values at the quadrature points are those
-    // of the reference cell, gradients are constant per cell and JxW is
-    // w_q·|det J_K|. Computing them directly is several times cheaper than
-    // FEValues with MappingFE, which is generic in the mapping.
-    std::vector<std::array<double, dim + 1>> N_ref(nq);
-    for (unsigned int q = 0; q < nq; ++q)
-      {
-        const Point<dim> &xq = quadrature.point(q);
-        double            sum = 0;
-        for (unsigned int d = 0; d < dim; ++d)
-          {
-            N_ref[q][d + 1] = xq[d];
-            sum += xq[d];
-          }
-        N_ref[q][0] = 1.0 - sum;
-      }
-    Tensor<2, dim> jacobian;
-    std::array<double, dim * dim * dim * dim> c_local;
-
-    FullMatrix<double>                   cell_matrix(dpc, dpc);
-    dealii::Vector<double>               cell_rhs(dpc);
     std::vector<types::global_dof_index> dofs(dpc);
-    // Per-cell-dof component and node (P1: base index = vertex).
-    std::vector<unsigned int> comp(dpc), node(dpc);
-    for (unsigned int i = 0; i < dpc; ++i)
-      {
-        comp[i] = fe.system_to_component_index(i).first;
-        node[i] = fe.system_to_component_index(i).second;
-      }
-    std::vector<double>         N(nv), Nw_sum(nv);
-    std::vector<Tensor<1, dim>> gX(nv), gx(nv);
 
+    // The tangent goes straight into the CSR arrays of the Trilinos matrix
+    // through positions found once per mesh (setup()): no search per entry.
+    // Rows and columns of constrained DoFs get nothing but a diagonal 1
+    // (the Δu there is prescribed; the diagonal scaling maps it to 1).
+    int    *row_ptr = nullptr, *cols = nullptr;
+    double *values  = nullptr;
+    Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
+    A.ExtractCrsDataPointers(row_ptr, cols, values);
     if (with_matrix)
-      matrix = 0;
+      {
+        std::fill(values, values + row_ptr[A.NumMyRows()], 0.0);
+        for (const auto &[dof, value] : prescribed)
+          values[diagonal_position[dof]] = 1.0;
+      }
+    std::vector<char> constrained(dof_handler.n_dofs(), 0);
+    for (const auto &[dof, value] : prescribed)
+      constrained[dof] = 1;
+
     internal_force = 0;
     dealii::Vector<double> volume_scale(dof_handler.n_dofs());
-    double                 total_volume = 0;
+    double                 total_volume   = 0;
     double                 external_norm2 = 0;
+    const double           mu             = model.shear_modulus();
 
-    const double kappa = model.bulk_modulus();
-    const double mu    = model.shear_modulus();
-    const double alpha = parameters.ppp_alpha;
-    StrainIncrement inc;
-    inc.dt = dt;
-    StressResponse resp;
-
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      {
-        cell->get_dof_indices(dofs);
-        // Geometry of the cell: J_K = [x_1 − x_0, ..., x_dim − x_0].
-        const Point<dim> x0 = cell->vertex(0);
-        for (unsigned int d = 0; d < dim; ++d)
-          for (unsigned int e = 0; e < dim; ++e)
-            jacobian[d][e] = cell->vertex(e + 1)[d] - x0[d];
-        const double         det_jacobian = determinant(jacobian);
-        const Tensor<2, dim> jacobian_inv = invert(jacobian);
-        // ∇N_0 = −Σ rows of J_K⁻¹, ∇N_a = row a−1 of J_K⁻¹ (as a vector).
-        gX[0] = Tensor<1, dim>();
-        for (unsigned int a = 1; a < nv; ++a)
-          {
-            for (unsigned int d = 0; d < dim; ++d)
-              gX[a][d] = jacobian_inv[a - 1][d];
-            gX[0] -= gX[a];
-          }
-        cell_matrix = 0;
-        cell_rhs    = 0;
-        double cell_vol = 0;
-        std::fill(Nw_sum.begin(), Nw_sum.end(), 0.0);
-        std::array<double, dim + 1> vscale{};
-
-        for (unsigned int q = 0; q < nq; ++q)
-          {
-            for (unsigned int a = 0; a < nv; ++a)
-              N[a] = N_ref[q][a];
-            const double JxW = quadrature.weight(q) * std::abs(det_jacobian);
-            Tensor<2, dim> grad_du;
-            double         p = 0, theta = 0;
-            for (unsigned int a = 0; a < nv; ++a)
-              {
-                const auto &vd = vertex_to_dof[cell->vertex_index(a)];
-                for (unsigned int d = 0; d < dim; ++d)
-                  for (unsigned int e = 0; e < dim; ++e)
-                    grad_du[d][e] += solution(vd[d]) * gX[a][e];
-                p += solution(vd[dim]) * N[a];
-                theta += N[a] * (temperature ? (*temperature)[cell->vertex_index(a)] : uniform_temperature);
-              }
-            Tensor<2, dim> f_d = unit_symmetric_tensor<dim>() + grad_du;
-            const double   j   = determinant(f_d);
-            if (!(j > 0))
-              {
-                std::ostringstream s;
-                s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
-                  << " near x = " << cell->center();
-                failure = s.str();
-                return 0;
-              }
-            inc.f = unit_symmetric_tensor<3>();
-            for (unsigned int d = 0; d < dim; ++d)
-              for (unsigned int e = 0; e < dim; ++e)
-                inc.f[d][e] = f_d[d][e];
-            inc.temperature = theta;
-            const unsigned int k = cell->active_cell_index() * nq + q;
-            model.update(inc, committed[k], trial[k], resp);
-
-            const double lnJ = std::log(trial[k].J);
-            const double w   = JxW / committed[k].J; // dV_0
-            const Tensor<2, dim> f_inv = invert(f_d);
-            for (unsigned int a = 0; a < nv; ++a)
-              gx[a] = gX[a] * f_inv; // (∇_x N)_j = (∇_X N)_k f⁻¹_kj
-
-            // τ = p 1 + s (Table 1 (iii)), restricted to the dim×dim block.
-            Tensor<2, dim> tau;
-            for (unsigned int d = 0; d < dim; ++d)
-              for (unsigned int e = 0; e < dim; ++e)
-                tau[d][e] = resp.tau_dev[d][e] + (d == e ? p : 0.0);
-
-            cell_vol += w;
-            total_volume += w;
-            for (unsigned int a = 0; a < nv; ++a)
-              Nw_sum[a] += N[a] * w;
-
-            for (unsigned int i = 0; i < dpc; ++i)
-              {
-                const unsigned int ci = comp[i], a = node[i];
-                if (ci < dim)
-                  {
-                    double r = 0;
-                    for (unsigned int e = 0; e < dim; ++e)
-                      r += tau[ci][e] * gx[a][e];
-                    cell_rhs(i) += r * w - N[a] * bc.body_force[ci] * JxW * j;
-                  }
-                else
-                  {
-                    cell_rhs(i) += N[a] * (lnJ - p / kappa) * w;
-                    vscale[a] += N[a] * (std::abs(lnJ) + std::abs(p) / kappa) * w;
-                  }
-              }
-
-            if (!with_matrix)
-              continue;
-            // c = c_dev − 2p𝕀 on the dim×dim block, unrolled once per point.
-            for (unsigned int a1 = 0; a1 < dim; ++a1)
-              for (unsigned int b1 = 0; b1 < dim; ++b1)
-                for (unsigned int a2 = 0; a2 < dim; ++a2)
-                  for (unsigned int b2 = 0; b2 < dim; ++b2)
-                    c_local[((a1 * dim + b1) * dim + a2) * dim + b2] =
-                      resp.c_dev[a1][b1][a2][b2] -
-                      p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0));
-            for (unsigned int i = 0; i < dpc; ++i)
-              {
-                const unsigned int ci = comp[i], a = node[i];
-                for (unsigned int jj = 0; jj < dpc; ++jj)
-                  {
-                    const unsigned int cj = comp[jj], b = node[jj];
-                    double             kij = 0;
-                    if (ci < dim && cj < dim)
-                      {
-                        // Material part: ∇N_a c ∇N_b with c = c_dev − 2p𝕀.
-                        for (unsigned int l = 0; l < dim; ++l)
-                          for (unsigned int n = 0; n < dim; ++n)
-                            kij += gx[a][l] * c_local[((ci * dim + l) * dim + cj) * dim + n] * gx[b][n];
-                        // Geometric part δ_ij ∇N_a·τ·∇N_b.
-                        if (ci == cj)
-                          kij += gx[a] * (tau * gx[b]);
-                      }
-                    else if (ci < dim && cj == dim)
-                      kij = gx[a][ci] * N[b];
-                    else if (ci == dim && cj < dim)
-                      kij = N[a] * gx[b][cj];
-                    else
-                      kij = -N[a] * N[b] / kappa;
-                    cell_matrix(i, jj) += kij * w;
-                  }
-              }
-          }
-
-        // PPP (Section 2.2): −(α/μ) ∫_e (N−Ñ)(p−p̃), Ñ the element mean.
-        if (alpha > 0)
-          {
-            const double scale = alpha / mu;
-            // ∫ N_a p w needs the per-qp values again: reuse the identity
-            // ∫(N_a−Ñ_a)(p−p̃) = ∫N_a p − (∫N_a)(∫p)/|e| with P1 p = Σ p_b N_b.
-            for (unsigned int i = 0; i < dpc; ++i)
-              if (comp[i] == dim)
-                for (unsigned int jj = 0; jj < dpc; ++jj)
-                  if (comp[jj] == dim)
-                    {
-                      double m_ab = 0;
-                      for (unsigned int q = 0; q < nq; ++q)
-                        m_ab += N_ref[q][node[i]] * N_ref[q][node[jj]] * quadrature.weight(q) * std::abs(det_jacobian) /
-                                committed[cell->active_cell_index() * nq + q].J;
-                      const double s_ab = scale * (m_ab - Nw_sum[node[i]] * Nw_sum[node[jj]] / cell_vol);
-                      const double pb   = solution(dofs[jj]);
-                      cell_rhs(i) -= s_ab * pb;
-                      if (with_matrix)
-                        cell_matrix(i, jj) -= s_ab;
-                    }
-          }
-        
-        for (unsigned int i = 0; i < dpc; ++i)
-          {
-            internal_force(dofs[i]) += cell_rhs(i);
-            if (comp[i] == dim)
-              volume_scale(dofs[i]) += vscale[node[i]];
-          }
-        if (with_matrix)
-          constraints.distribute_local_to_global(cell_matrix, dofs, matrix);
-      }
+    // Cells in parallel (WorkStream); the copier adds in cell order, so the
+    // result is bit-identical for any number of threads.
+    const Tensor<1, dim> body_force = bc.body_force;
+    auto worker = [&](const typename DoFHandler<dim>::active_cell_iterator &cell, CellScratch &scratch, CellCopy &copy) {
+      assemble_cell(cell, scratch, copy, dt, body_force, with_matrix);
+    };
+    auto copier = [&](const CellCopy &copy) {
+      if (!copy.failure.empty())
+        {
+          if (failure.empty())
+            failure = copy.failure;
+          return;
+        }
+      const unsigned int *position = &cell_matrix_positions[std::size_t(copy.cell) * dpc * dpc];
+      for (unsigned int i = 0; i < dpc; ++i)
+        {
+          internal_force(copy.dofs[i]) += copy.rhs(i);
+          if (comp[i] == dim)
+            volume_scale(copy.dofs[i]) += copy.volume_scale[node[i]];
+          if (with_matrix && !constrained[copy.dofs[i]])
+            for (unsigned int jj = 0; jj < dpc; ++jj)
+              if (!constrained[copy.dofs[jj]])
+                values[position[i * dpc + jj]] += copy.matrix(i, jj);
+        }
+      total_volume += copy.volume;
+    };
+    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier, CellScratch(), CellCopy());
+    if (!failure.empty())
+      return 0;
 
     // Neumann: dead traction on the configuration x_n (Eq. 4, F_ext).
     if (!bc.traction.empty())
@@ -441,25 +566,21 @@ namespace pfem_cut
           total_contact_force += f;
           contact_norm2 += f.norm_square();
         };
-        FullMatrix<double>                   kl(dim, dim);
-        std::vector<types::global_dof_index> kd(dim);
         system.add_stiffness = [&](unsigned int a, unsigned int b, const Tensor<2, dim> &k) {
           if (!with_matrix)
             return;
           AssertThrow(a == b, ExcMessage("nodal stiffness couples only a vertex with itself"));
           for (unsigned int d = 0; d < dim; ++d)
-            {
-              kd[d] = vertex_to_dof[a][d];
-              for (unsigned int e = 0; e < dim; ++e)
-                kl(d, e) = k[d][e];
-            }
-          constraints.distribute_local_to_global(kl, kd, matrix);
+            for (unsigned int e = 0; e < dim; ++e)
+              {
+                const auto row = vertex_to_dof[a][d], col = vertex_to_dof[a][e];
+                if (!constrained[row] && !constrained[col])
+                  values[csr_position(row_ptr, cols, row, col)] += k[d][e];
+              }
         };
         contact->assemble(x, du, boundary_measure, t_n, dt, system);
       }
 
-    if (with_matrix)
-      matrix.compress(VectorOperation::add);
 
     // The force scale: reactions (the residual at constrained dofs), external
     // and contact forces. The volume scale: |ln J| + |p|/κ.
@@ -533,18 +654,25 @@ namespace pfem_cut
         double *values = nullptr;
         A.ExtractCrsDataPointers(row_ptr, cols, values);
         const int n = A.NumMyRows();
+        // No iterative refinement: Newton corrects what a refinement step
+        // would, and the D^{-1/2} scaling keeps the system well conditioned.
+        // The cut2d forces agree to 10 digits with and without it, and the
+        // solves are 15% cheaper (doc/performance.md).
+        double control[UMFPACK_CONTROL];
+        umfpack_di_defaults(control);
+        control[UMFPACK_IRSTEP] = 0;
         if (!umfpack_symbolic)
           {
-            const int status = umfpack_di_symbolic(n, n, row_ptr, cols, values, &umfpack_symbolic, nullptr, nullptr);
+            const int status = umfpack_di_symbolic(n, n, row_ptr, cols, values, &umfpack_symbolic, control, nullptr);
             AssertThrow(status == UMFPACK_OK, ExcMessage("UMFPACK symbolic factorization failed: " + std::to_string(status)));
           }
         void     *numeric = nullptr;
-        const int status  = umfpack_di_numeric(row_ptr, cols, values, umfpack_symbolic, &numeric, nullptr, nullptr);
+        const int status  = umfpack_di_numeric(row_ptr, cols, values, umfpack_symbolic, &numeric, control, nullptr);
         AssertThrow(status == UMFPACK_OK || status == UMFPACK_WARNING_singular_matrix,
                     ExcMessage("UMFPACK numeric factorization failed: " + std::to_string(status)));
         Epetra_Vector &bv_ = *b.trilinos_vector()(0);
         Epetra_Vector &xv_ = *x.trilinos_vector()(0);
-        umfpack_di_solve(UMFPACK_At, row_ptr, cols, values, &xv_[0], &bv_[0], numeric, nullptr, nullptr);
+        umfpack_di_solve(UMFPACK_At, row_ptr, cols, values, &xv_[0], &bv_[0], numeric, control, nullptr);
         umfpack_di_free_numeric(&numeric);
       }
     else if (parameters.linear_solver == "direct")
@@ -672,9 +800,36 @@ namespace pfem_cut
         increment_ratio       = std::sqrt(du2 / std::max(u2, u_floor2));
         report.iterations = ++it;
       }
+    // Where: the vertex carrying the largest out-of-balance force.
+    double worst = -1;
+    for (unsigned int v = 0; v < vertex_to_dof.size(); ++v)
+      {
+        double r2 = 0;
+        for (unsigned int d = 0; d < dim; ++d)
+          r2 += residual(vertex_to_dof[v][d]) * residual(vertex_to_dof[v][d]);
+        if (r2 > worst)
+          {
+            worst               = r2;
+            report.worst_vertex = v;
+          }
+      }
     std::ostringstream s;
     s << "Newton did not converge in " << parameters.max_iterations << " iterations (relative residual "
       << report.residuals.back() << ", tolerance " << parameters.residual_tolerance << ")";
+    if (report.worst_vertex >= 0)
+      {
+        const unsigned int v = report.worst_vertex;
+        Point<dim> x = tria->get_vertices()[v];
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            x[d] += solution(vertex_to_dof[v][d]);
+            report.worst_position[d] = x[d];
+          }
+        report.worst_on_boundary = boundary_measure[v] > 0;
+        s << "; largest residual " << std::sqrt(worst) / std::max(last_residual_norms[2], 1e-300)
+          << " of the force scale at node " << v << " (x = " << x << ", "
+          << (report.worst_on_boundary ? "boundary" : "interior") << ")";
+      }
     report.failure = s.str();
     return report;
   }

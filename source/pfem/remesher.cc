@@ -47,6 +47,11 @@ namespace pfem_cut
     prm.declare_entry("Sliver factor", "0.01", Patterns::Double(),
                       "A simplex whose measure is below this times the regular simplex of edge h is a "
                       "sliver: removed at the boundary, a node removed inside (Section 3.1).");
+    prm.declare_entry("Obstacle depth factor", "0.1", Patterns::Double(),
+                      "With a rigid tool: a Delaunay simplex whose centroid or an edge midpoint lies "
+                      "deeper than this times h inside the tool is removed by the α-shape whatever its "
+                      "size, so that the particles along a curved tool edge stay on the boundary and in "
+                      "contact (doc/pfem.md).");
     prm.declare_entry("Adaptive refinement", "false", Patterns::Bool(),
                       "Insert/remove particles by equidistribution of plastic power (Section 3.2).");
     prm.declare_entry("Refinement tolerance", "1", Patterns::Double(),
@@ -82,6 +87,7 @@ namespace pfem_cut
                                                                           AlphaRadius::smallest_enclosing;
     critical_length_factor = prm.get_double("Critical length factor");
     sliver_factor          = prm.get_double("Sliver factor");
+    obstacle_depth_factor  = prm.get_double("Obstacle depth factor");
     adaptive_refinement    = prm.get_bool("Adaptive refinement");
     refinement_tolerance   = prm.get_double("Refinement tolerance");
     coarsening_factor      = prm.get_double("Coarsening factor");
@@ -110,6 +116,8 @@ namespace pfem_cut
     require_input(critical_length_factor >= 0 && critical_length_factor < 0.9, s + "Critical length factor",
                   "must be in [0, 0.9)");
     require_input(sliver_factor >= 0 && sliver_factor < 0.5, s + "Sliver factor", "must be in [0, 0.5)");
+    require_input(std::isfinite(obstacle_depth_factor) && obstacle_depth_factor > 0, s + "Obstacle depth factor",
+                  "must be > 0 (got " + std::to_string(obstacle_depth_factor) + ")");
     require_input(refinement_tolerance > 0, s + "Refinement tolerance", "TOL must be > 0");
     require_input(coarsening_factor >= 0 && coarsening_factor < 1, s + "Coarsening factor", "must be in [0, 1)");
     require_input(min_element_size >= 0, s + "Minimum element size", "must be ≥ 0");
@@ -452,7 +460,7 @@ namespace pfem_cut
     // Per-pass arrays, reused (no allocation per element in the loops).
     std::vector<Cell>                    cells;
     std::vector<std::array<int, dim + 1>> nbr;
-    std::vector<double> measure, mean_edge, radius, cell_h, hp;
+    std::vector<double> measure, mean_edge, radius, cell_h, hp, obstacle_distance;
     std::vector<char>   keep, on_boundary, removed_now;
     std::vector<int>    queue;
 
@@ -518,6 +526,40 @@ namespace pfem_cut
       };
       keep.assign(nc, 1);
       queue.clear();
+      // Simplices reaching into the obstacle are removed whatever their
+      // size and seed the flood fill. Only simplices with a vertex within
+      // one cell size of the obstacle are tested (a distance per particle).
+      unsigned int obstacle_removed = 0;
+      if (obstacle)
+        {
+          obstacle_distance.resize(work.size());
+          for (unsigned int p = 0; p < work.size(); ++p)
+            obstacle_distance[p] = alive[p] ? obstacle(work.positions[p]) : inf;
+          for (unsigned int c = 0; c < nc; ++c)
+            {
+              double nearest = inf;
+              for (const unsigned int v : cells[c])
+                nearest = std::min(nearest, obstacle_distance[v]);
+              if (!(nearest < 2 * mean_edge[c]))
+                continue;
+              const double limit = -P.obstacle_depth_factor * cell_h[c];
+              bool         inside = nearest < limit;
+              Point<dim>   centroid;
+              for (const unsigned int v : cells[c])
+                centroid += work.positions[v] / double(dim + 1);
+              inside = inside || obstacle(centroid) < limit;
+              for (const auto &e : edges<dim>())
+                if (!inside)
+                  inside = obstacle(0.5 * (work.positions[cells[c][e[0]]] + work.positions[cells[c][e[1]]])) < limit;
+              if (inside)
+                {
+                  keep[c] = 0;
+                  queue.push_back(c);
+                  ++obstacle_removed;
+                }
+            }
+        }
+      rep.obstacle_removed_cells = obstacle_removed;
       for (unsigned int c = 0; c < nc; ++c)
         for (unsigned int i = 0; i <= dim; ++i)
           if (nbr[c][i] < 0 && keep[c] && fails(c))

@@ -26,12 +26,14 @@ namespace pfem_cut
   {
     unsigned int max_iterations  = 25;
     double       residual_tolerance  = 1e-8;
-    double       increment_tolerance = 1e-8;
+    double       increment_tolerance = 1e-6;
     std::string  linear_solver   = "umfpack";
     double       iterative_tolerance = 1e-10;
     /// α of the PPP term (α/μ)∫(N−Ñ)(N−Ñ)ᵀ (Eq. 4); 0 switches PPP off.
     double       ppp_alpha = 1.0;
     bool         extrapolate_initial_guess = true;
+    /// Threads of the cell assembly (0: all cores, or DEAL_II_NUM_THREADS).
+    unsigned int threads = 0;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);
@@ -74,6 +76,11 @@ namespace pfem_cut
     unsigned int        line_search_cuts = 0; ///< halvings of Newton steps
     std::vector<double> residuals; ///< relative residual per iteration
     std::string         failure;   ///< why it failed, with where
+    /// On failure: the vertex with the largest displacement residual, its
+    /// trial position x_n + Δu, and whether it lies on the boundary.
+    int                 worst_vertex = -1;
+    std::array<double, 3> worst_position{};
+    bool                worst_on_boundary = false;
   };
 
   /**
@@ -170,6 +177,18 @@ namespace pfem_cut
     /// force scale used for the relative residual.
     double assemble(const MechanicalBoundaryConditions<dim> &bc, const NodalContribution<dim> *contact,
                     double t_n, double dt, bool with_matrix, std::string &failure);
+    /// WorkStream pieces of assemble(): per-thread buffers, one cell's
+    /// contribution, and the worker that computes it.
+    struct CellScratch;
+    struct CellCopy;
+    void assemble_cell(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                       CellScratch                                         &scratch,
+                       CellCopy                                            &copy,
+                       double                                               dt,
+                       const Tensor<1, dim>                                &body_force,
+                       bool                                                 with_matrix);
+    /// Index of entry (row, col) in the CSR arrays (binary search in the row).
+    static unsigned int csr_position(const int *row_ptr, const int *cols, unsigned int row, unsigned int col);
     void   solve_linear(dealii::Vector<double> &du);
     void   release_factorization();
     /// UMFPACK symbolic factorization of the current sparsity pattern.
@@ -193,6 +212,14 @@ namespace pfem_cut
     double                         previous_dt = 0, last_dt = 0;
     dealii::Vector<double>         residual;       // assembled with reactions
     dealii::Vector<double>         internal_force; // residual before constraints
+
+    /// Per cell DoF: its component and node (P1: node = vertex of the cell).
+    std::vector<unsigned int> comp, node;
+    /// P1 shape values at the quadrature points of the reference simplex.
+    std::vector<std::array<double, dim + 1>> N_ref;
+    /// CSR position of every local matrix entry, cell by cell (dpc² each),
+    /// and of every diagonal entry: assembly writes there directly.
+    std::vector<unsigned int> cell_matrix_positions, diagonal_position;
 
     std::vector<MaterialState> committed, trial;
     std::vector<std::array<types::global_dof_index, n_components>> vertex_to_dof;

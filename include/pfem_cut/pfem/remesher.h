@@ -6,6 +6,7 @@
 #include <pfem_cut/geometry/simplex_mesh.h>
 #include <pfem_cut/pfem/particle_cloud.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,9 @@ namespace pfem_cut
     /// Bodies (connected components) with fewer cells are dropped (counted
     /// as measure loss): a lone cell would make the stiffness singular.
     unsigned int min_cells_per_body = 1;
+    /// A simplex that reaches into a rigid obstacle (the tool) deeper than
+    /// this times h is not material: removed by the α-shape (doc/pfem.md).
+    double obstacle_depth_factor = 0.1;
     /// Upper bound on the quality-control passes (Section 3.1).
     unsigned int max_quality_iterations = 8;
 
@@ -86,6 +90,7 @@ namespace pfem_cut
     unsigned int inserted = 0;            ///< Section 3.2
     unsigned int delaunay_cells = 0;      ///< finite simplices of the last Delaunay
     unsigned int alpha_removed_cells = 0; ///< removed by the α-shape (incl. boundary slivers)
+    unsigned int obstacle_removed_cells = 0; ///< of those, reaching into the obstacle
     unsigned int cells = 0, boundary_faces = 0, bodies = 0;
     unsigned int quality_iterations = 0;
     double       measure_before = 0, measure_after = 0, relative_change = 0;
@@ -142,8 +147,24 @@ namespace pfem_cut
                              unsigned int              bodies_before       = 0,
                              unsigned int              plastic_power_field = numbers::invalid_unsigned_int) const;
 
+    /**
+     * A rigid obstacle the material cannot enter, as a signed distance
+     * (negative inside), e.g. the tool at the time of the remesh. A Delaunay
+     * simplex whose centroid or an edge midpoint lies deeper than
+     * `obstacle_depth_factor` × h inside it is removed whatever its size:
+     * without this, a chord between two contact particles on a curved tool
+     * edge, and the flat "cap" below it, pass the α test, and the particles
+     * under the cap count as interior and get no contact force.
+     * An empty function (the default) means no obstacle.
+     */
+    void set_obstacle(std::function<double(const Point<dim> &)> signed_distance)
+    {
+      obstacle = std::move(signed_distance);
+    }
+
   private:
-    RemeshParameters parameters;
+    RemeshParameters                           parameters;
+    std::function<double(const Point<dim> &)> obstacle;
   };
 
   /// Number of bodies (connected components through shared faces) of a mesh.
