@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages pfem_cut needs, only those that are missing.
 set -euo pipefail
-packages="libdeal.ii-dev libcgal-dev libeigen3-dev numdiff python3-matplotlib cmake g++ make"
+# libopenblas0-serial replaces the reference BLAS under UMFPACK (about 25% faster
+# linear solves, doc/performance.md); the results agree to 1e-9.
+packages="libdeal.ii-dev libcgal-dev libeigen3-dev libopenblas0-serial numdiff python3-matplotlib cmake g++ make"
 missing=""
 for p in $packages; do
   dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"

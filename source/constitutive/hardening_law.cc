@@ -104,17 +104,19 @@ namespace pfem_cut
   JohnsonCookHardening::flow_stress(double xi, double xi_rate, double temperature) const
   {
     const double xi_p    = std::max(xi, 0.0);
-    const double strain  = c.A + c.B * std::pow(xi_p, c.n);
-    // ∂(Bξⁿ)/∂ξ is unbounded at ξ = 0 for n < 1; the return mapping is
-    // bracketed and never evaluates the derivative there at convergence.
-    double       d_strain = c.n * c.B * std::pow(xi_p, c.n - 1.0);
+    const double b_xi_n  = c.B * std::pow(xi_p, c.n);
+    const double strain  = c.A + b_xi_n;
+    // ∂(Bξⁿ)/∂ξ = n Bξⁿ/ξ (one pow less) is unbounded at ξ = 0 for n < 1;
+    // the return mapping is bracketed and never evaluates it there at
+    // convergence.
+    double d_strain = xi_p > 0.0 ? c.n * b_xi_n / xi_p : 0.0;
     if (xi_p == 0.0)
       d_strain = c.n < 1.0 ? 1e30 : (c.n == 1.0 ? c.B : 0.0);
     const bool   rate_active = xi_rate > c.reference_rate;
     const double rate   = rate_active ? 1.0 + c.C * std::log(xi_rate / c.reference_rate) : 1.0;
     const double d_rate = rate_active ? c.C / xi_rate : 0.0;
     const double theta  = std::clamp((temperature - c.T0) / (c.Tmelt - c.T0), 0.0, 1.0);
-    const double soft   = 1.0 - std::pow(theta, c.m);
+    const double soft   = 1.0 - (c.m == 1.0 ? theta : std::pow(theta, c.m));
     return {strain * rate * soft, d_strain * rate * soft, strain * d_rate * soft};
   }
 } // namespace pfem_cut

@@ -54,7 +54,7 @@ namespace pfem_cut
   {
     const double j = determinant(f);
     J              = committed.J * j;
-    const Tensor<2, 3> f_bar = std::pow(j, -1.0 / 3.0) * f;
+    const Tensor<2, 3> f_bar = (1.0 / std::cbrt(j)) * f;
     be_bar = symmetrize(f_bar * static_cast<Tensor<2, 3>>(committed.be_bar) * transpose(f_bar));
     s      = mu * deviator(be_bar);
     mu_bar = mu * trace(be_bar) / 3.0;
@@ -63,8 +63,39 @@ namespace pfem_cut
   SymmetricTensor<4, 3>
   ElasticPredictor::tangent() const
   {
-    const SymmetricTensor<2, 3> I = unit_symmetric_tensor<3>();
-    return 2.0 * mu_bar * deviator_tensor<3>() - 2.0 / 3.0 * (outer_product(s, I) + outer_product(I, s));
+    SymmetricTensor<4, 3> c;
+    moduli(1.0, 0.0, s, 0.0, s, c);
+    return c;
+  }
+
+  void
+  ElasticPredictor::moduli(double a, double b, const SymmetricTensor<2, 3> &n, double d,
+                           const SymmetricTensor<2, 3> &m, SymmetricTensor<4, 3> &c) const
+  {
+    // Raw (unrolled) entries: pairs (00, 11, 22, 01, 02, 12); entry P·6 + Q
+    // of a rank-4 symmetric tensor is C_{ij kl} with ij = pair P, kl = pair Q.
+    double sr[6], nr[6], mr[6];
+    for (unsigned int k = 0; k < 6; ++k)
+      {
+        sr[k] = s.access_raw_entry(k);
+        nr[k] = n.access_raw_entry(k);
+        mr[k] = m.access_raw_entry(k);
+      }
+    const double two_mu_bar = 2.0 * mu_bar;
+    for (unsigned int P = 0; P < 6; ++P)
+      for (unsigned int Q = 0; Q < 6; ++Q)
+        {
+          // 𝕀 − ⅓1⊗1 on symmetric tensors: ⅔ / −⅓ on the normal pairs, ½ on
+          // the shear pairs' diagonal.
+          double dev = 0;
+          if (P < 3 && Q < 3)
+            dev = (P == Q ? 2.0 / 3.0 : -1.0 / 3.0);
+          else if (P == Q)
+            dev = 0.5;
+          const double one_P = P < 3 ? 1.0 : 0.0, one_Q = Q < 3 ? 1.0 : 0.0;
+          c.access_raw_entry(P * 6 + Q) =
+            a * (two_mu_bar * dev - 2.0 / 3.0 * (sr[P] * one_Q + one_P * sr[Q])) - b * nr[P] * nr[Q] - d * nr[P] * mr[Q];
+        }
   }
 
   // ---------------------------------------------------------------- Neo-Hooke
@@ -97,7 +128,7 @@ namespace pfem_cut
     trial.J         = pred.J;
     trial.xi_rate   = 0.0;
     response.tau_dev = pred.s;
-    response.c_dev   = pred.tangent();
+    pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev);
   }
 
   // ----------------------------------------------------------- J2 plasticity
@@ -142,7 +173,7 @@ namespace pfem_cut
     if (norm_s_tr - sqrt_2_3 * y0.value <= 0.0)
       {
         response.tau_dev = pred.s;
-        response.c_dev   = pred.tangent();
+        pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev);
         return;
       }
 
@@ -200,8 +231,7 @@ namespace pfem_cut
     const double beta3 = 1.0 / beta0 - beta1 + beta2;
     const double beta4 = (1.0 / beta0 - beta1) * norm_s_tr / mu_bar;
     const SymmetricTensor<2, 3> dev_n2 = deviator(symmetrize(static_cast<Tensor<2, 3>>(n) * static_cast<Tensor<2, 3>>(n)));
-    response.c_dev = (1.0 - beta1) * pred.tangent() -
-                     2.0 * mu_bar * (beta3 * outer_product(n, n) + beta4 * outer_product(n, dev_n2));
+    pred.moduli(1.0 - beta1, 2.0 * mu_bar * beta3, n, 2.0 * mu_bar * beta4, dev_n2, response.c_dev);
   }
 } // namespace pfem_cut
 

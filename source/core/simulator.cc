@@ -109,8 +109,11 @@ namespace pfem_cut
         if (thermal->enabled())
           f[2 * dim + 1] = thermal->vertex_temperature()[v];
       }
-    const unsigned int first_material =
-      transfer::smooth_to_vertices(tria, mechanics->get_quadrature(), mechanics->states(), cloud);
+    unsigned int first_material = 0;
+    {
+      TimerOutput::Scope sub(timer, "remeshing: smoothing Gauss -> nodes");
+      first_material = transfer::smooth_to_vertices(tria, mechanics->get_quadrature(), mechanics->states(), cloud);
+    }
 
     // Points 4–5: Delaunay, α-shape, quality control, refinement.
     double measure = 0;
@@ -118,8 +121,13 @@ namespace pfem_cut
       measure += cell->measure();
     if (tool)
       remesher->set_obstacle([this](const Point<dim> &x) { return tool->signed_distance(x, time); });
+    TimerOutput::Scope      sub_remesh(timer, "remeshing: Delaunay + alpha-shape + quality + refinement");
     const RemeshResult<dim> result =
       remesher->remesh(cloud, measure, n_bodies, first_material + transfer::plastic_power_offset);
+    sub_remesh.stop();
+    remesh_seconds[0] += result.report.seconds_delaunay;
+    remesh_seconds[1] += result.report.seconds_alpha;
+    remesh_seconds[2] += result.report.seconds_total - result.report.seconds_delaunay - result.report.seconds_alpha;
     if (!result.report.success)
       {
         message = "remeshing failed: " + result.report.message;
@@ -132,6 +140,7 @@ namespace pfem_cut
     n_bodies = result.report.bodies;
 
     // Point 6: rebuild the triangulation and transfer nodes → Gauss.
+    TimerOutput::Scope sub_rebuild(timer, "remeshing: rebuild mesh + DoFs + matrix");
     try
       {
         build_triangulation(result.mesh, tria);
@@ -143,6 +152,8 @@ namespace pfem_cut
       }
     particle_tags = result.cloud.boundary_tags;
     mechanics->setup(tria);
+    sub_rebuild.stop();
+    TimerOutput::Scope sub_transfer(timer, "remeshing: transfer nodes -> Gauss");
     transfer::interpolate_to_quadrature(tria, mechanics->get_quadrature(), result.cloud, mechanics->states());
     const unsigned int            n = result.cloud.size();
     std::vector<Tensor<1, dim>>   du(n);
@@ -464,6 +475,8 @@ namespace pfem_cut
       for (const auto &[name, seconds] : phases)
         s << "\"" << name << "\": " << seconds << ", ";
       s << "\"assembly\": " << mechanics->assembly_seconds << ", \"linear solve\": " << mechanics->solve_seconds
+        << ", \"contact\": " << mechanics->contact_seconds << ", \"Delaunay\": " << remesh_seconds[0]
+        << ", \"alpha-shape and quality\": " << remesh_seconds[1] << ", \"refinement and bodies\": " << remesh_seconds[2]
         << "},\n";
     }
     s << "  \"steps\": " << steps_done << ",\n  \"newton_iterations_total\": " << newton_total

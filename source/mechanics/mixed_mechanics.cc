@@ -578,7 +578,9 @@ namespace pfem_cut
                   values[csr_position(row_ptr, cols, row, col)] += k[d][e];
               }
         };
+        Timer contact_timer;
         contact->assemble(x, du, boundary_measure, t_n, dt, system);
+        contact_seconds += contact_timer.wall_time();
       }
 
 

@@ -31,6 +31,16 @@ namespace pfem_cut
 
     ElasticPredictor(const Tensor<2, 3> &f, const MaterialState &committed, double mu);
     SymmetricTensor<4, 3> tangent() const;
+
+    /**
+     * The moduli of Table 3 in one pass over the 36 independent entries:
+     *   c = a [2μ̄(𝕀 − ⅓1⊗1) − ⅔(s⊗1 + 1⊗s)] − b n⊗n − d n⊗m,
+     * (a = 1, b = d = 0: the trial tangent above). deal.II's generic
+     * outer products go through index accessors and cost several times more
+     * in the assembly loop; the FD test of Table 3 covers this path.
+     */
+    void moduli(double a, double b, const SymmetricTensor<2, 3> &n, double d, const SymmetricTensor<2, 3> &m,
+                SymmetricTensor<4, 3> &c) const;
   };
 
   /// Compressible Neo-Hooke (Table 1, energies U and W̄, no plasticity).

@@ -19,6 +19,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -100,6 +101,9 @@ namespace pfem_cut
     double       max_penetration = 0;
     mutable std::ostringstream timer_text;
     mutable TimerOutput timer;
+    /// Remesher's own sub-phases, summed over the run [s]: Delaunay,
+    /// α-shape + quality control, the rest (refinement, bodies, output mesh).
+    std::array<double, 3> remesh_seconds{};
     mutable std::ofstream log_file, statistics_file, forces_file;
     mutable std::vector<std::pair<double, std::string>> pvd_records;
     mutable std::vector<XDMFEntry>                      xdmf_entries;

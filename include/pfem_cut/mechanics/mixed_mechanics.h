@@ -170,6 +170,8 @@ namespace pfem_cut
 
     /// Wall time of the last solve's phases (assembly, linear solve) [s].
     double assembly_seconds = 0, solve_seconds = 0;
+    /// Of assembly_seconds: contact detection and forces [s].
+    double contact_seconds = 0;
 
   private:
     void make_constraints(double dt, const MechanicalBoundaryConditions<dim> &bc);
