@@ -5,9 +5,13 @@ One command runs prm/cut2d.prm over a grid
   * initial particle spacings h (uniform particles, TOL refinement off),
   * the same spacings with TOL refinement on,
   * time-step sizes at one spacing (same tool travel),
+  * an N-scaling series: a few steps of the same scene at particle counts
+    N = (nx+1)(ny+1) of about 1e3 ... 1e5 (time per step, linear solve and
+    assembly per Newton iteration, remeshing per remesh, power-law fits),
 records per run wall/CPU time, peak memory, particles/DoFs, Newton
-iterations, the per-phase times of summary.json (deal.II TimerOutput),
-the steady cutting/feed force and the maximum temperature, and writes
+iterations, the per-phase times of summary.json (deal.II TimerOutput
+sections and the program's sub-phase accumulators), the steady
+cutting/feed force and the maximum temperature, and writes
 doc/performance.md, doc/figures/perf_*.png and doc/figures/perf_*.csv.
 Every number in the markdown is computed here from the run outputs.
 
@@ -16,10 +20,14 @@ Every number in the markdown is computed here from the run outputs.
     /usr/bin/python3 contrib/bench_cut.py --binary /path/to/pfem_cut
     /usr/bin/python3 contrib/bench_cut.py --quick --reuse  # re-render from existing runs
     /usr/bin/python3 contrib/bench_cut.py --quick --reuse --full-dir /tmp/bench_cut_full  # + completed full runs
+    /usr/bin/python3 contrib/bench_cut.py --list           # the full grid with every command line
+    /usr/bin/python3 contrib/bench_cut.py --quick --series scaling --threads 1  # only the N series, 1 thread
 
 Runs are sequential (one pfem_cut at a time); per-run CPU time and peak
 memory come from os.wait4 on the child (its own rusage), cross-checked with
-resource.getrusage(RUSAGE_CHILDREN) deltas.
+resource.getrusage(RUSAGE_CHILDREN) deltas.  The runs of the N-scaling series
+print their progress lines (Output/Quiet = false) into a pipe that this script
+timestamps line by line: that gives the wall time of every single step.
 """
 
 import argparse
@@ -54,12 +62,25 @@ REPO = os.path.dirname(HERE)
 # Each variant: spacings [mm] of the uniform and TOL series, the spacing of
 # the time-step series and its Δt factors, and the fraction of the 500
 # nominal steps (the travel shrinks with it; Δt stays 1.33e-6 s).
+# scaling_n: target particle counts of the N-scaling series, run for
+# scaling_steps steps each (uniform particles, TOL off, nominal Δt).  The tool
+# starts 10 µm from the workpiece and moves 4.4 µm per step, so steps 1–2 have
+# no contact; with 5 steps, steps 3–5 do (the harness reads which steps had
+# contact from forces.csv rather than assuming it).
 VARIANTS = {
     "quick": dict(spacings=[0.2, 0.15, 0.1, 0.075], tol_spacings=[0.2, 0.15, 0.1, 0.075],
-                  dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=0.16),
+                  dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=0.16,
+                  scaling_n=[1e3, 3e3, 1e4, 3e4], scaling_steps=5),
     "full": dict(spacings=[0.2, 0.15, 0.1, 0.075, 0.05], tol_spacings=[0.2, 0.15, 0.1],
-                 dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=1.0),
+                 dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=1.0,
+                 scaling_n=[1e3, 3e3, 1e4, 3e4, 1e5], scaling_steps=5),
 }
+SERIES = ("uniform", "tol", "dt", "scaling")
+GRID_SERIES = ("uniform", "tol", "dt")
+
+# Settings of every run (no field output, no progress lines on the terminal).
+COMMON_SETS = {"Output/Output interval": "0", "Output/Write CSV snapshots": "false",
+               "Output/Write HDF5": "false", "Output/Quiet": "true"}
 
 QUANTITIES = [("steady_cutting_force_mean", "cutting force", "N"),
               ("steady_feed_force_mean", "feed force", "N"),
@@ -70,9 +91,34 @@ def subdivisions(h):
     return max(1, round(BLOCK_X / h)), max(1, round(BLOCK_Y / h))
 
 
-def make_runs(variant, tol, min_size_factor, max_size_factor):
+def subdivisions_for_n(n_target):
+    """Cells nx, ny at the block's aspect (square cells) whose particle count
+    (nx+1)(ny+1) is closest to n_target (in log)."""
+    best = None
+    for ny in range(1, 2000):
+        nx = max(1, round(ny * BLOCK_X / BLOCK_Y))
+        d = abs(math.log((nx + 1) * (ny + 1) / n_target))
+        if best is None or d < best[0]:
+            best = (d, nx, ny)
+    return best[1], best[2]
+
+
+def n_tag(n):
+    """1000 -> '1e3', 30000 -> '3e4'."""
+    e = int(math.floor(math.log10(n) + 1e-9))
+    m = n / 10 ** e
+    return ("%ge%d" % (round(m, 1), e)).replace(".", "p")
+
+
+def make_runs(variant, tol, min_size_factor, max_size_factor, series=SERIES, steps_override=None):
+    """The grid of a variant.  series: which series to include; steps_override
+    (testing only): this many steps for the uniform/TOL/Δt series (the Δt
+    series keeps its travel) and for the scaling series."""
     v = VARIANTS[variant]
     steps = max(1, round(STEPS_NOMINAL * v["step_fraction"]))
+    scaling_steps = v["scaling_steps"]
+    if steps_override:
+        steps = scaling_steps = steps_override
     runs = []
 
     def add(series, h, refine, dt_factor):
@@ -94,12 +140,28 @@ def make_runs(variant, tol, min_size_factor, max_size_factor):
         runs.append(dict(name=name, series=[series], h=h, nx=nx, ny=ny, refine=refine,
                          dt_factor=dt_factor, dt=DT_NOMINAL * dt_factor, steps=n, sets=sets))
 
-    for h in v["spacings"]:
-        add("uniform", h, False, 1.0)
-    for h in v["tol_spacings"]:
-        add("tol", h, True, 1.0)
-    for f in v["dt_factors"]:
-        add("dt", v["dt_spacing"], False, f)
+    if "uniform" in series:
+        for h in v["spacings"]:
+            add("uniform", h, False, 1.0)
+    if "tol" in series:
+        for h in v["tol_spacings"]:
+            add("tol", h, True, 1.0)
+    if "dt" in series:
+        for f in v["dt_factors"]:
+            add("dt", v["dt_spacing"], False, f)
+    if "scaling" in series:
+        for n_target in v["scaling_n"]:
+            nx, ny = subdivisions_for_n(n_target)
+            sets = {"Geometry/Subdivisions": "%d,%d" % (nx, ny),
+                    "Time/Time step": "%.6g" % DT_NOMINAL,
+                    "Time/Number of steps": str(scaling_steps),
+                    "Remeshing/Adaptive refinement": "false",
+                    # progress lines to the pipe, timestamped per step
+                    "Output/Quiet": "false"}
+            runs.append(dict(name="N%s_s%d" % (n_tag(n_target), scaling_steps), series=["scaling"],
+                             h=0.5 * (BLOCK_X / nx + BLOCK_Y / ny), nx=nx, ny=ny, refine=False, dt_factor=1.0,
+                             dt=DT_NOMINAL, steps=scaling_steps, sets=sets, n_target=n_target,
+                             timestamps=True))
     return runs, steps
 
 # ----------------------------------------------------------------- running
@@ -138,37 +200,78 @@ def loadavg():
         return (float("nan"),) * 3
 
 
-def run_one(binary, prm, run, outdir, reuse):
+THREAD_ENV = ("DEAL_II_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+
+# A converged step's progress line (a failed attempt prints no "nodes").
+STEP_LINE = re.compile(r"^step (\d+) \(.*\bNewton (\d+):.*\bnodes (\d+)")
+
+
+def build_cmd(binary, prm, run, d, threads=None):
+    sets = dict(COMMON_SETS)
+    sets.update(run["sets"])
+    if threads is not None:
+        sets["Solver/Threads"] = str(threads)
+    sets["Output/Output directory"] = d
+    cmd = [binary, prm]
+    for k, v in sets.items():
+        cmd += ["--set", "%s=%s" % (k, v)]
+    return cmd
+
+
+def same_cmd(a, b):
+    """Same run settings: the binary's and the output directory's paths aside."""
+    def norm(c):
+        return [x for x in c[1:] if not x.startswith("Output/Output directory=")]
+    return norm(a) == norm(b)
+
+
+def run_one(binary, prm, run, outdir, reuse, threads=None):
     d = os.path.join(outdir, run["name"])
     meta_path = os.path.join(d, "bench_meta.json")
+    cmd = build_cmd(binary, prm, run, d, threads)
     if reuse and os.path.exists(meta_path) and os.path.exists(os.path.join(d, "summary.json")):
         with open(meta_path) as f:
             meta = json.load(f)
-        print("  reuse %s" % run["name"], flush=True)
+        same = same_cmd(meta.get("cmd", []), cmd)
+        print("  reuse %s%s" % (run["name"], "" if same else " (its command line differs from the current grid's)"),
+              flush=True)
     else:
         if os.path.isdir(d):
             shutil.rmtree(d)
         os.makedirs(d)
-        sets = dict(run["sets"])
-        sets.update({"Output/Output interval": "0", "Output/Write CSV snapshots": "false",
-                     "Output/Quiet": "true", "Output/Output directory": d})
-        cmd = [binary, prm]
-        for k, v in sets.items():
-            cmd += ["--set", "%s=%s" % (k, v)]
         la0 = loadavg()
         ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        line_times = []  # [seconds since spawn, line] of every output line (timestamped runs)
         t0 = time.perf_counter()
         with open(os.path.join(d, "bench_stdout.txt"), "w") as out:
-            p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
+            if run.get("timestamps"):
+                p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, bufsize=1,
+                                     text=True, errors="replace")
+                for line in p.stdout:
+                    t = time.perf_counter() - t0
+                    out.write("%.6f\t%s" % (t, line))
+                    line_times.append([t, line.rstrip("\n")])
+                p.stdout.close()
+            else:
+                p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
             _, status, ru = os.wait4(p.pid, 0)
             p.returncode = os.waitstatus_to_exitcode(status)
         wall = time.perf_counter() - t0
         ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         la1 = loadavg()
+        # step number, seconds since spawn, Newton iterations, particles
+        step_times = []
+        for t, line in line_times:
+            m = STEP_LINE.match(line)
+            if m:
+                step_times.append([int(m.group(1)), t, int(m.group(2)), int(m.group(3))])
+        header_time = next((t for t, line in line_times if line.startswith("pfem_cut:")), None)
         meta = dict(cmd=cmd, returncode=p.returncode, wall=wall,
                     cpu_user=ru.ru_utime, cpu_sys=ru.ru_stime, maxrss_kb=ru.ru_maxrss,
                     cpu_children_delta=(ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime),
-                    maxrss_children_kb=ru1.ru_maxrss, load_before=la0, load_after=la1)
+                    maxrss_children_kb=ru1.ru_maxrss, load_before=la0, load_after=la1,
+                    env={k: os.environ.get(k) for k in THREAD_ENV}, threads=threads,
+                    step_times=step_times if run.get("timestamps") else None, header_time=header_time)
         with open(meta_path, "w") as f:
             json.dump(meta, f, indent=1)
         print("  %-22s rc=%d wall %.1f s cpu %.1f s rss %.0f MB load %.1f" %
@@ -189,7 +292,39 @@ def run_one(binary, prm, run, outdir, reuse):
     res["mean_nodes"] = sum(r["n_nodes"] for r in fr) / len(fr) if fr else s.get("n_nodes", float("nan"))
     res["steps_done"] = s.get("steps", len(fr))
     res["time_per_step"] = meta["wall"] / res["steps_done"] if res["steps_done"] else float("nan")
+    res["cmd_differs"] = not same_cmd(meta.get("cmd", []), cmd)
+    if "scaling" in run["series"]:
+        scaling_metrics(res)
     return res
+
+
+def scaling_metrics(r):
+    """Per-step and per-Newton-iteration times of a run of the N series."""
+    nan = float("nan")
+    s = r["summary"]
+    st = r.get("step_times") or []
+    # wall time of step k = time between the progress lines of steps k-1 and k:
+    # output of k-1, the remesh before k, Newton and thermal of k.  Step 1
+    # (from the program's first line, after setup) has no remesh.
+    r["step_wall"] = {}
+    for i, (k, t, _, _) in enumerate(st):
+        prev = st[i - 1][1] if i > 0 else r.get("header_time")
+        if prev is not None and (i == 0 or st[i - 1][0] == k - 1):
+            r["step_wall"][k] = t - prev
+    contact = {int(row["step"]) for row in r["forces"] if row.get("active_contact_nodes", 0) > 0}
+    r["contact_steps"] = sorted(contact)
+    r["free_steps"] = sorted(k for k in range(1, (r["steps_done"] or 0) + 1) if k not in contact)
+    cs = [r["step_wall"][k] for k in r["contact_steps"] if k in r["step_wall"]]
+    r["contact_step_wall"] = sum(cs) / len(cs) if cs else nan
+    r["contact_newton"] = [int(row["newton_iterations"]) for row in r["forces"] if int(row["step"]) in contact]
+    nd = r["steps_done"] or nan
+    r["wall_per_step"] = s.get("wall_seconds", nan) / nd
+    its = s.get("newton_iterations_total") or nan
+    ph = phase_breakdown(r)
+    r["solve_per_it"] = ph["linear solve"] / its
+    r["assembly_per_it"] = ph["assembly (excl. contact)"] / its
+    r["contact_per_it"] = ph["contact"] / its
+    r["remesh_per_remesh"] = ph["remeshing"] / (s.get("remeshes") or nan)
 
 # ----------------------------------------------------------------- analysis
 
@@ -242,8 +377,54 @@ def fit_power(xs, ys):
     return b, math.exp(my - b * mx)
 
 
-def phase(res, key):
-    return float(res["summary"].get("phase_seconds", {}).get(key, float("nan")))
+def phase(res, *keys):
+    """The first of keys found in summary.json phase_seconds (NaN if none)."""
+    ps = res["summary"].get("phase_seconds", {})
+    for key in keys:
+        if key in ps:
+            return float(ps[key])
+    return float("nan")
+
+
+# Column of the phase table -> how it is computed from summary.json
+# phase_seconds (in this order; the remeshing columns add up to `remeshing`,
+# the Newton columns to `mechanics (Newton)`).
+PHASE_COLUMNS = [
+    ("smoothing/transfer", "`remeshing: smoothing Gauss -> nodes` + `remeshing: transfer nodes -> Gauss`"),
+    ("Delaunay + α-shape + quality", "`Delaunay` + `alpha-shape and quality`"),
+    ("refinement", "`refinement and bodies`"),
+    ("rebuild", "`remeshing: rebuild mesh + DoFs + matrix`"),
+    ("remeshing rest", "`remeshing` − the four columns before"),
+    ("assembly (excl. contact)", "`assembly` − `contact`"),
+    ("contact", "`contact`"),
+    ("linear solve", "`linear solve`"),
+    ("Newton rest", "`mechanics (Newton)` − `assembly` − `linear solve`"),
+    ("thermal", "`thermal`"),
+    ("output", "`output`"),
+]
+
+
+def phase_breakdown(r):
+    """The phase-table columns of one run (NaN where the run's summary.json
+    lacks a key: runs of older binaries)."""
+    rem, newt = phase(r, "remeshing"), phase(r, "mechanics (Newton)")
+    asm, sol, con = phase(r, "assembly"), phase(r, "linear solve"), phase(r, "contact")
+    b = {"remeshing": rem, "mechanics (Newton)": newt, "assembly": asm}
+    b["smoothing/transfer"] = phase(r, "remeshing: smoothing Gauss -> nodes") + \
+        phase(r, "remeshing: transfer nodes -> Gauss")
+    b["Delaunay + α-shape + quality"] = phase(r, "Delaunay") + phase(r, "alpha-shape and quality")
+    b["refinement"] = phase(r, "refinement and bodies")
+    b["rebuild"] = phase(r, "remeshing: rebuild mesh + DoFs + matrix", "remeshing: rebuild mesh, DoFs, matrix")
+    b["remeshing rest"] = rem - b["smoothing/transfer"] - b["Delaunay + α-shape + quality"] - \
+        b["refinement"] - b["rebuild"]
+    b["assembly (excl. contact)"] = asm - con
+    b["contact"] = con
+    b["linear solve"] = sol
+    b["Newton rest"] = newt - asm - sol
+    b["thermal"], b["output"] = phase(r, "thermal"), phase(r, "output")
+    b["wall"] = r["summary"].get("wall_seconds", r["wall"])
+    b["untimed"] = b["wall"] - rem - newt - b["thermal"] - b["output"]
+    return b
 
 
 def pareto(points):
@@ -293,6 +474,16 @@ def git_info(binary, source):
     return dict(source=source, commit=commit or "unknown", dirty=bool(dirty), subject=subject)
 
 
+# Quantities of the N-scaling series: key in the run, label, marker, colour.
+SCALING_METRICS = [
+    ("wall_per_step", "wall / step, all steps", "o", "C0"),
+    ("contact_step_wall", "wall / step, steps with contact", "s", "C3"),
+    ("solve_per_it", "linear solve / Newton iteration", "^", "C1"),
+    ("assembly_per_it", "assembly (excl. contact) / Newton iteration", "v", "C2"),
+    ("remesh_per_remesh", "remeshing / remesh", "D", "C4"),
+]
+
+
 def fmt(x, spec="%.3g"):
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "–"
@@ -303,6 +494,9 @@ def write_outputs(results, args, steps, started, finished):
     figdir = args.figdir
     os.makedirs(figdir, exist_ok=True)
     ok = [r for r in results if r["ok"]]
+    grid = [r for r in results if "scaling" not in r["series"]]  # the speed-against-error grid
+    gok = [r for r in grid if r["ok"]]
+    scal = sorted([r for r in ok if "scaling" in r["series"]], key=lambda r: r["mean_nodes"])
     uni = sorted([r for r in ok if "uniform" in r["series"]], key=lambda r: -r["h"])
     tol = sorted([r for r in ok if "tol" in r["series"]], key=lambda r: -r["h"])
     dts = sorted([r for r in ok if "dt" in r["series"]], key=lambda r: -r["dt"])
@@ -334,8 +528,9 @@ def write_outputs(results, args, steps, started, finished):
         return abs(v - f0) / abs(f0) if v is not None and f0 != 0 else float("nan")
 
     for r in results:
-        r["err"] = {k: (err(r, k) if r["ok"] else float("nan")) for k, _, _ in QUANTITIES}
-        r["err_rich"] = {k: (err_rich(r, k) if r["ok"] else float("nan")) for k, _, _ in QUANTITIES}
+        use = r["ok"] and "scaling" not in r["series"]  # a few steps of transient: no error measure
+        r["err"] = {k: (err(r, k) if use else float("nan")) for k, _, _ in QUANTITIES}
+        r["err_rich"] = {k: (err_rich(r, k) if use else float("nan")) for k, _, _ in QUANTITIES}
 
     # ---- CSV of everything
     cols = ["name", "series", "h_mm", "nx", "ny", "refine", "dt", "steps", "status", "wall_s", "cpu_s",
@@ -376,7 +571,7 @@ def write_outputs(results, args, steps, started, finished):
         fig, ax = plt.subplots(figsize=(6, 4.2))
         allpts = []
         for series, (m, c, lab) in markers.items():
-            rs = [r for r in ok if series in r["series"] and r["err"][key] > 0]
+            rs = [r for r in gok if series in r["series"] and r["err"][key] > 0]
             if series == "dt":
                 rs = [r for r in rs if "uniform" not in r["series"]]
             if not rs:
@@ -406,7 +601,7 @@ def write_outputs(results, args, steps, started, finished):
         plt.close(fig)
 
     # ---- time per step vs N
-    nom = [r for r in ok if r["dt_factor"] == 1.0]
+    nom = [r for r in gok if r["dt_factor"] == 1.0]
     fit_uni = fit_power([r["mean_nodes"] for r in uni], [r["time_per_step"] for r in uni]) if len(uni) >= 2 \
         else (float("nan"), float("nan"))
     fit_all = fit_power([r["mean_nodes"] for r in nom], [r["time_per_step"] for r in nom]) if len(nom) >= 2 \
@@ -433,6 +628,54 @@ def write_outputs(results, args, steps, started, finished):
     fig.savefig(os.path.join(figdir, "perf_time_per_step.png"), dpi=110)
     plt.close(fig)
 
+    # ---- N-scaling series: fits, CSV, figure
+    scal_fits = {}
+    for key, _, _, _ in SCALING_METRICS:
+        pts = [(r["mean_nodes"], r[key]) for r in scal if math.isfinite(r.get(key, float("nan"))) and r[key] > 0]
+        scal_fits[key] = fit_power([p_[0] for p_ in pts], [p_[1] for p_ in pts]) if len(pts) >= 2 else \
+            (float("nan"), float("nan"))
+        scal_fits[key + "_range"] = (min((p_[0] for p_ in pts), default=float("nan")),
+                                     max((p_[0] for p_ in pts), default=float("nan")), len(pts))
+    scaling_all = [r for r in results if "scaling" in r["series"]]
+    if scaling_all:
+        with open(os.path.join(figdir, "perf_scaling.csv"), "w") as f:
+            keys = [k for k, _, _, _ in SCALING_METRICS]
+            f.write("name,status,nx,ny,n_particles_mean,n_dofs,steps,contact_steps,newton_per_step,cut_backs,"
+                    "remeshes,wall_seconds,%s,step_walls,cpu_s,maxrss_MB,load_before,load_after\n" % ",".join(keys))
+            for r in scaling_all:
+                sm = r["summary"]
+                f.write(",".join(str(x) for x in [
+                    r["name"], r["status"].replace(",", ";"), r["nx"], r["ny"], "%.1f" % r["mean_nodes"],
+                    sm.get("n_dofs", ""), r["steps_done"], " ".join(map(str, r.get("contact_steps", []))),
+                    " ".join("%d" % row["newton_iterations"] for row in r["forces"]),
+                    sm.get("time_step_cut_backs", ""), sm.get("remeshes", ""), sm.get("wall_seconds", "")]
+                    + ["%.6g" % r.get(k, float("nan")) for k in keys]
+                    + [" ".join("%d:%.4f" % (k, t) for k, t in sorted(r.get("step_wall", {}).items())),
+                       "%.3f" % r["cpu"], "%.1f" % (r["maxrss_kb"] / 1024), r["load_before"][0],
+                       r["load_after"][0]]) + "\n")
+    if scal:
+        fig, ax = plt.subplots(figsize=(6.4, 4.6))
+        for key, lab, m, c in SCALING_METRICS:
+            pts = [(r["mean_nodes"], r[key]) for r in scal if math.isfinite(r.get(key, float("nan"))) and r[key] > 0]
+            if not pts:
+                continue
+            b, a = scal_fits[key]
+            ax.loglog([p_[0] for p_ in pts], [p_[1] for p_ in pts], m, color=c, ms=6,
+                      label="%s: ∝ N^%s" % (lab, fmt(b, "%.2f")))
+            if math.isfinite(b):
+                xs = [pts[0][0], pts[-1][0]]
+                ax.loglog(xs, [a * x ** b for x in xs], "--", color=c, lw=0.8)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_xlabel("N = particles")
+        ax.set_ylabel("wall time [s]")
+        ax.set_title("N-scaling, %s steps of prm/cut2d.prm per N (dashed: least-squares power laws)" %
+                     "/".join(sorted({str(r["steps_done"]) for r in scal})), fontsize=8)
+        ax.grid(True, which="both", lw=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(figdir, "perf_scaling.png"), dpi=110)
+        plt.close(fig)
+
     # ---- markdown
     mi = machine_info()
     gi = git_info(args.binary, args.source)
@@ -441,10 +684,21 @@ def write_outputs(results, args, steps, started, finished):
     variant = "quick" if args.quick else "full"
     v = VARIANTS[variant]
     travel = steps * DT_NOMINAL * 3.3333e3
+    rerun = ["/usr/bin/python3", "contrib/bench_cut.py"] + (["--quick"] if args.quick else []) + \
+        ["--binary", args.binary]
+    if args.threads is not None:
+        rerun += ["--threads", str(args.threads)]
+    if set(args.series_list) != set(SERIES):
+        rerun += ["--series", ",".join(args.series_list)]
+    if args.full_dir:
+        rerun += ["--full-dir", args.full_dir]
+    if args.outdir != "/tmp/bench_cut_" + ("quick" if args.quick else "full"):
+        rerun += ["--outdir", args.outdir]
     w("# Performance: speed against error (2D cut)\n")
-    w("Generated by `contrib/bench_cut.py%s`; every number on this page is computed by that script from "
-      "the run outputs (`summary.json`, `forces.csv`, the child's rusage). Raw data: "
-      "`doc/figures/perf_runs.csv`.\n" % (" --quick" if args.quick else ""))
+    w("Generated by `%s`; every number on this page is computed by that script from "
+      "the run outputs (`summary.json`, `forces.csv`, the timestamped progress lines, the child's rusage); "
+      "none is typed in by hand. Raw data: `doc/figures/perf_runs.csv`%s.\n" % (
+          " ".join(rerun[1:]), ", `doc/figures/perf_scaling.csv`" if scaling_all else ""))
     w("## Machine and code\n")
     w("* machine: %s, `nproc` = %s, %s RAM, Linux %s" % (mi["model"], mi["nproc"], mi["mem"], mi["kernel"]))
     w("* binary: `%s`, built from commit `%s`%s (\"%s\")" %
@@ -454,28 +708,43 @@ def write_outputs(results, args, steps, started, finished):
     las = [r["load_before"][0] for r in results] + [r["load_after"][0] for r in results]
     las = [x for x in las if math.isfinite(x)]
     if las:
-        w("* **shared machine**: the 1-min load average during the runs was %.1f–%.1f on %s cores (other "
-          "sessions were compiling and running). Wall times are therefore pessimistic and noisy; CPU "
-          "times are the better measure of cost." % (min(las), max(las), mi["nproc"]))
-    w("* runs are sequential, one `pfem_cut` at a time, no output (`Output interval = 0`, no CSV snapshots, "
-      "quiet).\n")
-    w("Rerun: `/usr/bin/python3 contrib/bench_cut.py%s --binary %s` (`--reuse` re-renders this page from "
-      "existing run directories in `%s`; without `--quick` the full grid runs).\n" %
-      (" --quick" if args.quick else "", args.binary + (" --full-dir " + args.full_dir if args.full_dir else ""),
-       args.outdir))
+        w("* %sthe 1-min load average before/after each run was %.1f–%.1f on %s cores (the benchmarked run "
+          "itself accounts for about 1; more means other processes competed for the cores).%s" % (
+              "**shared machine**: " if max(las) > 1.5 else "", min(las), max(las), mi["nproc"],
+              " Wall times are therefore pessimistic and noisy; CPU times are the better measure of cost."
+              if max(las) > 1.5 else ""))
+    thr = sorted({str(r.get("threads")) for r in results})
+    envs = sorted({", ".join("%s=%s" % (k, (r.get("env") or {}).get(k) or "unset") for k in THREAD_ENV)
+                   for r in results if r.get("env")})
+    w("* threads: `Solver/Threads` = %s (WorkStream cell assembly; 0 = all cores); environment of the runs: %s." % (
+        " / ".join("program default (0)" if t == "None" else t for t in thr),
+        "; ".join(envs) if envs else "not recorded (runs of an older harness)"))
+    w("* runs are sequential, one `pfem_cut` at a time, without output (%s); the grid runs are quiet, the "
+      "N-scaling runs print their progress lines into a pipe that the harness timestamps (one line per step)."
+      % ", ".join("`%s = %s`" % kv for kv in COMMON_SETS.items() if kv[0] != "Output/Quiet"))
+    reused_diff = [r["name"] for r in results if r.get("cmd_differs")]
+    if reused_diff:
+        w("* reused runs whose command line differs from the current grid's (run by an older harness; see "
+          "`bench_meta.json` in their directories): %s." % ", ".join("`%s`" % n for n in reused_diff))
+    w("")
+    w("Rerun: `%s` (`--reuse` re-renders this page from existing run directories in `%s`; `--list` prints "
+      "every run with its command line; without `--quick` the full grid runs).\n" % (" ".join(rerun), args.outdir))
 
     w("## The grid (%s variant)\n" % variant)
     w("* scene: `%s` with %d steps of Δt = %.3g s (%.0f%% of the 500 nominal steps): %.3f mm of tool "
       "travel instead of %.2f mm. Steady values are the mean over the last third of that travel "
       "(summary.json), so they are the quantities *of this shortened scene*." %
-      (args.prm, steps, DT_NOMINAL, 100 * v["step_fraction"], travel, TRAVEL_MM))
-    w("* uniform particles: h = %s mm (`Geometry/Subdivisions` = round(3.7/h), round(1.8/h))." %
-      ", ".join("%g" % h for h in v["spacings"]))
+      (args.prm, steps, DT_NOMINAL, 100 * steps / STEPS_NOMINAL, travel, TRAVEL_MM))
+
+    def skipped(series):
+        return "" if series in args.series_list else " **Not run this time** (`--series %s`)." % args.series
+    w("* uniform particles: h = %s mm (`Geometry/Subdivisions` = round(3.7/h), round(1.8/h)).%s" %
+      (", ".join("%g" % h for h in v["spacings"]), skipped("uniform")))
     w("* TOL refinement on: h = %s mm, `Refinement tolerance` = %g W/m, `Minimum element size` = %g·h, `Maximum element size` = %g·h (coarsening of the cold bulk "
-      "allowed up to that)." % (", ".join("%g" % h for h in v["tol_spacings"]), args.tol, args.min_size_factor,
-                               args.max_size_factor))
-    w("* time steps: h = %g mm, Δt = %s × 1.33e-6 s, the same travel." %
-      (v["dt_spacing"], ", ".join("%g" % f for f in v["dt_factors"])))
+      "allowed up to that).%s" % (", ".join("%g" % h for h in v["tol_spacings"]), args.tol, args.min_size_factor,
+                                 args.max_size_factor, skipped("tol")))
+    w("* time steps: h = %g mm, Δt = %s × 1.33e-6 s, the same travel.%s" %
+      (v["dt_spacing"], ", ".join("%g" % f for f in v["dt_factors"]), skipped("dt")))
     w("* error: relative to the **finest uniform run** `%s` (h = %g mm) for the spatial series, and to the "
       "smallest Δt (`%s`) for the Δt series. Richardson extrapolation f(h) = f0 + C h^p through the three "
       "finest uniform runs:" % (ref["name"] if ref else "–", ref["h"] if ref else float("nan"),
@@ -495,6 +764,11 @@ def write_outputs(results, args, steps, started, finished):
           "discretization error and is not an error of the TOL run alone." %
           (args.min_size_factor, args.min_size_factor * min(r["h"] for r in tol),
            min(tol, key=lambda r: r["h"])["name"], ref["h"]))
+    if scaling_all:
+        w("* N-scaling series: %s; uniform particles, TOL off, Δt = %.3g s, %s steps each (details in its "
+          "section below)." % (", ".join("N ≈ %s (`Geometry/Subdivisions` = %d,%d: %d particles)" % (
+              n_tag(r["n_target"]).replace("p", "."), r["nx"], r["ny"], (r["nx"] + 1) * (r["ny"] + 1))
+              for r in scaling_all), DT_NOMINAL, "/".join(sorted({str(r["steps"]) for r in scaling_all}))))
     failed = [r for r in results if not r["ok"]]
     if failed:
         w("* failed runs (not in the plots): " + "; ".join("`%s`: %s" % (r["name"], r["status"]) for r in failed))
@@ -504,7 +778,7 @@ def write_outputs(results, args, steps, started, finished):
     w("| run | h [mm] | TOL | Δt [s] | steps | N mean (final) | DoFs final | Newton/step | cut-backs | wall [s] | "
       "CPU [s] | s/step | peak RSS [MB] | Fc [N] | Ff [N] | Tmax [K] | err Fc | err Ff | err Tmax |")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for r in results:
+    for r in grid:
         s = r["summary"]
         nd = r["steps_done"] or float("nan")
         w("| %s | %g | %s | %.3g | %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
@@ -546,50 +820,143 @@ def write_outputs(results, args, steps, started, finished):
     w("![max temperature error vs wall time](figures/perf_pareto_max.png)\n")
 
     # phases
-    w("## Phase breakdown (deal.II TimerOutput, summary.json `phase_seconds`)\n")
-    w("`pfem_cut` times these sections: %s. `assembly` and `linear solve` are inside `mechanics (Newton)`; "
-      "\"Newton rest\" = Newton − assembly − linear solve (residual-only evaluations in the line search, "
-      "contact search, Newton bookkeeping). Return mapping is part of assembly. Smoothing/transfer, "
-      "Delaunay/α-shape/quality and refinement are all inside `remeshing` (together with the rebuild of "
-      "the triangulation and the DoF setup) and are not timed separately by the program.\n" %
-      ", ".join("`%s`" % k for k in phase_keys))
-    w("| run | wall [s] | remeshing | Newton | assembly | linear solve | Newton rest | thermal | output | "
-      "non-solve / solve | remeshing / step |")
-    w("|---|---|---|---|---|---|---|---|---|---|---|")
-    for r in ok:
-        rem, newt, asm, sol = phase(r, "remeshing"), phase(r, "mechanics (Newton)"), phase(r, "assembly"), \
-            phase(r, "linear solve")
-        th, outp = phase(r, "thermal"), phase(r, "output")
-        total = r["summary"].get("wall_seconds", r["wall"])
+    w("## Phase breakdown (summary.json `phase_seconds`)\n")
+    w("`pfem_cut` reports the deal.II TimerOutput sections `mechanics (Newton)`, `remeshing`, `thermal`, "
+      "`output` and, inside `remeshing`, the scopes `remeshing: smoothing Gauss -> nodes`, "
+      "`remeshing: Delaunay + alpha-shape + quality + refinement`, `remeshing: rebuild mesh + DoFs + matrix`, "
+      "`remeshing: transfer nodes -> Gauss`; and accumulated timers: `assembly`, `linear solve` (inside "
+      "`mechanics (Newton)`), `contact` (inside `assembly`), `Delaunay`, `alpha-shape and quality`, "
+      "`refinement and bodies` (inside the remesher call, i.e. inside the Delaunay + α-shape + quality + "
+      "refinement scope). The columns below are computed from them as follows (seconds, in parentheses the "
+      "share of the program's wall time):\n")
+    for col, how in PHASE_COLUMNS:
+        w("* %s = %s" % (col, how))
+    w("* non-solve / solve = (wall − `linear solve`) / `linear solve`; remeshing / step = `remeshing` / wall "
+      "(the share of the step time spent remeshing)\n")
+    w("`Delaunay` is every Delaunay (re)triangulation of a remesh (the first one and those after particle "
+      "removal and insertion); `alpha-shape and quality` the α-shape with the tool-aware removal and the "
+      "boundary classification; `refinement and bodies` the rest of the remesher call (sliver/short-edge "
+      "quality control, TOL insertion and coarsening, body detection, the output cloud). Rebuild = new "
+      "triangulation, DoF numbering, sparsity pattern and matrix. Every `assemble()` call (at each Newton "
+      "iterate and at each line-search trial point, always residual and matrix, return mapping included) "
+      "is in `assembly`, so \"Newton rest\" is the initial guess, the norms and convergence tests and the "
+      "line-search updates. Newton attempts that fail before a Δt cut-back are included in all Newton "
+      "columns. Remeshing rest is the particle cloud built from the fields before the remesh plus the "
+      "difference between the TimerOutput scope and the remesher's own timer.\n")
+    cols = [c for c, _ in PHASE_COLUMNS]
+    w("| run | wall [s] | remeshing | %s | Newton | %s | non-solve / solve | remeshing / step |" % (
+        " | ".join(cols[:5]), " | ".join(cols[5:])))
+    w("|---" * (len(cols) + 6) + "|")
+    untimed, dagger = [], False
+    for r in gok + scal:
+        b = phase_breakdown(r)
+        total, sol, rem = b["wall"], b["linear solve"], b["remeshing"]
         r["non_solve_ratio"] = (total - sol) / sol if sol > 0 else float("nan")
         r["remesh_frac"] = rem / total if total > 0 else float("nan")
+        if total > 0 and math.isfinite(b["untimed"]):
+            untimed.append(b["untimed"] / total)
 
         def pc(x):
-            return "%.1f (%.0f%%)" % (x, 100 * x / total) if math.isfinite(x) and total > 0 else "–"
-        w("| %s | %.1f | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-            r["name"], total, pc(rem), pc(newt), pc(asm), pc(sol), pc(newt - asm - sol), pc(th), pc(outp),
-            fmt(r["non_solve_ratio"], "%.2f"), fmt(100 * r["remesh_frac"], "%.1f%%")))
-    w("\nPercentages are of the program's own wall time (summary.json `wall_seconds`; setup before the time "
-      "loop excluded). non-solve / solve = (wall − linear solve) / linear solve.\n")
+            if not (math.isfinite(x) and total > 0):
+                return "–"
+            q = 100 * x / total
+            return "%s (%s%%)" % (fmt(x, "%.3g"), ("%.1f" if abs(q) < 10 else "%.0f") % q)
+        cells = [pc(b[c]) for c in cols]
+        if not math.isfinite(b["contact"]) and math.isfinite(b["assembly"]):
+            cells[cols.index("assembly (excl. contact)")] = pc(b["assembly"]) + " †"
+            dagger = True
+        w("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["name"], fmt(total, "%.3g"), pc(rem), " | ".join(cells[:5]), pc(b["mechanics (Newton)"]),
+            " | ".join(cells[5:]), fmt(r["non_solve_ratio"], "%.2f"), fmt(100 * r["remesh_frac"], "%.1f%%")))
+    w("\nwall = the program's own wall time of the time loop (summary.json `wall_seconds`; setup before the "
+      "time loop excluded). The remeshing columns add up to `remeshing`, the Newton columns to "
+      "`mechanics (Newton)`; remeshing + Newton + thermal + output leave %s of the wall time untimed "
+      "(state commit, displacement update, log lines). The `N…` rows are the few-step runs of the N-scaling "
+      "series (mostly the start of the cut, see below), the others the grid runs.%s%s\n" % (
+          ("%.1f–%.1f%%" % (100 * min(untimed), 100 * max(untimed))) if untimed else "–",
+          " † `contact` not reported by that run's binary: assembly including contact." if dagger else "",
+          " A – means that the run's summary.json (older binary) lacks the key." if any(
+              not math.isfinite(phase_breakdown(r)["rebuild"]) for r in gok + scal) else ""))
 
-    w("## Time per step against N\n")
+    w("## Time per step against N: the grid runs\n")
     w("![time per step vs N](figures/perf_time_per_step.png)\n")
     nmin = min((r["mean_nodes"] for r in nom), default=float("nan"))
     nmax = max((r["mean_nodes"] for r in nom), default=float("nan"))
-    w("Least-squares fit of log(wall time per step) against log(N) at Δt = 1.33e-6 s: **exponent %s** over the "
-      "uniform runs (N = %s–%s), %s over uniform and TOL runs together. Only N ≈ %s–%s particles were "
-      "covered, not the 1e3–1e5 the issue asks for (finer runs do not fit the time budget at the current "
-      "speed).\n" % (fmt(fit_uni[0], "%.2f"), fmt(min((r["mean_nodes"] for r in uni), default=float("nan")), "%.0f"),
-                      fmt(max((r["mean_nodes"] for r in uni), default=float("nan")), "%.0f"),
-                      fmt(fit_all[0], "%.2f"), fmt(nmin, "%.0f"), fmt(nmax, "%.0f")))
+    w("Least-squares fit of log(wall time per step) against log(N) at Δt = 1.33e-6 s over the whole "
+      "(shortened) scene of the grid runs, wall time of the harness including setup: **exponent %s** over the "
+      "uniform runs (N = %s–%s), %s over uniform and TOL runs together (N = %s–%s). The N-scaling series "
+      "below covers N ≈ 1e3–1e5 with a few steps per N.\n" % (
+          fmt(fit_uni[0], "%.2f"), fmt(min((r["mean_nodes"] for r in uni), default=float("nan")), "%.0f"),
+          fmt(max((r["mean_nodes"] for r in uni), default=float("nan")), "%.0f"),
+          fmt(fit_all[0], "%.2f"), fmt(nmin, "%.0f"), fmt(nmax, "%.0f")))
+
+    if scaling_all:
+        w("## N-scaling: time per step against N (%s particles)\n" % "–".join(
+            n_tag(x).replace("p", ".") for x in (min(r["n_target"] for r in scaling_all),
+                                                 max(r["n_target"] for r in scaling_all))))
+        free = sorted({tuple(r.get("free_steps", [])) for r in scal})
+        csteps = sorted({tuple(r.get("contact_steps", [])) for r in scal})
+        w("Each run is `%s` with uniform particles at the `Geometry/Subdivisions` below, TOL refinement off, "
+          "Δt = %.3g s and `Time/Number of steps` = %s, no output. The tool starts 10 µm from the workpiece "
+          "and advances 4.4 µm per step, so the first steps have no contact: in these runs the steps without "
+          "contact were %s and the steps with contact %s (forces.csv `active_contact_nodes` > 0). So the "
+          "series measures the **start of the cut** (first contact, a few µm of tool travel), not steady "
+          "cutting. What is measured:\n" % (
+              os.path.relpath(args.prm, REPO) if args.prm.startswith(REPO) else args.prm, DT_NOMINAL,
+              "/".join(sorted({str(r["steps"]) for r in scaling_all})),
+              " / ".join(", ".join(map(str, t)) or "none" for t in free) or "–",
+              " / ".join(", ".join(map(str, t)) or "none" for t in csteps) or "–"))
+        w("* **wall / step, all steps** = summary.json `wall_seconds` / steps: the program's time loop, "
+          "**including** the contact-free steps (1 Newton iteration each; step 1 has no remesh), setup "
+          "excluded.")
+        w("* **wall / step, steps with contact** = mean over the steps with contact of that step's wall time, "
+          "which the harness takes between consecutive progress lines (timestamps of the pipe): the output of "
+          "the previous step, the remesh before the step, Newton and thermal. The contact-free steps are "
+          "**excluded**.")
+        w("* **linear solve / Newton iteration** = `linear solve` / Newton iterations of all steps (one "
+          "UMFPACK solve per iteration; the symbolic factorization is redone after every remesh, i.e. in the "
+          "first iteration of each step).")
+        w("* **assembly / Newton iteration** = (`assembly` − `contact`) / Newton iterations (there is one "
+          "assembly more per step than iterations, plus one per line-search cut).")
+        w("* **remeshing / remesh** = `remeshing` / summary.json `remeshes` (no remesh before step 1).")
+        w("* Newton iterations are those of the converged steps (summary.json, forces.csv); the time of failed "
+          "attempts before a Δt cut-back is in the totals (cut-backs: column below).\n")
+        w("| run | cells | N | DoFs | steps | Newton its per step | cut-backs | wall [s] | wall / step, all [s] | "
+          "wall / step, contact [s] | linear solve / it [s] | assembly / it [s] | remeshing / remesh [s] | "
+          "CPU / wall | peak RSS [MB] | load |")
+        w("|---" * 16 + "|")
+        for r in sorted(scaling_all, key=lambda r: r["n_target"]):
+            sm = r["summary"]
+            w("| %s | %d×%d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                r["name"] + ("" if r["ok"] else " (**%s**)" % r["status"][:120]), r["nx"], r["ny"],
+                fmt(r["mean_nodes"], "%.0f"), sm.get("n_dofs", "–"), r["steps_done"],
+                " ".join("%d" % row["newton_iterations"] for row in r["forces"]) or "–",
+                sm.get("time_step_cut_backs", "–"), fmt(sm.get("wall_seconds"), "%.3g"),
+                fmt(r.get("wall_per_step"), "%.3g"), fmt(r.get("contact_step_wall"), "%.3g"),
+                fmt(r.get("solve_per_it"), "%.3g"), fmt(r.get("assembly_per_it"), "%.3g"),
+                fmt(r.get("remesh_per_remesh"), "%.3g"), fmt(r["cpu"] / r["wall"] if r["wall"] else None, "%.2f"),
+                fmt(r["maxrss_kb"] / 1024, "%.0f"),
+                "%.1f/%.1f" % (r["load_before"][0], r["load_after"][0])))
+        w("\nPower-law fits t = a·N^b (least squares in log–log over the completed runs; N = particles, mean "
+          "over the steps):\n")
+        w("| quantity | exponent b | a [s] | runs | N range |")
+        w("|---|---|---|---|---|")
+        for key, lab, _, _ in SCALING_METRICS:
+            b, a = scal_fits[key]
+            lo, hi, npts = scal_fits[key + "_range"]
+            w("| %s | **%s** | %s | %d | %s–%s |" % (lab, fmt(b, "%.2f"), fmt(a, "%.3g"), npts, fmt(lo, "%.0f"),
+                                                   fmt(hi, "%.0f")))
+        w("\n![time per step vs N, N-scaling series](figures/perf_scaling.png)\n")
+        w("A run of a few steps per N is short (for small N a fraction of a second), so its times carry "
+          "the noise of the machine (load column: 1-min load average before/after the run).\n")
 
     # targets
     # completed runs of the full variant (500 steps), if any: --full-dir
     full = []
     if args.full_dir and os.path.isdir(args.full_dir):
-        for fr_ in make_runs("full", args.tol, args.min_size_factor, args.max_size_factor)[0]:
+        for fr_ in make_runs("full", args.tol, args.min_size_factor, args.max_size_factor, series=GRID_SERIES)[0]:
             if os.path.exists(os.path.join(args.full_dir, fr_["name"], "bench_meta.json")):
-                full.append(run_one(args.binary, args.prm, fr_, args.full_dir, True))
+                full.append(run_one(args.binary, args.prm, fr_, args.full_dir, True, args.threads))
     if full:
         fok = [r for r in full if r["ok"] and "uniform" in r["series"]]
         fref = min(fok, key=lambda r: r["h"]) if fok else None
@@ -600,7 +967,8 @@ def write_outputs(results, args, steps, started, finished):
               args.full_dir, datetime.datetime.fromtimestamp(min(r["t_start"] for r in full),
                                                               datetime.timezone.utc).strftime("%Y-%m-%d %H:%M"),
               ", ".join("`%s`" % n for n in sorted(set(x["name"] for x in make_runs(
-                  "full", args.tol, args.min_size_factor, args.max_size_factor)[0]) - set(r["name"] for r in full)))
+                  "full", args.tol, args.min_size_factor, args.max_size_factor, series=GRID_SERIES)[0]) -
+                  set(r["name"] for r in full)))
               or "none", sum(r["wall"] for r in full) / 60, fref["name"] if fref else "–"))
         w("| run | status | steps | cut-backs | N mean | Newton/step | wall [s] | CPU [s] | s/step | Fc [N] | "
           "Ff [N] | Tmax [K] | err Fc | err Ff | err Tmax | non-solve / solve | remeshing / step |")
@@ -636,6 +1004,8 @@ def write_outputs(results, args, steps, started, finished):
                   ", error %.2f%%" % (100 * dflt["err_full"]["steady_cutting_force_mean"]),
                   dflt["wall"], dflt["cpu"], "met" if dflt["wall"] <= 60 else "not met"))
     w("## Targets of issue 6 (from the %s grid above)\n" % variant)
+    w("Items 2–5 are over the grid runs (not the few-step N-scaling runs, whose values are in their own "
+      "rows of the phase table).\n")
     # default resolution: coarsest uniform run with cutting-force error ≤ 2 %
     cand = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
     default = max(cand, key=lambda r: r["h"]) if cand else ref
@@ -661,29 +1031,32 @@ def write_outputs(results, args, steps, started, finished):
               "%d steps (%.3f s per step)." % (r["wall"], r["cpu"], r["steps_done"], r["time_per_step"]))
         else:
             w("   The resolution of the current `prm/cut2d.prm` (h = 0.05 mm) was not run in this variant.")
-    ratios = [r["non_solve_ratio"] for r in ok if math.isfinite(r.get("non_solve_ratio", float("nan")))]
+    ratios = [r["non_solve_ratio"] for r in gok if math.isfinite(r.get("non_solve_ratio", float("nan")))]
     if ratios:
         w("2. **Non-solve ≤ 50%% of the linear-solve time — %s.** (wall − linear solve) / linear solve "
           "is %.2f–%.2f over the runs (median %.2f)." % (
               "met" if max(ratios) <= 0.5 else ("met in some runs only" if min(ratios) <= 0.5 else "not met"),
               min(ratios), max(ratios), sorted(ratios)[len(ratios) // 2]))
-    fr = [r["remesh_frac"] for r in ok if math.isfinite(r.get("remesh_frac", float("nan")))]
+    fr = [r["remesh_frac"] for r in gok if math.isfinite(r.get("remesh_frac", float("nan")))]
     if fr:
         w("3. **Remeshing ≤ 10%% of the step time — %s.** Remeshing is %.1f–%.1f%% of the wall time "
           "(median %.1f%%)." % ("met" if max(fr) <= 0.10 else ("met in some runs only" if min(fr) <= 0.10
                                                                  else "not met"),
                                 100 * min(fr), 100 * max(fr), 100 * sorted(fr)[len(fr) // 2]))
-    cw = [r["cpu"] / r["wall"] for r in ok if r["wall"] > 0]
+    cw = [r["cpu"] / r["wall"] for r in gok if r["wall"] > 0]
     if cw:
+        one = all(r.get("threads") == 1 for r in gok)
         w("4. Both cores: CPU/wall = %.2f–%.2f per run (1.0 = one core busy, 2.0 = both). %s" % (
-              min(cw), max(cw), "No run kept more than one core busy: on this loaded machine the runs did not "
+              min(cw), max(cw), "These runs were limited to one assembly thread (`--threads 1`), so they do not "
+              "test the parallel part." if one else
+              "No run kept more than one core busy: on this loaded machine the runs did not "
               "even get one full core, and the program shows no parallel speed-up to measure here." if max(cw) < 1.2
               else "Values above 1 show the parallel part (assembly/solver threads)."))
-    nps = [(r["summary"].get("newton_iterations_total") or 0) / r["steps_done"] for r in ok if r["steps_done"]]
+    nps = [(r["summary"].get("newton_iterations_total") or 0) / r["steps_done"] for r in gok if r["steps_done"]]
     if nps:
         w("5. Newton: %.2f–%.2f iterations per step (mean over each run)." % (min(nps), max(nps)))
     w("\nNot measured by this harness: whether a parallel direct solver helps (the program offers no switch "
-      "for it), allocations in hot loops, and the sub-phases of remeshing.\n")
+      "for it) and allocations in hot loops.\n")
 
     with open(args.doc, "w") as f:
         f.write("\n".join(L) + "\n")
@@ -711,8 +1084,17 @@ def main():
                     help="render from the existing run directories only, leave missing runs out")
     ap.add_argument("--full-dir", default=None,
                     help="also tabulate the completed runs of the full variant found in this directory")
-    ap.add_argument("--list", action="store_true", help="print the grid and exit")
+    ap.add_argument("--series", default=",".join(SERIES),
+                    help="comma-separated series to run and render (default: all of %s)" % ",".join(SERIES))
+    ap.add_argument("--threads", type=int, default=None,
+                    help="Solver/Threads of every run (default: not set, i.e. the program's 0 = all cores)")
+    ap.add_argument("--steps-override", type=int, default=None, help=argparse.SUPPRESS)  # testing only
+    ap.add_argument("--list", action="store_true", help="print every run of the grid with its command line and exit")
     args = ap.parse_args()
+    args.series_list = [x.strip() for x in args.series.split(",") if x.strip()]
+    bad = [x for x in args.series_list if x not in SERIES]
+    if bad:
+        sys.exit("unknown series %s (known: %s)" % (", ".join(bad), ", ".join(SERIES)))
     variant = "quick" if args.quick else "full"
     if args.outdir is None:
         args.outdir = "/tmp/bench_cut_" + variant
@@ -722,10 +1104,19 @@ def main():
         args.prm = os.path.join(src, "prm", "cut2d.prm")
         if not os.path.exists(args.prm):
             args.prm = os.path.join(REPO, "prm", "cut2d.prm")
-    runs, steps = make_runs(variant, args.tol, args.min_size_factor, args.max_size_factor)
+    runs, steps = make_runs(variant, args.tol, args.min_size_factor, args.max_size_factor,
+                            series=args.series_list, steps_override=args.steps_override)
     if args.list:
+        print("%s variant: %d runs, binary %s, scene %s, run directories under %s" % (
+            variant, len(runs), args.binary, args.prm, args.outdir))
         for r in runs:
-            print(r["name"], r["series"], r["sets"])
+            extra = (", N = %d particles (target %s)" % ((r["nx"] + 1) * (r["ny"] + 1), n_tag(r["n_target"]))
+                     if "scaling" in r["series"] else ", h = %g mm" % r["h"])
+            print("%s  [%s]  %d steps, Δt = %.3g s%s" % (r["name"], "+".join(r["series"]), r["steps"], r["dt"],
+                                                        extra))
+            print("    " + " ".join(("'%s'" % a) if " " in a else a for a in
+                                   build_cmd(args.binary, args.prm, r, os.path.join(args.outdir, r["name"]),
+                                             args.threads)))
         return 0
     if not os.access(args.binary, os.X_OK):
         sys.exit("no executable %s" % args.binary)
@@ -740,7 +1131,7 @@ def main():
             print("not run (left out): " + ", ".join(missing))
         runs = [r for r in runs if r["name"] not in missing]
         args.reuse = True
-    results = [run_one(args.binary, args.prm, r, args.outdir, args.reuse) for r in runs]
+    results = [run_one(args.binary, args.prm, r, args.outdir, args.reuse, args.threads) for r in runs]
     finished = datetime.datetime.now(datetime.timezone.utc)
     if results:  # the span of the runs themselves (also when they are reused)
         utc = datetime.timezone.utc

@@ -1,4 +1,5 @@
 #include <pfem_cut/core/input_error.h>
+#include <pfem_cut/contact/chip_thickness.h>
 #include <pfem_cut/core/simulator.h>
 
 #include <deal.II/base/multithread_info.h>
@@ -62,6 +63,7 @@ namespace pfem_cut
         double y_min = 1e300, y_max = -1e300;
         for (const auto &v : mesh.vertices)
           y_min = std::min(y_min, v[1]), y_max = std::max(y_max, v[1]);
+        surface_y = y_max;
         require_input(tool_parameters.tip_position[1] > y_min, "Tool/Tip position",
                       "the cutting depth " + std::to_string(y_max - tool_parameters.tip_position[1]) +
                         " m is larger than the block height " + std::to_string(y_max - y_min) + " m");
@@ -468,6 +470,15 @@ namespace pfem_cut
               << ",\n";
           }
         s << "  \"tool_travel\": " << travel << ",\n  \"max_penetration\": " << max_penetration << ",\n";
+        // Deformed chip thickness on the final mesh (2D; null if no chip
+        // touches the rake face one uncut thickness above the surface).
+        const double t_c = chip_thickness(tria, *tool, time, surface_y);
+        const double t_u = surface_y - tool->position(time)[1];
+        if (std::isfinite(t_c))
+          s << "  \"chip_thickness\": " << t_c << ",\n  \"uncut_chip_thickness\": " << t_u
+            << ",\n  \"chip_compression_ratio\": " << t_c / t_u << ",\n";
+        else
+          s << "  \"chip_thickness\": null,\n  \"uncut_chip_thickness\": " << t_u << ",\n";
       }
     {
       const auto phases = timer.get_summary_data(TimerOutput::total_wall_time);

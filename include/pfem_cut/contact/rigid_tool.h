@@ -109,6 +109,10 @@ namespace pfem_cut
     Point<dim> edge_centre(double t) const;
     /// Wedge angle β = 90° − γ − α [rad].
     double wedge_angle() const;
+    /// In-plane outward unit normal of the rake face, and its direction away
+    /// from the edge (rising).
+    Tensor<1, 2> rake_normal() const { return n_rake; }
+    Tensor<1, 2> rake_direction() const { return t_rake; }
 
     /// Signed distance, normal and normal gradient at x, tool at time t.
     ToolDistance<dim> distance(const Point<dim> &x, double t) const;

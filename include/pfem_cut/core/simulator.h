@@ -104,6 +104,8 @@ namespace pfem_cut
     /// Remesher's own sub-phases, summed over the run [s]: Delaunay,
     /// α-shape + quality control, the rest (refinement, bodies, output mesh).
     std::array<double, 3> remesh_seconds{};
+    /// Top of the initial workpiece (the free surface the tool cuts) [m].
+    double surface_y = 0;
     mutable std::ofstream log_file, statistics_file, forces_file;
     mutable std::vector<std::pair<double, std::string>> pvd_records;
     mutable std::vector<XDMFEntry>                      xdmf_entries;
