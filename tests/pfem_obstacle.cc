@@ -1,0 +1,136 @@
+// The tool-aware α-shape (Remesher::set_obstacle, doc/pfem.md): a block with
+// a circular groove whose surface particles are sparse (3h apart along the
+// arc, h inside), as at a large tool edge radius where the material piles
+// up. Without the obstacle, the α-shape keeps chords between the arc
+// particles and the flat caps below them, which reach ≈ 0.28 h into the
+// groove (the tool); with the groove's disk as the obstacle, no kept simplex
+// reaches deeper than `Obstacle depth factor` × its h (checked at centroids
+// and edge midpoints with the nominal spacing), the arc particles stay on the
+// boundary, and an obstacle far from the body changes nothing.
+#include <pfem_cut/pfem/remesher.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace pfem_cut;
+
+namespace
+{
+  int failures = 0;
+
+  void
+  check(bool ok, const std::string &what, double value, double reference)
+  {
+    std::printf("%-64s %s value %.6g ref %.6g\n", what.c_str(), ok ? "ok  " : "FAIL", value, reference);
+    if (!ok)
+      ++failures;
+  }
+
+  const double   h = 0.05, R = 0.2;
+  const Point<2> centre(0.5, 0.5);
+
+  double
+  disk_distance(const Point<2> &x)
+  {
+    return x.distance(centre) - R;
+  }
+
+  /// Deepest point (centroid or edge midpoint) of any cell inside the disk.
+  double
+  deepest(const SimplexMesh<2> &mesh)
+  {
+    double d = 0;
+    for (const auto &c : mesh.cells)
+      {
+        Point<2> g;
+        for (const unsigned int v : c)
+          g += mesh.vertices[v] / 3.0;
+        d = std::max(d, -disk_distance(g));
+        for (unsigned int a = 0; a < 3; ++a)
+          d = std::max(d, -disk_distance(0.5 * (mesh.vertices[c[a]] + mesh.vertices[c[(a + 1) % 3]])));
+      }
+    return d;
+  }
+} // namespace
+
+int
+main()
+{
+  // Block [0,1] × [0,0.5] on a grid of spacing h, minus the disk (with a
+  // margin of h/2), plus particles on the arc every 3h.
+  ParticleCloud<2> cloud(std::vector<std::string>{"f"});
+  std::vector<Point<2>> x;
+  for (unsigned int j = 0; j <= 10; ++j)
+    for (unsigned int i = 0; i <= 20; ++i)
+      {
+        const Point<2> p(i * h, j * h);
+        if (disk_distance(p) > 0.5 * h)
+          x.push_back(p);
+      }
+  const double pi = 3.14159265358979323846;
+  const unsigned int n_arc = std::lround(pi * R / (3 * h));
+  std::vector<unsigned int> arc;
+  for (unsigned int k = 0; k <= n_arc; ++k)
+    {
+      const double phi = pi + pi * k / n_arc; // lower half circle
+      arc.push_back(x.size());
+      x.push_back(centre + R * Point<2>(std::cos(phi), std::sin(phi)));
+    }
+  cloud.resize(x.size());
+  cloud.positions = x;
+
+  RemeshParameters prm;
+  const double     area = 0; // no measure check: the areas are compared below
+  double           area_plain = 0;
+  {
+    const Remesher<2>       plain(prm);
+    const RemeshResult<2>   r = plain.remesh(cloud, area);
+    const double            d = deepest(r.mesh);
+    check(r.report.success && d > 0.2 * h, "without obstacle: chords reach into the groove (depth/h > 0.2)", d / h,
+          0.2);
+    area_plain = r.mesh.total_measure();
+  }
+  {
+    Remesher<2> aware(prm);
+    aware.set_obstacle(disk_distance);
+    const RemeshResult<2> r = aware.remesh(cloud, area);
+    const double          d = deepest(r.mesh);
+    check(r.report.success, "with obstacle: remesh succeeds", r.report.success, 1);
+    check(d <= prm.obstacle_depth_factor * h * 1.5, "with obstacle: depth/h <= 1.5 x Obstacle depth factor", d / h,
+          1.5 * prm.obstacle_depth_factor);
+    check(r.report.obstacle_removed_cells > 0, "with obstacle: cells removed as inside the obstacle",
+          r.report.obstacle_removed_cells, 1);
+    // Every arc particle survives and lies on the boundary.
+    std::vector<char> on_boundary(r.mesh.vertices.size(), 0);
+    for (const auto &f : r.mesh.boundary_faces)
+      for (const unsigned int v : f.vertices)
+        on_boundary[v] = 1;
+    unsigned int arc_on_boundary = 0;
+    for (unsigned int k = 0; k < r.source.size(); ++k)
+      for (const unsigned int a : arc)
+        if (r.source[k] == a && on_boundary[k])
+          ++arc_on_boundary;
+    check(arc_on_boundary == arc.size(), "with obstacle: arc particles on the boundary", arc_on_boundary, arc.size());
+    // Nothing of the body outside the groove goes: the area is that of the
+    // block minus the half disk, less the gaps between the sparse arc
+    // particles (3h apart) and the grid particles behind them, from which
+    // the chords are now cut (measured 0.969), and less than without.
+    const double exact = 0.5 - 0.5 * pi * R * R;
+    const double a     = r.mesh.total_measure();
+    check(a <= exact * (1 + 1e-12) && a >= 0.95 * exact && a < area_plain,
+          "with obstacle: area / (block - half disk) in [0.95, 1]", a / exact, 1);
+  }
+  {
+    // An obstacle far away: bit-identical mesh.
+    const Remesher<2> plain(prm);
+    Remesher<2>       far(prm);
+    far.set_obstacle([](const Point<2> &p) { return 10.0 - p[0]; }); // x > 10 is inside
+    const RemeshResult<2> a = plain.remesh(cloud, area), b = far.remesh(cloud, area);
+    bool same = a.mesh.cells.size() == b.mesh.cells.size();
+    for (unsigned int c = 0; same && c < a.mesh.cells.size(); ++c)
+      same = a.mesh.cells[c] == b.mesh.cells[c];
+    check(same, "far obstacle: identical cells", b.mesh.cells.size(), a.mesh.cells.size());
+  }
+  std::printf(failures ? "%d FAILED\n" : "all passed\n", failures);
+  return failures ? 1 : 0;
+}
