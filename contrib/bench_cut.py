@@ -490,6 +490,11 @@ def fmt(x, spec="%.3g"):
     return spec % x
 
 
+def legend(ax):
+    if ax.get_legend_handles_labels()[0]:  # no warning for an empty plot (a series not run)
+        ax.legend(fontsize=7)
+
+
 def write_outputs(results, args, steps, started, finished):
     figdir = args.figdir
     os.makedirs(figdir, exist_ok=True)
@@ -594,7 +599,7 @@ def write_outputs(results, args, steps, started, finished):
         ax.set_title("%s error vs wall time (ref. %s, not shown)" % (label, ref["name"] if ref else "–"),
                      fontsize=9)
         ax.grid(True, which="both", lw=0.3)
-        ax.legend(fontsize=7)
+        legend(ax)
         fig.tight_layout()
         fig.savefig(os.path.join(figdir, "perf_pareto_%s.png" % key.split("_")[1 if "steady" in key else 0]),
                     dpi=110)
@@ -623,7 +628,7 @@ def write_outputs(results, args, steps, started, finished):
     ax.set_xlabel("N = particles (mean over the run)")
     ax.set_ylabel("wall time per step [s]")
     ax.grid(True, which="both", lw=0.3)
-    ax.legend(fontsize=7)
+    legend(ax)
     fig.tight_layout()
     fig.savefig(os.path.join(figdir, "perf_time_per_step.png"), dpi=110)
     plt.close(fig)
@@ -671,7 +676,7 @@ def write_outputs(results, args, steps, started, finished):
         ax.set_title("N-scaling, %s steps of prm/cut2d.prm per N (dashed: least-squares power laws)" %
                      "/".join(sorted({str(r["steps_done"]) for r in scal})), fontsize=8)
         ax.grid(True, which="both", lw=0.3)
-        ax.legend(fontsize=7)
+        legend(ax)
         fig.tight_layout()
         fig.savefig(os.path.join(figdir, "perf_scaling.png"), dpi=110)
         plt.close(fig)
