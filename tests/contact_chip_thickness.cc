@@ -11,21 +11,14 @@
 #include <cmath>
 #include <cstdio>
 
+#include "test_checks.h"
+
 using namespace pfem_cut;
 
 namespace
 {
-  int          failures = 0;
-  const double pi       = 3.14159265358979323846;
-
-  void
-  check(bool ok, const std::string &what, double value, double reference, double tol)
-  {
-    std::printf("%-60s %s value %.12g ref %.12g (tol %.1e)\n", what.c_str(), ok ? "ok  " : "FAIL", value, reference,
-                tol);
-    if (!ok)
-      ++failures;
-  }
+  const double pi = 3.14159265358979323846;
+  using test_checks::check;
 
   ToolParameters
   tool_parameters(double rake_deg)
@@ -86,6 +79,5 @@ main()
     const double m = chip_thickness(tri, tool, 0.0, 1.4e-3);
     check(std::isnan(m), "no chip: NaN", m, std::nan(""), 0);
   }
-  std::printf(failures ? "%d FAILED\n" : "all passed\n", failures);
-  return failures ? 1 : 0;
+  return test_checks::finish();
 }

@@ -9,21 +9,14 @@
 #include <cstdio>
 #include <map>
 
+#include "test_checks.h"
+
 using namespace pfem_cut;
 
 namespace
 {
-  int          failures = 0;
-  const double pi       = 3.14159265358979323846;
-
-  void
-  check(bool ok, const std::string &what, double value, double reference, double tol)
-  {
-    std::printf("%-64s %s value %.10g ref %.10g (tol %.1e)\n", what.c_str(), ok ? "ok  " : "FAIL", value, reference,
-                tol);
-    if (!ok)
-      ++failures;
-  }
+  const double pi = 3.14159265358979323846;
+  using test_checks::check;
 
   template <int dim>
   struct Collected
@@ -147,6 +140,5 @@ main()
   run<2>(0.3, 1.0, "2D friction mu=0.3, v_eps=1 m/s");
   run<3>(0.0, 1e-2, "3D frictionless");
   run<3>(0.3, 1.0, "3D friction mu=0.3, v_eps=1 m/s");
-  std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
-  return failures ? 1 : 0;
+  return test_checks::finish();
 }

@@ -15,21 +15,15 @@
 #include <random>
 #include <sstream>
 
+#include "test_checks.h"
+
 using namespace pfem_cut;
 
 namespace
 {
-  int failures = 0;
   const double pi = 3.14159265358979323846;
+  using test_checks::check;
 
-  void
-  check(bool ok, const std::string &what, double value, double reference, double tol)
-  {
-    std::printf("%-58s %s value %.12g ref %.12g (tol %.1e)\n", what.c_str(), ok ? "ok  " : "FAIL", value, reference,
-                tol);
-    if (!ok)
-      ++failures;
-  }
   void
   check_close(const std::string &what, double value, double reference, double tol)
   {
@@ -231,6 +225,5 @@ main()
     check(ok, "outline written: tool-00010.vtu listed in tool.pvd", ok, 1, 0);
   }
 
-  std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
-  return failures ? 1 : 0;
+  return test_checks::finish();
 }

@@ -220,21 +220,27 @@ namespace
     g.subdivisions = {3, 3};
     g.grading      = {1, 1};
     g.cluster_point = g.lower;
-    SimplexMesh<2>    mesh = make_initial_mesh<2>(g);
+    const SimplexMesh<2> initial_mesh = make_initial_mesh<2>(g);
     MechanicalBoundaryConditions<2> bc;
     bc.fixed[0]    = {{true, false}};
     bc.fixed[2]    = {{false, true}};
     bc.velocity[3] = {std::array<bool, 2>{{false, true}}, Tensor<1, 2>({0.0, -1.0})};
 
-    for (const bool on : {false, true})
+    // off; on with σ_y at θ_n in the heat source ("start of step"); on with
+    // σ_y at θ_{n+1} ("end of step", the default).
+    for (const int variant : {0, 1, 2})
       {
+        const bool on = variant > 0;
+        SimplexMesh<2> mesh = initial_mesh; // each variant from the undeformed block
         Triangulation<2> tria;
         build_triangulation(mesh, tria);
         MixedMechanics<2> mech(model, sp);
         mech.setup(tria);
         ThermalParameters tp;
-        tp.enabled = on;
+        tp.enabled               = on;
+        tp.source_at_end_of_step = variant == 2;
         StaggeredThermal<2> thermal(tp, mech, tria, 500.0);
+        const std::string   tag = variant == 1 ? "on, start of step" : "on, end of step";
         double       rise = 0, t = 0;
         bool         ok   = true;
         std::vector<double> xi_old(tria.n_active_cells() * mech.n_q_points(), 0.0);
@@ -257,12 +263,17 @@ namespace
             mech.commit();
             t += 1e-5;
             const ThermalReport hr = thermal.step(1e-5);
-            ok = ok && hr.converged && hr.iterations <= (on ? 1u : 0u);
-            const auto &s = mech.states();
-            double      r = 0;
+            ok = ok && hr.converged && hr.iterations <= (variant == 2 ? 2u : variant == 1 ? 1u : 0u);
+            const auto  &s       = mech.states();
+            const double theta_n = theta0 + rise; // uniform: what the mechanics used
+            double       r       = 0;
             for (std::size_t k = 0; k < s.size(); ++k)
               {
-                r += tp.taylor_quinney * s[k].yield_stress * (s[k].xi - xi_old[k]) / tp.heat_capacity / s.size();
+                // a = χ σ_y(θ_n) Δξ / ρc; with σ_y at θ_{n+1} = σ_y(θ_n) s(θ)/s(θ_n),
+                // s = 1 − (θ − T0)/(Tm − T0) (m = 1): ρc r = χΔξσ_y(θ_n)(1 − r/((Tm−T0)s_n)).
+                const double a   = tp.taylor_quinney * s[k].yield_stress * (s[k].xi - xi_old[k]) / tp.heat_capacity;
+                const double s_n = 1.0 - (theta_n - jc.T0) / (jc.Tmelt - jc.T0);
+                r += (variant == 2 ? a / (1.0 + a / ((jc.Tmelt - jc.T0) * s_n)) : a) / s.size();
                 xi_old[k] = s[k].xi;
               }
             rise += r;
@@ -278,8 +289,10 @@ namespace
           }
         const double Tmax = thermal.max_temperature();
         check(ok && std::abs(Tmax - theta0 - rise) <= 1e-6 * rise,
-              "on, with a remesh at step 6: max T - T0 vs chi*sum(sigma_y dxi)/rho_c", Tmax - theta0, rise,
+              tag + ", remesh at step 6: max T - T0 vs chi*sum(sigma_y dxi)/rho_c", Tmax - theta0, rise,
               1e-6 * rise);
+        if (variant == 1)
+          continue;
         DataOut<2> data_out;
         data_out.attach_dof_handler(mech.get_dof_handler());
         thermal.add_output(data_out);
@@ -288,6 +301,62 @@ namespace
         data_out.write_vtu(vtu);
         check(vtu.str().find("temperature") != std::string::npos, "on: VTU output has a 'temperature' field",
               vtu.str().size(), 0, 0);
+      }
+  }
+
+  // One heat step of a point just below T_melt with a large plastic strain
+  // increment (ξ̇ = 1e6 1/s for 1e-5 s): with σ_y at θ_n the explicit source
+  // heats it past T_melt, with σ_y at θ_{n+1} it stays below and equals the
+  // closed form r = a / (1 + a / ((Tm − T0) s_n)) of Johnson–Cook with m = 1.
+  void
+  melting_bound()
+  {
+    std::printf("== heat source at the start vs the end of the step, near T_melt\n");
+    const double theta0 = 293.15, theta_n = 1700.0, dt = 1e-5;
+    const JohnsonCookHardening::Constants jc{860e6, 683e6, 0.47, 0.035, 1.0, 1.0, theta0, 1793.0};
+    const J2Plasticity model(ElasticConstants{}, std::make_unique<JohnsonCookHardening>(jc));
+    GeometryParameters g;
+    g.shape         = "box";
+    g.lower         = {0, 0};
+    g.upper         = {1e-3, 1e-3};
+    g.subdivisions  = {3, 3};
+    g.grading       = {1, 1};
+    g.cluster_point = g.lower;
+    Triangulation<2> tria;
+    build_triangulation(make_initial_mesh<2>(g), tria);
+    for (const bool lumped : {false, true})
+      {
+        ThermalParameters tp;
+        tp.enabled         = true;
+        tp.lumped_capacity = lumped; // lumped: the source's θ is each row's nodal θ_i
+        const std::string tag = lumped ? " (lumped)" : " (consistent)";
+        HeatEquation<2>   heat(tp);
+        heat.setup(tria);
+        MaterialState s;
+        s.xi           = 1.0;
+        s.xi_rate      = 1e6;
+        s.yield_stress = JohnsonCookHardening(jc).flow_stress(s.xi, s.xi_rate, theta_n).value;
+        const std::vector<MaterialState> states(tria.n_active_cells() * heat.n_q_points(), s);
+
+        std::vector<double> T_explicit(tria.n_vertices(), theta_n), T_implicit = T_explicit;
+        const std::vector<double> D = heat_source_from_states(states, tp.taylor_quinney);
+        const ThermalReport       re = heat.solve(dt, D, T_explicit);
+        const HeatEquation<2>::SourceModel source = [&](std::size_t k, double theta, double &d_theta) {
+          const double power = model.plastic_power_at(states[k], theta, d_theta);
+          d_theta *= tp.taylor_quinney;
+          return tp.taylor_quinney * power;
+        };
+        const ThermalReport ri  = heat.solve_with_source_model(dt, source, T_implicit);
+        const double        a   = tp.taylor_quinney * s.yield_stress * s.xi_rate * dt / tp.heat_capacity;
+        const double        s_n = 1.0 - (theta_n - jc.T0) / (jc.Tmelt - jc.T0);
+        const double        r   = a / (1.0 + a / ((jc.Tmelt - jc.T0) * s_n));
+        const double        Te  = *std::max_element(T_explicit.begin(), T_explicit.end());
+        const double        Ti  = *std::max_element(T_implicit.begin(), T_implicit.end());
+        check(re.converged && Te > jc.Tmelt, "start of step: one step heats past T_melt (K)" + tag, Te, jc.Tmelt, 0);
+        check(ri.converged && Ti < jc.Tmelt, "end of step: the same step stays below T_melt (K)" + tag, Ti, jc.Tmelt, 0);
+        check(ri.converged && std::abs(Ti - theta_n - r) <= 1e-8 * r, "end of step: rise = a/(1 + a/((Tm-T0) s_n)) (K)" + tag,
+              Ti - theta_n, r, 1e-8 * r);
+        check(ri.iterations <= 2, "end of step: Newton iterations (D linear in theta for m = 1)" + tag, ri.iterations, 2, 0);
       }
   }
 } // namespace
@@ -299,6 +368,7 @@ main(int argc, char **argv)
   run<2>();
   run<3>();
   staggered_driver();
+  melting_bound();
   std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
   return failures ? 1 : 0;
 }

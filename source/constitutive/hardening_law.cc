@@ -117,6 +117,10 @@ namespace pfem_cut
     const double d_rate = rate_active ? c.C / xi_rate : 0.0;
     const double theta  = std::clamp((temperature - c.T0) / (c.Tmelt - c.T0), 0.0, 1.0);
     const double soft   = 1.0 - (c.m == 1.0 ? theta : std::pow(theta, c.m));
-    return {strain * rate * soft, d_strain * rate * soft, strain * d_rate * soft};
+    // ∂soft/∂θ inside (T0, Tmelt); 0 where θ* is clamped.
+    const bool   in_range = temperature > c.T0 && temperature < c.Tmelt;
+    const double d_soft =
+      in_range ? -(c.m == 1.0 ? 1.0 : c.m * std::pow(theta, c.m - 1.0)) / (c.Tmelt - c.T0) : 0.0;
+    return {strain * rate * soft, d_strain * rate * soft, strain * d_rate * soft, strain * rate * d_soft};
   }
 } // namespace pfem_cut

@@ -153,6 +153,17 @@ namespace pfem_cut
       }
   }
 
+  double
+  J2Plasticity::plastic_power_at(const MaterialState &state, double temperature, double &d_temperature) const
+  {
+    d_temperature = 0.0;
+    if (!(state.xi_rate > 0.0))
+      return 0.0;
+    const FlowStress y = hardening->flow_stress(state.xi, state.xi_rate, temperature);
+    d_temperature      = y.d_temperature * state.xi_rate;
+    return y.value * state.xi_rate;
+  }
+
   void
   J2Plasticity::update(const StrainIncrement &inc, const MaterialState &committed,
                        MaterialState &trial, StressResponse &response) const

@@ -310,6 +310,7 @@ namespace pfem_cut
         ++steps_done;
         remeshed_this_step = false;
         newton_total += report.iterations;
+        line_search_cuts += report.line_search_cuts;
         if (report.iterations <= run_parameters.easy_iterations && dt < dt_nominal)
           dt = std::min(2 * dt, dt_nominal);
         const double elapsed = wall.wall_time();
@@ -491,6 +492,7 @@ namespace pfem_cut
         << "},\n";
     }
     s << "  \"steps\": " << steps_done << ",\n  \"newton_iterations_total\": " << newton_total
+      << ",\n  \"line_search_cuts_total\": " << line_search_cuts
       << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"n_nodes\": " << tria.n_vertices()
       << ",\n  \"n_cells\": " << tria.n_active_cells() << ",\n  \"n_dofs\": " << mechanics->n_dofs() << "\n}\n";
   }

@@ -99,8 +99,9 @@ namespace pfem_cut
 
   template <int dim>
   double
-  HeatEquation<dim>::assemble(double dt, const std::vector<double> &source, const std::vector<double> *jacobian,
-                              bool with_matrix, double &heat_generated, double &heat_lost, double &round_off)
+  HeatEquation<dim>::assemble(double dt, const std::vector<double> &source, const SourceModel *source_model,
+                              const std::vector<double> *jacobian, bool with_matrix, double &heat_generated,
+                              double &heat_lost, double &round_off)
   {
     const unsigned int nq  = quadrature.size();
     const unsigned int dpc = fe.n_dofs_per_cell();
@@ -110,7 +111,7 @@ namespace pfem_cut
     FullMatrix<double>                   cell_matrix(dpc, dpc);
     dealii::Vector<double>               cell_rhs(dpc), cell_scale(dpc), cell_level(dpc);
     std::vector<types::global_dof_index> dofs(dpc);
-    std::vector<double>                  N(dpc), th(dpc), th_old(dpc);
+    std::vector<double>                  N(dpc), th(dpc), th_old(dpc), D_node(dpc), dD_node(dpc);
     std::vector<Tensor<1, dim>>          G(dpc);
     dealii::Vector<double>               scale(dof_handler.n_dofs()), level(dof_handler.n_dofs());
 
@@ -152,12 +153,25 @@ namespace pfem_cut
             // reference volume dV/J if J is given (ρ = ρ0/J).
             const double w  = fe_values.JxW(q);
             const double w0 = jacobian ? w / (*jacobian)[c0 + q] : w;
-            const double D  = source.empty() ? 0.0 : source[c0 + q];
+            // A temperature-dependent source is evaluated at θ_q, or, with
+            // the lumped capacity, at each row's own nodal θ_i (nodal
+            // quadrature of the reaction-like term, as for the capacity):
+            // then D_i → 0 as θ_i → T_melt bounds the nodal temperatures,
+            // not only those at the quadrature points.
+            double       dD = 0.0; // ∂D/∂θ of a temperature-dependent source
+            const double D  = source_model ? (*source_model)(c0 + q, t, dD) : source.empty() ? 0.0 : source[c0 + q];
+            const bool   nodal_source = lumped && source_model;
+            for (unsigned int i = 0; nodal_source && i < dpc; ++i)
+              D_node[i] = (*source_model)(c0 + q, th[i], dD_node[i]);
             const double c  = material->capacity(t);
             const double dc = material->capacity_derivative(t);
             const double k  = material->conductivity(t);
             const double dk = material->conductivity_derivative(t);
-            heat_generated += D * w0 * dt;
+            if (nodal_source)
+              for (unsigned int i = 0; i < dpc; ++i)
+                heat_generated += N[i] * D_node[i] * w0 * dt;
+            else
+              heat_generated += D * w0 * dt;
 
             for (unsigned int i = 0; i < dpc; ++i)
               {
@@ -166,7 +180,7 @@ namespace pfem_cut
                                           : N[i] * c * (t - t_old) * inv_dt * w0;
                 // −F_θ,int of Eq. 4: ∫ ∇N·k∇θ (q = −k∇θ) and the plastic heat.
                 const double cond = k * (G[i] * grad_t) * w;
-                const double src  = N[i] * D * w0;
+                const double src  = N[i] * (nodal_source ? D_node[i] : D) * w0;
                 cell_rhs(i) += cap + cond - src;
                 cell_scale(i) += std::abs(cap) + std::abs(cond) + std::abs(src);
                 cell_level(i) += N[i] * c * std::abs(t) * inv_dt * w0;
@@ -181,6 +195,7 @@ namespace pfem_cut
                     else
                       kij = N[i] * (c * N[j] + dc * N[j] * (t - t_old)) * inv_dt * w0;
                     kij += (k * (G[i] * G[j]) + dk * N[j] * (G[i] * grad_t)) * w;
+                    kij -= nodal_source ? (i == j ? N[i] * dD_node[i] * w0 : 0.0) : N[i] * dD * N[j] * w0;
                     cell_matrix(i, j) += kij;
                   }
               }
@@ -284,6 +299,23 @@ namespace pfem_cut
   HeatEquation<dim>::solve(double dt, const std::vector<double> &heat_source_qp, std::vector<double> &vertex_temperature,
                            const std::vector<double> *jacobian_qp)
   {
+    return solve_with(dt, heat_source_qp, nullptr, vertex_temperature, jacobian_qp);
+  }
+
+  template <int dim>
+  ThermalReport
+  HeatEquation<dim>::solve_with_source_model(double dt, const SourceModel &heat_source,
+                                             std::vector<double> &vertex_temperature,
+                                             const std::vector<double> *jacobian_qp)
+  {
+    return solve_with(dt, {}, &heat_source, vertex_temperature, jacobian_qp);
+  }
+
+  template <int dim>
+  ThermalReport
+  HeatEquation<dim>::solve_with(double dt, const std::vector<double> &heat_source_qp, const SourceModel *source_model,
+                                std::vector<double> &vertex_temperature, const std::vector<double> *jacobian_qp)
+  {
     AssertThrow(tria != nullptr, ExcMessage("HeatEquation::solve before setup()"));
     AssertThrow(dt > 0, ExcMessage("HeatEquation::solve: dt must be > 0"));
     const std::size_t n_qp = tria->n_active_cells() * quadrature.size();
@@ -312,7 +344,7 @@ namespace pfem_cut
       {
         Timer        timer;
         double       q_gen = 0, q_lost = 0, round_off = 0;
-        const double scale = assemble(dt, heat_source_qp, jacobian_qp, true, q_gen, q_lost, round_off);
+        const double scale = assemble(dt, heat_source_qp, source_model, jacobian_qp, true, q_gen, q_lost, round_off);
         report.assembly_seconds += timer.wall_time();
         const double r_abs = residual.l2_norm();
         // Relative to the magnitude of the terms; floored so that r < tol

@@ -33,9 +33,21 @@ namespace pfem_cut
         r.converged = true;
         return r;
       }
-    // Eq. 5 from the committed (converged) states: constant heat generation
-    // during the thermal step (Section 2.3).
-    const std::vector<double> D = heat_source_from_states(mechanics.states(), parameters.taylor_quinney);
+    // Eq. 5 from the committed (converged) states (Section 2.3): ξ and ξ̇
+    // of the mechanical step; σ_y at θ_{n+1} (backward Euler) or at θ_n.
+    const double chi = parameters.taylor_quinney;
+    if (parameters.source_at_end_of_step)
+      {
+        const std::vector<MaterialState> &states = mechanics.states();
+        const ConstitutiveModel          &model  = mechanics.constitutive_model();
+        const typename HeatEquation<dim>::SourceModel D = [&](std::size_t k, double theta_q, double &d_theta) {
+          const double power = model.plastic_power_at(states[k], theta_q, d_theta);
+          d_theta *= chi;
+          return chi * power;
+        };
+        return heat->solve_with_source_model(dt, D, theta);
+      }
+    const std::vector<double> D = heat_source_from_states(mechanics.states(), chi);
     return heat->solve(dt, D, theta);
   }
 

@@ -60,6 +60,19 @@ namespace pfem_cut
     virtual double shear_modulus() const = 0;
     /// Does the model dissipate (σ_y ξ̇ > 0 possible)?
     virtual bool is_plastic() const { return false; }
+
+    /**
+     * Plastic power σ_y ξ̇ [W/m³] of a committed state re-evaluated at the
+     * temperature θ (same ξ, ξ̇), and its derivative in θ: the heat source
+     * of Eq. 5 at the end-of-step temperature (Thermal/Heat source
+     * temperature). Default: the state's own σ_y ξ̇, independent of θ.
+     */
+    virtual double plastic_power_at(const MaterialState &state, double temperature, double &d_temperature) const
+    {
+      (void)temperature;
+      d_temperature = 0.0;
+      return state.plastic_power();
+    }
   };
 
   /**

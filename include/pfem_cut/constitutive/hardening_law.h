@@ -15,6 +15,7 @@ namespace pfem_cut
     double value      = 0.0; ///< σ_y
     double d_xi       = 0.0; ///< ∂σ_y/∂ξ
     double d_xi_rate  = 0.0; ///< ∂σ_y/∂ξ̇
+    double d_temperature = 0.0; ///< ∂σ_y/∂θ (thermal softening)
   };
 
   /**

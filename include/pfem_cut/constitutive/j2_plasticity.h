@@ -76,6 +76,7 @@ namespace pfem_cut
                 StressResponse &) const override;
     double bulk_modulus() const override { return elastic.kappa(); }
     double shear_modulus() const override { return elastic.mu(); }
+    double plastic_power_at(const MaterialState &state, double temperature, double &d_temperature) const override;
     bool is_plastic() const override { return true; }
     const HardeningLaw &hardening_law() const { return *hardening; }
 

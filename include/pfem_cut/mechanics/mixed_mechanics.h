@@ -110,6 +110,8 @@ namespace pfem_cut
     /// Material states are reset to the virgin state.
     void setup(Triangulation<dim> &tria);
 
+    const ConstitutiveModel &constitutive_model() const { return model; }
+
     /// Number of quadrature points per cell.
     unsigned int n_q_points() const { return quadrature.size(); }
     const Quadrature<dim> &get_quadrature() const { return quadrature; }

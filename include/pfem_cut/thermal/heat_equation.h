@@ -15,6 +15,7 @@
 
 #include <memory>
 #include <string>
+#include <functional>
 #include <vector>
 
 namespace pfem_cut
@@ -93,6 +94,17 @@ namespace pfem_cut
                         std::vector<double>       &vertex_temperature,
                         const std::vector<double> *jacobian_qp = nullptr);
 
+    /// A heat source that depends on the temperature: D [W/m³] at
+    /// quadrature point k (index cell*n_q + q) and temperature θ, and ∂D/∂θ.
+    using SourceModel = std::function<double(std::size_t k, double theta, double &d_theta)>;
+
+    /// As above with D(θ_{n+1}) evaluated in the Newton iteration (its
+    /// derivative in the tangent): the backward-Euler source.
+    ThermalReport solve_with_source_model(double                     dt,
+                                          const SourceModel         &heat_source,
+                                          std::vector<double>       &vertex_temperature,
+                                          const std::vector<double> *jacobian_qp = nullptr);
+
     /// Temperature as a DoF vector of get_dof_handler() (for DataOut).
     void to_dof_vector(const std::vector<double> &vertex_temperature, dealii::Vector<double> &out) const;
 
@@ -113,8 +125,11 @@ namespace pfem_cut
     /// residual scale: the norm of the sum of the magnitudes of all
     /// contributions. round_off = 1e-14 ‖∫ρc|θ|N/Δt‖, the residual that is
     /// indistinguishable from zero.
-    double assemble(double dt, const std::vector<double> &source, const std::vector<double> *jacobian,
-                    bool with_matrix, double &heat_generated, double &heat_lost, double &round_off);
+    double assemble(double dt, const std::vector<double> &source, const SourceModel *source_model,
+                    const std::vector<double> *jacobian, bool with_matrix, double &heat_generated,
+                    double &heat_lost, double &round_off);
+    ThermalReport solve_with(double dt, const std::vector<double> &source, const SourceModel *source_model,
+                             std::vector<double> &vertex_temperature, const std::vector<double> *jacobian_qp);
     void   solve_linear(dealii::Vector<double> &delta);
 
     const ThermalParameters               &parameters;

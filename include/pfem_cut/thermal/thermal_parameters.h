@@ -74,6 +74,9 @@ namespace pfem_cut
     double taylor_quinney      = 0.9;      ///< χ of Eq. 5
     double initial_temperature = 293.15;   ///< θ(t=0) [K], = T0 of Table 4
     bool   lumped_capacity     = false;    ///< row-sum lumping of ∫ρc N Nᵀ
+    /// Heat source of Eq. 5 with σ_y at θ_{n+1} (backward Euler, bounded by
+    /// T_melt for Johnson–Cook) instead of at θ_n, the mechanics' temperature.
+    bool   source_at_end_of_step = true;
     unsigned int max_iterations     = 10;
     double       residual_tolerance = 1e-10;
 
