@@ -1011,8 +1011,11 @@ def write_outputs(results, args, steps, started, finished):
     w("## Targets of issue 6 (from the %s grid above)\n" % variant)
     w("Items 2–5 are over the grid runs (not the few-step N-scaling runs, whose values are in their own "
       "rows of the phase table).\n")
-    # default resolution: coarsest uniform run with cutting-force error ≤ 2 %
-    cand = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
+    # default resolution: the coarsest uniform run whose cutting-force error
+    # is ≤ 2 % (the issue's rule) and, stricter, whose feed-force error is too
+    cand_c = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
+    default_c = max(cand_c, key=lambda r: r["h"]) if cand_c else ref
+    cand = [r for r in cand_c if r["err"]["steady_feed_force_mean"] <= 0.02]
     default = max(cand, key=lambda r: r["h"]) if cand else ref
     if default is not None:
         full_scene = default["steps"] == STEPS_NOMINAL
@@ -1024,18 +1027,34 @@ def write_outputs(results, args, steps, started, finished):
             how = ("estimated from the shortened scene: %.3f s per step × 500 = %.0f s wall (%.0f s CPU)" %
                    (default["time_per_step"], est, default["cpu"] / default["steps_done"] * STEPS_NOMINAL))
         w("1. **≤ 60 s for the full scene at the default resolution — %s.** The coarsest uniform "
-          "spacing whose steady cutting-force error is ≤ 2%% against the finest run (h = %g mm) is h = %g mm "
-          "(`%s`, error %.2f%%)%s. At that resolution: %s, against the target 60 s." % (
+          "spacing whose steady cutting- and feed-force errors are both ≤ 2%% against the finest run "
+          "(h = %g mm) is h = %g mm (`%s`, errors %.2f%% and %.2f%%)%s. At that resolution: %s, against the "
+          "target 60 s." % (
               ("met" if est <= 60 else "not met") + ("" if full_scene else " (estimate)"),
               ref["h"], default["h"], default["name"], 100 * default["err"]["steady_cutting_force_mean"],
+              100 * default["err"]["steady_feed_force_mean"],
               " — that is the reference itself, so no coarser run qualifies" if default is ref else "", how))
-        d05 = [r for r in uni if abs(r["h"] - 0.05) < 1e-9]
-        if d05:
-            r = d05[0]
-            w("   The resolution of the current `prm/cut2d.prm` (h = 0.05 mm) took %.1f s wall, %.1f s CPU for "
-              "%d steps (%.3f s per step)." % (r["wall"], r["cpu"], r["steps_done"], r["time_per_step"]))
+        if default_c is not default:
+            w("   By the cutting force alone (the issue's rule) h = %g mm would do (`%s`, cutting-force error "
+              "%.2f%%, %.1f s wall), but its feed-force error is %.2f%%." % (
+                  default_c["h"], default_c["name"], 100 * default_c["err"]["steady_cutting_force_mean"],
+                  default_c["wall"], 100 * default_c["err"]["steady_feed_force_mean"]))
+        # The spacing of the scene file itself (Geometry/Subdivisions).
+        h_prm = None
+        try:
+            with open(args.prm or os.path.join(REPO, "prm", "cut2d.prm")) as f:
+                m = re.search(r"set\s+Subdivisions\s*=\s*(\d+)\s*,\s*(\d+)", f.read())
+            if m:
+                h_prm = BLOCK_X / int(m.group(1))
+        except OSError:
+            pass
+        dp = [r for r in uni if h_prm is not None and abs(r["h"] - h_prm) < 1e-3]
+        if dp:
+            r = dp[0]
+            w("   The resolution of the current `prm/cut2d.prm` (h = %g mm) took %.1f s wall, %.1f s CPU for "
+              "%d steps (%.3f s per step)." % (r["h"], r["wall"], r["cpu"], r["steps_done"], r["time_per_step"]))
         else:
-            w("   The resolution of the current `prm/cut2d.prm` (h = 0.05 mm) was not run in this variant.")
+            w("   The resolution of the current `prm/cut2d.prm` was not run in this variant.")
     ratios = [r["non_solve_ratio"] for r in gok if math.isfinite(r.get("non_solve_ratio", float("nan")))]
     if ratios:
         w("2. **Non-solve ≤ 50%% of the linear-solve time — %s.** (wall − linear solve) / linear solve "
@@ -1060,8 +1079,9 @@ def write_outputs(results, args, steps, started, finished):
     nps = [(r["summary"].get("newton_iterations_total") or 0) / r["steps_done"] for r in gok if r["steps_done"]]
     if nps:
         w("5. Newton: %.2f–%.2f iterations per step (mean over each run)." % (min(nps), max(nps)))
-    w("\nNot measured by this harness: whether a parallel direct solver helps (the program offers no switch "
-      "for it) and allocations in hot loops.\n")
+    w("\nNot measured by this harness: whether a parallel direct solver helps (`Solver/Linear solver = "
+      "direct` is Trilinos Amesos with MUMPS on one MPI rank; the program runs on one rank) and allocations "
+      "in hot loops.\n")
 
     with open(args.doc, "w") as f:
         f.write("\n".join(L) + "\n")
