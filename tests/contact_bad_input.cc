@@ -130,13 +130,7 @@ main()
   }
 
   // --- The tool against the workpiece particles (the cut2d block).
-  GeometryParameters geo;
-  geo.shape        = "box";
-  geo.lower        = {0, 0};
-  geo.upper        = {3.7e-3, 1.8e-3};
-  geo.subdivisions = {37, 18};
-  geo.grading      = {1, 1};
-  geo.cluster_point = geo.lower; // make_initial_mesh needs it (parse_parameters fills it)
+  const GeometryParameters geo = GeometryParameters::box({0, 0}, {3.7e-3, 1.8e-3}, {37, 18});
   const std::vector<Point<2>> particles = make_initial_mesh<2>(geo).vertices;
   {
     RigidTool<2> t((ToolParameters())); // the defaults: front at 3.71 mm
@@ -172,12 +166,7 @@ main()
   });
   {
     // 3D: the same check on an extruded block.
-    GeometryParameters g3 = geo;
-    g3.lower              = {0, 0, 0};
-    g3.upper              = {3.7e-3, 1.8e-3, 1e-3};
-    g3.subdivisions       = {8, 4, 2};
-    g3.grading            = {1, 1, 1};
-    g3.cluster_point      = g3.lower;
+    const GeometryParameters g3 = GeometryParameters::box({0, 0, 0}, {3.7e-3, 1.8e-3, 1e-3}, {8, 4, 2});
     const std::vector<Point<3>> p3 = make_initial_mesh<3>(g3).vertices;
     expect_error("3D: tool starts inside the workpiece", "Tool/Tip position", "starts inside the workpiece", [&] {
       ToolParameters p;

@@ -59,15 +59,10 @@ namespace
             const MechanicalBoundaryConditions<dim> &bc, unsigned int n_steps, double dt,
             std::vector<ContactRecord<dim>> *history = nullptr)
   {
-    GeometryParameters geo;
-    geo.shape        = "box";
-    geo.lower        = std::vector<double>(dim, 0.0);
-    geo.upper        = {L, H};
+    std::vector<double> upper = {L, H};
     if (dim == 3)
-      geo.upper.push_back(W);
-    geo.subdivisions = subdivisions;
-    geo.grading.assign(dim, 1.0);
-    geo.cluster_point = geo.lower; // make_initial_mesh needs it (parse_parameters fills it)
+      upper.push_back(W);
+    const GeometryParameters geo = GeometryParameters::box(std::vector<double>(dim, 0.0), upper, subdivisions);
     const SimplexMesh<dim> mesh = make_initial_mesh<dim>(geo);
     Triangulation<dim>     tria;
     build_triangulation(mesh, tria);

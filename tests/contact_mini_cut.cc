@@ -39,13 +39,7 @@ namespace
   void
   run(double mu)
   {
-    GeometryParameters geo;
-    geo.shape         = "box";
-    geo.lower         = {0, 0};
-    geo.upper         = {3.7e-3, 1.8e-3};
-    geo.subdivisions  = {37, 18};
-    geo.grading       = {1, 1};
-    geo.cluster_point = geo.lower;
+    GeometryParameters geo = GeometryParameters::box({0, 0}, {3.7e-3, 1.8e-3}, {37, 18});
     // Far side and bottom share one id, so that reaction() counts their
     // common corner once.
     geo.boundary_regions = "7: (x < 1e-9) + (y < 1e-9)";

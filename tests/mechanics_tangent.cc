@@ -16,12 +16,9 @@ template <int dim>
 bool
 check(const ConstitutiveModel &model, const std::string &label)
 {
-  GeometryParameters g;
-  g.lower.assign(dim, 0.0);
-  g.upper.assign(dim, 1e-3);
-  g.subdivisions.assign(dim, 3);
-  g.grading.assign(dim, 1.0);
-  g.upper[0] = 2e-3; // not a cube: a non-trivial pressure field
+  std::vector<double> upper(dim, 1e-3);
+  upper[0] = 2e-3; // not a cube: a non-trivial pressure field
+  const GeometryParameters g = GeometryParameters::box(std::vector<double>(dim, 0.0), upper, std::vector<unsigned int>(dim, 3));
   const SimplexMesh<dim> mesh = make_initial_mesh<dim>(g);
   Triangulation<dim>     tria;
   build_triangulation(mesh, tria);

@@ -66,13 +66,8 @@ namespace
     SolverParameters   sp;
     sp.residual_tolerance = sp.increment_tolerance = 1e-10;
 
-    GeometryParameters g;
-    g.shape = "box";
-    g.lower.assign(dim, 0.0);
-    g.upper.assign(dim, edge);
-    g.subdivisions.assign(dim, dim == 2 ? 4 : 2);
-    g.grading.assign(dim, 1.0);
-    g.cluster_point = g.lower; // make_initial_mesh reads it (parse_parameters would set it)
+    const GeometryParameters g = GeometryParameters::box(std::vector<double>(dim, 0.0), std::vector<double>(dim, edge),
+                                                         std::vector<unsigned int>(dim, dim == 2 ? 4 : 2));
     Triangulation<dim> tria;
     build_triangulation(make_initial_mesh<dim>(g), tria);
 
@@ -213,14 +208,7 @@ namespace
     const JohnsonCookHardening::Constants jc{860e6, 683e6, 0.47, 0.035, 1.0, 1.0, theta0, 1793.0};
     const J2Plasticity model(ElasticConstants{}, std::make_unique<JohnsonCookHardening>(jc));
     SolverParameters   sp;
-    GeometryParameters g;
-    g.shape = "box";
-    g.lower = {0, 0};
-    g.upper = {edge, edge};
-    g.subdivisions = {3, 3};
-    g.grading      = {1, 1};
-    g.cluster_point = g.lower;
-    const SimplexMesh<2> initial_mesh = make_initial_mesh<2>(g);
+    const SimplexMesh<2> initial_mesh = make_initial_mesh<2>(GeometryParameters::box({0, 0}, {edge, edge}, {3, 3}));
     MechanicalBoundaryConditions<2> bc;
     bc.fixed[0]    = {{true, false}};
     bc.fixed[2]    = {{false, true}};
@@ -315,15 +303,8 @@ namespace
     const double theta0 = 293.15, theta_n = 1700.0, dt = 1e-5;
     const JohnsonCookHardening::Constants jc{860e6, 683e6, 0.47, 0.035, 1.0, 1.0, theta0, 1793.0};
     const J2Plasticity model(ElasticConstants{}, std::make_unique<JohnsonCookHardening>(jc));
-    GeometryParameters g;
-    g.shape         = "box";
-    g.lower         = {0, 0};
-    g.upper         = {1e-3, 1e-3};
-    g.subdivisions  = {3, 3};
-    g.grading       = {1, 1};
-    g.cluster_point = g.lower;
     Triangulation<2> tria;
-    build_triangulation(make_initial_mesh<2>(g), tria);
+    build_triangulation(make_initial_mesh<2>(GeometryParameters::box({0, 0}, {1e-3, 1e-3}, {3, 3})), tria);
     for (const bool lumped : {false, true})
       {
         ThermalParameters tp;

@@ -50,15 +50,11 @@ namespace
   void
   make_bar(Triangulation<dim> &tria, double L, double H, unsigned int nx)
   {
-    GeometryParameters g;
-    g.shape = "box";
-    g.lower.assign(dim, 0.0);
-    g.upper.assign(dim, H);
-    g.upper[0] = L;
-    g.subdivisions.assign(dim, 1);
-    g.subdivisions[0] = nx;
-    g.grading.assign(dim, 1.0);
-    g.cluster_point = g.lower; // make_initial_mesh reads it (parse_parameters would set it)
+    std::vector<double>       upper(dim, H);
+    std::vector<unsigned int> cells(dim, 1);
+    upper[0] = L;
+    cells[0] = nx;
+    const GeometryParameters g = GeometryParameters::box(std::vector<double>(dim, 0.0), upper, cells);
     const SimplexMesh<dim> mesh = make_initial_mesh<dim>(g);
     build_triangulation(mesh, tria);
   }

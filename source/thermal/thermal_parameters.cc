@@ -33,12 +33,13 @@ namespace pfem_cut
     prm.declare_entry("Lumped capacity", "false", Patterns::Bool(),
                       "Row-sum lumping of the capacity matrix ∫ρc N Nᵀ (Eq. 4, F_θ,dyn). Off: "
                       "consistent, as printed in the paper.");
-    prm.declare_entry("Heat source temperature", "end of step", Patterns::Selection("end of step|start of step"),
+    prm.declare_entry("Heat source temperature", "start of step", Patterns::Selection("start of step|end of step"),
                       "Temperature at which σ_y enters the plastic heat D = χ σ_y ξ̇ (Eq. 5), with ξ and ξ̇ "
                       "of the mechanical step: 'end of step' = θ_{n+1}, inside the heat equation's Newton "
                       "(backward Euler; with thermal softening D vanishes at T_melt, so adiabatic heating "
                       "cannot pass it); 'start of step' = θ_n, the temperature the mechanics used (explicit; "
-                      "can overshoot T_melt in a step with a large plastic increment).");
+                      "can overshoot T_melt in a step with a large plastic increment; the default: on the "
+                      "benchmark grid of doc/performance.md 'end of step' made three more runs fail).");
     prm.declare_entry("Max Newton iterations", "10", Patterns::Integer(1),
                       "Newton iterations of one heat solve before the step counts as failed.");
     prm.declare_entry("Residual tolerance", "1e-10", Patterns::Double(0),

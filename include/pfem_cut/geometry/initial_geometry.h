@@ -32,6 +32,22 @@ namespace pfem_cut
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm, unsigned int dim);
+
+    /// A uniform box [lower, upper] with the given cells per axis (for scenes
+    /// set up in code, e.g. tests).
+    static GeometryParameters
+    box(const std::vector<double> &lower, const std::vector<double> &upper,
+        const std::vector<unsigned int> &subdivisions)
+    {
+      GeometryParameters g;
+      g.shape         = "box";
+      g.lower         = lower;
+      g.upper         = upper;
+      g.subdivisions  = subdivisions;
+      g.grading.assign(lower.size(), 1.0);
+      g.cluster_point = lower;
+      return g;
+    }
   };
 
   template <int dim>

@@ -76,7 +76,7 @@ namespace pfem_cut
     bool   lumped_capacity     = false;    ///< row-sum lumping of ∫ρc N Nᵀ
     /// Heat source of Eq. 5 with σ_y at θ_{n+1} (backward Euler, bounded by
     /// T_melt for Johnson–Cook) instead of at θ_n, the mechanics' temperature.
-    bool   source_at_end_of_step = true;
+    bool   source_at_end_of_step = false;
     unsigned int max_iterations     = 10;
     double       residual_tolerance = 1e-10;
 
