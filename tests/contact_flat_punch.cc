@@ -20,22 +20,17 @@
 #include <cmath>
 #include <cstdio>
 
+#include "test_checks.h"
+
 using namespace pfem_cut;
 
 namespace
 {
-  int          failures = 0;
+  using test_checks::check;
+  using test_checks::failures;
   const double E = 210e9, nu = 0.3, Ep = E / (1 - nu * nu);
   const double L = 2e-3, H = 1e-3, W = 1e-3;
 
-  void
-  check(bool ok, const std::string &what, double value, double reference, double tol)
-  {
-    std::printf("%-62s %s value %.8g ref %.8g (tol %.1e)\n", what.c_str(), ok ? "ok  " : "FAIL", value, reference,
-                tol);
-    if (!ok)
-      ++failures;
-  }
   void
   check_rel(const std::string &what, double value, double reference, double rel)
   {
@@ -259,6 +254,5 @@ main(int argc, char **argv)
       }
   }
 
-  std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
-  return failures ? 1 : 0;
+  return test_checks::finish();
 }

@@ -21,20 +21,14 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "test_checks.h"
+
 using namespace pfem_cut;
 
 namespace
 {
-  int failures = 0;
-
-  void
-  check(bool ok, const std::string &what, double value, double reference, double tol)
-  {
-    std::printf("%-62s %s value %.8g ref %.8g (tol %.1e)\n", what.c_str(), ok ? "ok  " : "FAIL", value, reference,
-                tol);
-    if (!ok)
-      ++failures;
-  }
+  using test_checks::check;
+  using test_checks::failures;
 
   void
   run(double mu)
@@ -130,6 +124,5 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   run(0.0);
   run(0.2);
-  std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures);
-  return failures ? 1 : 0;
+  return test_checks::finish();
 }
