@@ -284,7 +284,7 @@ namespace pfem_cut
               }
             // The last converged state (after its remesh) is valid data and
             // shows where the run got stuck; the failed iterate is not kept.
-            if (run_parameters.output_interval > 0)
+            if (run_parameters.output_interval > 0 && step % run_parameters.output_interval != 0)
               {
                 write_fields(step);
                 log("wrote the last converged state (step " + std::to_string(step) + ") for inspection");

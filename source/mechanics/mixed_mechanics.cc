@@ -806,6 +806,8 @@ namespace pfem_cut
     double worst = -1;
     for (unsigned int v = 0; v < vertex_to_dof.size(); ++v)
       {
+        if (!tria->vertex_used(v))
+          continue; // no DoFs: vertex_to_dof holds zeros there
         double r2 = 0;
         for (unsigned int d = 0; d < dim; ++d)
           r2 += residual(vertex_to_dof[v][d]) * residual(vertex_to_dof[v][d]);

@@ -528,7 +528,7 @@ namespace pfem_cut
       queue.clear();
       // Simplices reaching into the obstacle are removed whatever their
       // size and seed the flood fill. Only simplices with a vertex within
-      // one cell size of the obstacle are tested (a distance per particle).
+      // two mean edges of the obstacle are tested (a distance per particle).
       unsigned int obstacle_removed = 0;
       if (obstacle)
         {
@@ -542,8 +542,10 @@ namespace pfem_cut
                 nearest = std::min(nearest, obstacle_distance[v]);
               if (!(nearest < 2 * mean_edge[c]))
                 continue;
+              // Centroid and edge midpoints only: a particle that has
+              // penetrated is the contact's business, not the α-shape's.
               const double limit = -P.obstacle_depth_factor * cell_h[c];
-              bool         inside = nearest < limit;
+              bool         inside = false;
               Point<dim>   centroid;
               for (const unsigned int v : cells[c])
                 centroid += work.positions[v] / double(dim + 1);
