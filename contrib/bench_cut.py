@@ -377,6 +377,16 @@ def fit_power(xs, ys):
     return b, math.exp(my - b * mx)
 
 
+def relative_error(run, reference, key):
+    """|f − f_ref| / |f_ref| of a summary.json quantity; NaN if either is
+    missing, the reference is 0, or there is no reference run."""
+    v = run["summary"].get(key)
+    b = reference["summary"].get(key) if reference else None
+    if v is None or b is None or b == 0:
+        return float("nan")
+    return abs(v - b) / abs(b)
+
+
 def phase(res, *keys):
     """The first of keys found in summary.json phase_seconds (NaN if none)."""
     ps = res["summary"].get("phase_seconds", {})
@@ -516,14 +526,8 @@ def write_outputs(results, args, steps, started, finished):
         rich[key] = richardson([p[0] for p in pts], [p[1] for p in pts])
 
     def err(r, key):
-        v = r["summary"].get(key)
-        if v is None:
-            return float("nan")
         base = ref_dt if ("dt" in r["series"] and "uniform" not in r["series"] and ref_dt) else ref
-        b = base["summary"].get(key) if base else None
-        if b is None or b == 0:
-            return float("nan")
-        return abs(v - b) / abs(b)
+        return relative_error(r, base, key)
 
     def err_rich(r, key):
         if rich.get(key) is None:
@@ -805,11 +809,7 @@ def write_outputs(results, args, steps, started, finished):
         w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in dts:
             s = r["summary"]
-            e = {}
-            for key, _, _ in QUANTITIES:
-                b = ref_dt["summary"].get(key)
-                e[key] = abs(s.get(key) - b) / abs(b) if s.get(key) is not None and b else float("nan")
-            r["err_dt"] = e
+            e = r["err_dt"] = {key: relative_error(r, ref_dt, key) for key, _, _ in QUANTITIES}
             w("| %s | %.3g | %d | %.2f | %s | %.1f | %.1f | %s | %s | %s | %s | %s | %s |" % (
                 r["name"], r["dt"], r["steps_done"], (s.get("newton_iterations_total") or 0) / r["steps_done"],
                 s.get("time_step_cut_backs", "–"), r["wall"], r["cpu"],
@@ -980,11 +980,8 @@ def write_outputs(results, args, steps, started, finished):
         w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in full:
             sm = r["summary"]
-            e = {}
-            for key, _, _ in QUANTITIES:
-                b = fref["summary"].get(key) if fref else None
-                e[key] = abs(sm.get(key) - b) / abs(b) if r["ok"] and sm.get(key) is not None and b else float("nan")
-            r["err_full"] = e
+            e = r["err_full"] = {key: (relative_error(r, fref, key) if r["ok"] else float("nan"))
+                                 for key, _, _ in QUANTITIES}
             sol = phase(r, "linear solve")
             tot = sm.get("wall_seconds", r["wall"])
             w("| %s | %s | %s | %s | %s | %s | %.1f | %.1f | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
