@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace pfem_cut
 {
@@ -22,6 +24,68 @@ namespace pfem_cut
           const Tensor<1, 3> a = x[1] - x[0], b = x[2] - x[0], c = x[3] - x[0];
           return scalar_product(a, cross_product_3d(b, c)) / 6.0;
         }
+    }
+
+    /// Spreads the low 21 bits of v so that dim-1 zero bits separate them
+    /// (the interleaving step of a Morton code).
+    template <int dim>
+    std::uint64_t
+    spread_bits(std::uint64_t v)
+    {
+      std::uint64_t out = 0;
+      for (unsigned int b = 0; b < 21; ++b)
+        out |= ((v >> b) & 1u) << (dim * b);
+      return out;
+    }
+
+    /// The cell order along a Morton (Z-order) curve through the cell
+    /// centroids. Neighbouring cells then get neighbouring indices, and
+    /// deal.II numbers the DoFs in cell order, so the scatter of the local
+    /// matrices into the CSR arrays and the reads of nodal values touch
+    /// memory that is close together. The Delaunay triangulation lists its
+    /// simplices in allocation order, which is close to random: measured on
+    /// cut2d, the serial copy of the local matrices cost 8.5% of the run
+    /// before this ordering.
+    template <int dim>
+    std::vector<unsigned int>
+    morton_order(const SimplexMesh<dim> &mesh)
+    {
+      const unsigned int      nc = mesh.cells.size();
+      std::vector<Point<dim>> centroid(nc);
+      Point<dim>              lo, hi;
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          lo[d] = std::numeric_limits<double>::max();
+          hi[d] = std::numeric_limits<double>::lowest();
+        }
+      for (unsigned int c = 0; c < nc; ++c)
+        {
+          for (const unsigned int v : mesh.cells[c])
+            centroid[c] += mesh.vertices[v] / double(dim + 1);
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              lo[d] = std::min(lo[d], centroid[c][d]);
+              hi[d] = std::max(hi[d], centroid[c][d]);
+            }
+        }
+      double extent = 0;
+      for (unsigned int d = 0; d < dim; ++d)
+        extent = std::max(extent, hi[d] - lo[d]);
+      const double scale = extent > 0 ? double((1u << 21) - 1) / extent : 0.0;
+
+      std::vector<std::pair<std::uint64_t, unsigned int>> key(nc);
+      for (unsigned int c = 0; c < nc; ++c)
+        {
+          std::uint64_t k = 0;
+          for (unsigned int d = 0; d < dim; ++d)
+            k |= spread_bits<dim>(std::uint64_t((centroid[c][d] - lo[d]) * scale)) << d;
+          key[c] = {k, c};
+        }
+      std::sort(key.begin(), key.end()); // ties broken by the cell index: deterministic
+      std::vector<unsigned int> order(nc);
+      for (unsigned int c = 0; c < nc; ++c)
+        order[c] = key[c].second;
+      return order;
     }
   } // namespace
 
@@ -104,16 +168,18 @@ namespace pfem_cut
     AssertThrow(!mesh.cells.empty(), ExcMessage("build_triangulation: the mesh has no cells"));
     const double mean = std::abs(mesh.total_measure()) / mesh.cells.size();
 
-    std::vector<CellData<dim>> cells(mesh.cells.size());
-    for (unsigned int c = 0; c < mesh.cells.size(); ++c)
+    const std::vector<unsigned int> order = morton_order(mesh);
+    std::vector<CellData<dim>>      cells(mesh.cells.size());
+    for (unsigned int k = 0; k < mesh.cells.size(); ++k)
       {
+        const unsigned int c = order[k];
         const double m = mesh.cell_measure(c);
         AssertThrow(m > min_relative_measure * mean,
                     ExcMessage("build_triangulation: cell " + std::to_string(c) +
                                " has measure " + std::to_string(m) +
                                " (mean " + std::to_string(mean) +
                                "): inverted or sliver cells must not reach deal.II"));
-        cells[c].vertices.assign(mesh.cells[c].begin(), mesh.cells[c].end());
+        cells[k].vertices.assign(mesh.cells[c].begin(), mesh.cells[c].end());
       }
 
     SubCellData subcell;

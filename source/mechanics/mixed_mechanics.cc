@@ -1,4 +1,5 @@
 #include <pfem_cut/core/input_error.h>
+#include <pfem_cut/geometry/simplex_quadrature.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
 #include <deal.II/base/timer.h>
@@ -89,18 +90,7 @@ namespace pfem_cut
     // of the reference cell, gradients are constant per cell and JxW is
     // w_q·|det J_K|. Computing them directly is several times cheaper than
     // FEValues with MappingFE, which is generic in the mapping.
-    N_ref.resize(quadrature.size());
-    for (unsigned int q = 0; q < quadrature.size(); ++q)
-      {
-        const Point<dim> &xq  = quadrature.point(q);
-        double            sum = 0;
-        for (unsigned int d = 0; d < dim; ++d)
-          {
-            N_ref[q][d + 1] = xq[d];
-            sum += xq[d];
-          }
-        N_ref[q][0] = 1.0 - sum;
-      }
+    N_ref = p1_shape_table(quadrature);
   }
 
   template <int dim>
@@ -254,6 +244,8 @@ namespace pfem_cut
     std::array<double, dim + 1>                N{}, Nw_sum{};
     std::array<Tensor<1, dim>, dim + 1>        gX, gx;
     std::array<double, dim * dim * dim * dim>  c_local{};
+    std::array<std::array<double, dim + 1>, dim + 1> mass{}; ///< ∫N_a N_b dV_0
+
     StrainIncrement                            inc;
     StressResponse                             resp;
   };
@@ -327,58 +319,66 @@ namespace pfem_cut
           gX[a][d] = jacobian_inv[a - 1][d];
         gX[0] -= gX[a];
       }
-    Nw_sum.fill(0.0);
-    double cell_vol = 0;
+    // Linear simplex: ∇Δu and hence f = 1 + ∇Δu are constant on the cell.
+    Tensor<2, dim> grad_du;
+    for (unsigned int a = 0; a < nv; ++a)
+      {
+        const auto &vd = vertex_to_dof[cell->vertex_index(a)];
+        for (unsigned int d = 0; d < dim; ++d)
+          for (unsigned int e = 0; e < dim; ++e)
+            grad_du[d][e] += solution(vd[d]) * gX[a][e];
+      }
+    const Tensor<2, dim> f_d = unit_symmetric_tensor<dim>() + grad_du;
+    const double         j   = determinant(f_d);
+    if (!(j > 0))
+      {
+        std::ostringstream s;
+        s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
+          << " near x = " << cell->center();
+        copy.failure = s.str();
+        return;
+      }
+    const Tensor<2, dim> f_inv = invert(f_d);
+    for (unsigned int a = 0; a < nv; ++a)
+      gx[a] = gX[a] * f_inv; // (∇_x N)_j = (∇_X N)_k f⁻¹_kj
+    inc.f = unit_symmetric_tensor<3>();
+    for (unsigned int d = 0; d < dim; ++d)
+      for (unsigned int e = 0; e < dim; ++e)
+        inc.f[d][e] = f_d[d][e];
 
+    std::array<double, dim + 1> nodal_p, nodal_theta;
+    for (unsigned int a = 0; a < nv; ++a)
+      {
+        const unsigned int v = cell->vertex_index(a);
+        nodal_p[a]           = solution(vertex_to_dof[v][dim]);
+        nodal_theta[a]       = temperature ? (*temperature)[v] : uniform_temperature;
+      }
+    const unsigned int first_state = cell->active_cell_index() * nq;
+
+    // The constitutive update and every term that involves the stress or ln J.
     for (unsigned int q = 0; q < nq; ++q)
       {
         for (unsigned int a = 0; a < nv; ++a)
           N[a] = N_ref[q][a];
-        const double   JxW = quadrature.weight(q) * std::abs(det_jacobian);
-        Tensor<2, dim> grad_du;
-        double         p = 0, theta = 0;
+        const double JxW = quadrature.weight(q) * std::abs(det_jacobian);
+        double       p = 0, theta = 0;
         for (unsigned int a = 0; a < nv; ++a)
           {
-            const auto &vd = vertex_to_dof[cell->vertex_index(a)];
-            for (unsigned int d = 0; d < dim; ++d)
-              for (unsigned int e = 0; e < dim; ++e)
-                grad_du[d][e] += solution(vd[d]) * gX[a][e];
-            p += solution(vd[dim]) * N[a];
-            theta += N[a] * (temperature ? (*temperature)[cell->vertex_index(a)] : uniform_temperature);
+            p += nodal_p[a] * N[a];
+            theta += nodal_theta[a] * N[a];
           }
-        Tensor<2, dim> f_d = unit_symmetric_tensor<dim>() + grad_du;
-        const double   j   = determinant(f_d);
-        if (!(j > 0))
-          {
-            std::ostringstream s;
-            s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
-              << " near x = " << cell->center();
-            copy.failure = s.str();
-            return;
-          }
-        inc.f = unit_symmetric_tensor<3>();
-        for (unsigned int d = 0; d < dim; ++d)
-          for (unsigned int e = 0; e < dim; ++e)
-            inc.f[d][e] = f_d[d][e];
-        inc.temperature = theta;
-        const unsigned int k = cell->active_cell_index() * nq + q;
+        inc.temperature     = theta;
+        const unsigned int k = first_state + q;
         model.update(inc, committed[k], trial[k], resp);
 
-        const double         lnJ   = std::log(trial[k].J);
-        const double         w     = JxW / committed[k].J; // dV_0
-        const Tensor<2, dim> f_inv = invert(f_d);
-        for (unsigned int a = 0; a < nv; ++a)
-          gx[a] = gX[a] * f_inv; // (∇_x N)_j = (∇_X N)_k f⁻¹_kj
+        const double lnJ = std::log(trial[k].J);
+        const double w   = JxW / committed[k].J; // dV_0
 
         // τ = p 1 + s (Table 1 (iii)), restricted to the dim×dim block.
         Tensor<2, dim> tau;
         for (unsigned int d = 0; d < dim; ++d)
           for (unsigned int e = 0; e < dim; ++e)
             tau[d][e] = resp.tau_dev[d][e] + (d == e ? p : 0.0);
-
-        cell_vol += w;
-        for (unsigned int a = 0; a < nv; ++a)
-          Nw_sum[a] += N[a] * w;
 
         for (unsigned int i = 0; i < dpc; ++i)
           {
@@ -392,8 +392,8 @@ namespace pfem_cut
               }
             else
               {
-                cell_rhs(i) += N[a] * (lnJ - p / kappa) * w;
-                vscale[a] += N[a] * (std::abs(lnJ) + std::abs(p) / kappa) * w;
+                cell_rhs(i) += N[a] * lnJ * w;
+                vscale[a] += N[a] * std::abs(lnJ) * w;
               }
           }
 
@@ -429,34 +429,52 @@ namespace pfem_cut
                 else if (ci == dim && cj < dim)
                   kij = N[a] * gx[b][cj];
                 else
-                  kij = -N[a] * N[b] / kappa;
+                  continue; // p–p: below, with the mass rule
                 cell_matrix(i, jj) += kij * w;
               }
+          }
+      }
+
+    // Pressure mass terms −(1/κ)∫N_a N_b and the PPP projection (exact for
+    // P1×P1 with the degree-2 rule), on the reference volume dV_0.
+    auto &mass = scratch.mass;
+    for (auto &row : mass)
+      row.fill(0.0);
+    Nw_sum.fill(0.0);
+    double cell_vol = 0;
+    for (unsigned int q = 0; q < nq; ++q)
+      {
+        const auto  &Nq = N_ref[q];
+        const double w  = quadrature.weight(q) * std::abs(det_jacobian) / committed[first_state + q].J;
+        double       p  = 0;
+        for (unsigned int a = 0; a < nv; ++a)
+          p += nodal_p[a] * Nq[a];
+        cell_vol += w;
+        for (unsigned int a = 0; a < nv; ++a)
+          {
+            Nw_sum[a] += Nq[a] * w;
+            vscale[a] += Nq[a] * std::abs(p) / kappa * w;
+            for (unsigned int b = 0; b < nv; ++b)
+              mass[a][b] += Nq[a] * Nq[b] * w;
           }
       }
     copy.volume = cell_vol;
 
     // PPP (Section 2.2): −(α/μ) ∫_e (N−Ñ)(p−p̃), Ñ the element mean, via
     // ∫(N_a−Ñ_a)(p−p̃) = ∫N_a p − (∫N_a)(∫p)/|e| with P1 p = Σ p_b N_b.
-    if (alpha > 0)
-      {
-        const double scale = alpha / mu;
-        for (unsigned int i = 0; i < dpc; ++i)
-          if (comp[i] == dim)
-            for (unsigned int jj = 0; jj < dpc; ++jj)
-              if (comp[jj] == dim)
-                {
-                  double m_ab = 0;
-                  for (unsigned int q = 0; q < nq; ++q)
-                    m_ab += N_ref[q][node[i]] * N_ref[q][node[jj]] * quadrature.weight(q) * std::abs(det_jacobian) /
-                            committed[copy.cell * nq + q].J;
-                  const double s_ab = scale * (m_ab - Nw_sum[node[i]] * Nw_sum[node[jj]] / cell_vol);
-                  const double pb   = solution(copy.dofs[jj]);
-                  cell_rhs(i) -= s_ab * pb;
-                  if (with_matrix)
-                    cell_matrix(i, jj) -= s_ab;
-                }
-      }
+    const double ppp_scale = alpha / mu;
+    for (unsigned int i = 0; i < dpc; ++i)
+      if (comp[i] == dim)
+        for (unsigned int jj = 0; jj < dpc; ++jj)
+          if (comp[jj] == dim)
+            {
+              const unsigned int a = node[i], b = node[jj];
+              const double       k_ab =
+                -mass[a][b] / kappa - ppp_scale * (mass[a][b] - Nw_sum[a] * Nw_sum[b] / cell_vol);
+              cell_rhs(i) += k_ab * nodal_p[b];
+              if (with_matrix)
+                cell_matrix(i, jj) += k_ab;
+            }
   }
 
   template <int dim>

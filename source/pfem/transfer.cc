@@ -1,3 +1,4 @@
+#include <pfem_cut/geometry/simplex_quadrature.h>
 #include <pfem_cut/pfem/transfer.h>
 
 #include <deal.II/base/exceptions.h>
@@ -67,26 +68,6 @@ namespace pfem_cut
         // Sylvester's criterion: cheaper than eigenvalues and exact enough.
         const double m1 = b[0][0], m2 = b[0][0] * b[1][1] - b[0][1] * b[0][1];
         return m1 > 0 && m2 > 0 && determinant(b) > 0;
-      }
-
-      /// P1 shape values on the reference simplex: N_0 = 1 − Σx̂, N_{d+1} = x̂_d
-      /// (deal.II's vertex order of the reference triangle/tetrahedron).
-      template <int dim>
-      std::vector<std::array<double, dim + 1>>
-      shape_table(const Quadrature<dim> &quadrature)
-      {
-        std::vector<std::array<double, dim + 1>> N(quadrature.size());
-        for (unsigned int q = 0; q < quadrature.size(); ++q)
-          {
-            const Point<dim> &x = quadrature.point(q);
-            N[q][0]             = 1.0;
-            for (unsigned int d = 0; d < dim; ++d)
-              {
-                N[q][d + 1] = x[d];
-                N[q][0] -= x[d];
-              }
-          }
-        return N;
       }
 
       template <int dim>
@@ -165,7 +146,7 @@ namespace pfem_cut
     std::vector<Point<dim>>
     quadrature_points(const Triangulation<dim> &tria, const Quadrature<dim> &quadrature)
     {
-      const auto              N  = shape_table(quadrature);
+      const auto              N  = p1_shape_table(quadrature);
       const unsigned int      nq = quadrature.size();
       std::vector<Point<dim>> x(tria.n_active_cells() * nq);
       for (const auto &cell : tria.active_cell_iterators())
@@ -200,7 +181,7 @@ namespace pfem_cut
                     ExcMessage("smooth_to_vertices: the material fields must be contiguous in the cloud"));
 
       // Per-cell data computed once: vertex ids, physical Gauss points, JxW.
-      const auto N = shape_table(quadrature);
+      const auto N = p1_shape_table(quadrature);
       double     ref_measure = 0;
       for (unsigned int q = 0; q < nq; ++q)
         ref_measure += quadrature.weight(q);
@@ -312,7 +293,7 @@ namespace pfem_cut
     {
       AssertThrow(cloud.size() == tria.n_vertices() && f < cloud.n_fields(),
                   ExcMessage("interpolate_field: cloud does not match the triangulation"));
-      const auto          N  = shape_table(quadrature);
+      const auto          N  = p1_shape_table(quadrature);
       const unsigned int  nq = quadrature.size();
       std::vector<double> out(tria.n_active_cells() * nq);
       for (const auto &cell : tria.active_cell_iterators())
@@ -340,7 +321,7 @@ namespace pfem_cut
       for (unsigned int f = 1; f < nf; ++f)
         AssertThrow(cloud.find_field(material_field_names()[f]) == first + f,
                     ExcMessage("interpolate_to_quadrature: material fields missing or not contiguous"));
-      const auto         N  = shape_table(quadrature);
+      const auto         N  = p1_shape_table(quadrature);
       const unsigned int nq = quadrature.size();
       states.assign(tria.n_active_cells() * nq, MaterialState());
       double v[nf];

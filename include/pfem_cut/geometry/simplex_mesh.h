@@ -47,6 +47,10 @@ namespace pfem_cut
    * Builds `tria` from `mesh` (clear() first, as deal.II 9.4 requires for a
    * rebuild). Boundary ids go through SubCellData; faces not listed get 0.
    * Throws if a cell has (near-)zero measure: no sliver may reach MappingFE.
+   * The cells are passed to deal.II in Morton order of their centroids (not
+   * in the order of mesh.cells), so that DoFs of neighbouring cells are
+   * close in memory; nothing may rely on cell c of `mesh` being active cell
+   * c of `tria`.
    */
   template <int dim>
   void

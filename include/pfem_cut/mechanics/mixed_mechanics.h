@@ -112,7 +112,8 @@ namespace pfem_cut
 
     const ConstitutiveModel &constitutive_model() const { return model; }
 
-    /// Number of quadrature points per cell.
+    /// Number of material (quadrature) points per cell: where the
+    /// constitutive update runs and the history lives.
     unsigned int n_q_points() const { return quadrature.size(); }
     const Quadrature<dim> &get_quadrature() const { return quadrature; }
     const MappingFE<dim>  &get_mapping() const { return mapping; }
@@ -204,6 +205,9 @@ namespace pfem_cut
     Triangulation<dim>       *tria = nullptr;
     FESystem<dim>             fe;
     MappingFE<dim>            mapping;
+    /// Degree 2 (dim+1 points): exact for the P1×P1 pressure terms; the
+    /// material points where the history lives (doc/performance.md: one
+    /// centroid point per cell was measured and rejected).
     QGaussSimplex<dim>        quadrature;
     QGaussSimplex<dim - 1>    face_quadrature;
     DoFHandler<dim>           dof_handler;
