@@ -55,6 +55,48 @@ namespace
       }
     return best;
   }
+  /// |φ| against the distance to a dense outline polyline at random points
+  /// in a box of half-width `half` around `centre`, and ∇φ = n, ∇n = H by
+  /// central differences.
+  void
+  check_against_outline(const RigidTool<2> &tool, double t, const Point<2> &centre, double half, const std::string &tag)
+  {
+    const double                           r = tool.parameters().edge_radius;
+    std::mt19937                           rng(42);
+    std::uniform_real_distribution<double> u(-half, half);
+    const std::vector<Point<2>>            pl = tool.outline(t, 20000);
+    double                                 max_err = 0, max_grad_err = 0, max_h_err = 0;
+    unsigned int                           n_checked = 0;
+    for (unsigned int k = 0; k < 400; ++k)
+      {
+        const Point<2> x = centre + Tensor<1, 2>({u(rng), u(rng)});
+        const auto     d = tool.distance(x, t);
+        if (d.distance < -0.8 * r)
+          continue; // near the medial axis / arc centre: the gradient jumps there
+        max_err = std::max(max_err, std::abs(std::abs(d.distance) - distance_to_polyline(pl, x)));
+        // ∇φ and ∇n by central differences.
+        const double h = 1e-9;
+        for (unsigned int j = 0; j < 2; ++j)
+          {
+            Point<2> xp = x, xm = x;
+            xp[j] += h;
+            xm[j] -= h;
+            const auto dp = tool.distance(xp, t), dm = tool.distance(xm, t);
+            if (dp.feature != d.feature || dm.feature != d.feature)
+              continue; // straddles a feature change: H is discontinuous there
+            max_grad_err = std::max(max_grad_err, std::abs((dp.distance - dm.distance) / (2 * h) - d.normal[j]));
+            for (unsigned int i = 0; i < 2; ++i)
+              max_h_err = std::max(max_h_err, std::abs((dp.normal[i] - dm.normal[i]) / (2 * h) -
+                                                       d.normal_gradient[i][j]) * r);
+          }
+        ++n_checked;
+      }
+    std::printf("random points checked (%s): %u\n", tag.c_str(), n_checked);
+    check(max_err < 1e-12, "random points, " + tag + ": | |phi| - dist(outline) | max [m]", max_err, 0, 1e-12);
+    check(max_grad_err < 1e-6, "random points, " + tag + ": |grad phi (FD) - n| max", max_grad_err, 0, 1e-6);
+    check(max_h_err < 1e-5, "random points, " + tag + ": |grad n (FD) - H| * r max", max_h_err, 0, 1e-5);
+    check(n_checked > 250, "random points, " + tag + ": enough checked", n_checked, 250, 0);
+  }
 } // namespace
 
 int
@@ -117,45 +159,53 @@ main()
   }
 
   // --- Random points against a dense outline polyline (unsigned distance).
-  std::mt19937                           rng(42);
-  std::uniform_real_distribution<double> u(-3 * r, 3 * r);
-  const std::vector<Point<2>>            pl = tool.outline(t, 20000);
-  double                                 max_err = 0, max_grad_err = 0, max_h_err = 0;
-  unsigned int                           n_checked = 0;
-  for (unsigned int k = 0; k < 400; ++k)
+  check_against_outline(tool, t, c, 3 * r, "unbounded flank");
+
+  // --- Finite flank (L_f = 1.5 r): the back face, parallel to the rake face,
+  // and the back corner rounded with the edge radius.
+  for (const auto &[rake, clearance] : std::vector<std::pair<double, double>>{{10, 7}, {0, 0}, {-15, 5}})
     {
-      const Point<2> x = c + Tensor<1, 2>({u(rng), u(rng)});
-      const auto     d = tool.distance(x, t);
-      if (d.distance < -0.8 * r)
-        continue; // near the medial axis / arc centre: the gradient jumps there
-      max_err = std::max(max_err, std::abs(std::abs(d.distance) - distance_to_polyline(pl, x)));
-      // ∇φ and ∇n by central differences.
-      const double h = 1e-9;
-      for (unsigned int j = 0; j < 2; ++j)
+      ToolParameters p = make_parameters(rake, clearance, r);
+      p.flank_length   = 1.5 * r;
+      RigidTool<2>       tb(p);
+      const std::string  tag = " (rake " + std::to_string(int(rake)) + ", clearance " + std::to_string(int(clearance)) + ")";
+      const double       gb = rake * pi / 180, ab = clearance * pi / 180;
+      const Tensor<1, 2> nr({-std::cos(gb), std::sin(gb)}), tr({std::sin(gb), std::cos(gb)});
+      const Tensor<1, 2> nf({std::sin(ab), -std::cos(ab)}), tf({std::cos(ab), std::sin(ab)});
+      const Point<2>     cb = tb.edge_centre(t), b = cb + 1.5 * r * tf;
+      for (const double d : {3e-5, 1e-6, -2e-5})
         {
-          Point<2> xp = x, xm = x;
-          xp[j] += h;
-          xm[j] -= h;
-          const auto dp = tool.distance(xp, t), dm = tool.distance(xm, t);
-          if (dp.feature != d.feature || dm.feature != d.feature)
-            continue; // straddles a feature change: H is discontinuous there
-          max_grad_err = std::max(max_grad_err, std::abs((dp.distance - dm.distance) / (2 * h) - d.normal[j]));
-          for (unsigned int i = 0; i < 2; ++i)
-            max_h_err = std::max(max_h_err, std::abs((dp.normal[i] - dm.normal[i]) / (2 * h) -
-                                                     d.normal_gradient[i][j]) * r);
+          const std::string at = tag + " d=" + std::to_string(d);
+          const auto        df = tb.distance(cb + (r + d) * nf + 0.75 * r * tf, t);
+          check_close("finite flank: mid-flank phi = d" + at, df.distance, d, tol);
+          check(df.feature == ToolFeature::flank_face, "finite flank: mid-flank feature" + at, 0, 0, 0);
+          const auto dbf = tb.distance(b + (r + d) * (-nr) + 2 * r * tr, t);
+          check_close("finite flank: back face phi = d" + at, dbf.distance, d, tol);
+          check_close("finite flank: back face n = -n_rake" + at, (dbf.normal + nr).norm(), 0, 1e-15);
+          check(dbf.feature == ToolFeature::back_face && dbf.normal_gradient.norm() == 0,
+                "finite flank: back face feature, H = 0" + at, 0, 0, 0);
+          // The back corner: normals between the back face's and the flank's.
+          const double       th = 0.5 * (-gb + (-0.5 * pi + ab));
+          const Tensor<1, 2> e({std::cos(th), std::sin(th)});
+          const auto         dc = tb.distance(b + (r + d) * e, t);
+          check_close("finite flank: back corner phi = d" + at, dc.distance, d, tol);
+          check_close("finite flank: back corner n = radial" + at, (dc.normal - e).norm(), 0, 1e-14);
+          check(dc.feature == ToolFeature::back_edge, "finite flank: back corner feature" + at, 0, 0, 0);
         }
-      ++n_checked;
+      // Beyond the flank's end, below the flank line: the unbounded tool
+      // would reach this point; the blade's corner is farther away.
+      const Point<2> x_behind = b + 2.5 * r * tf + 0.5 * r * (-nf);
+      check(tb.signed_distance(x_behind, t) > 0 && tool.signed_distance(x_behind, t) != tb.signed_distance(x_behind, t),
+            "finite flank: outside behind the back face" + tag, tb.signed_distance(x_behind, t), 0, 0);
+      check_against_outline(tb, t, cb + 0.75 * r * tf, 4 * r, "finite flank" + tag);
     }
-  std::printf("random points checked: %u\n", n_checked);
-  check(max_err < 1e-12, "random points: | |phi| - dist(outline) | max [m]", max_err, 0, 1e-12);
-  check(max_grad_err < 1e-6, "random points: |grad phi (FD) - n| max", max_grad_err, 0, 1e-6);
-  check(max_h_err < 1e-5, "random points: |grad n (FD) - H| * r max", max_h_err, 0, 1e-5);
-  check(n_checked > 250, "random points: enough checked", n_checked, 250, 0);
 
   // --- 3D: the same profile extruded along z.
   {
-    RigidTool<3> tool3(make_parameters(10, 7, r));
-    double       err = 0;
+    RigidTool<3>                           tool3(make_parameters(10, 7, r));
+    std::mt19937                           rng(7);
+    std::uniform_real_distribution<double> u(-3 * r, 3 * r);
+    double                                 err = 0;
     for (unsigned int k = 0; k < 50; ++k)
       {
         const Point<2> x2 = c + Tensor<1, 2>({u(rng), u(rng)});

@@ -91,6 +91,7 @@ main(int argc, char **argv)
                "Tool/Clearance angle");
   expect_error("penalty 0", {"Contact/Penalty=0"}, "Contact/Penalty");
   expect_error("penalty < 0", {"Contact/Penalty=-1e16"}, "Contact/Penalty");
+  expect_error("flank length < 0", {"Tool/Flank length=-1e-4"}, "Tool/Flank length");
   expect_error("cutting depth 1.9 mm > block height 1.8 mm", {"Tool/Tip position=4.11e-3, -0.1e-3"},
                "Tool/Tip position");
   expect_error("cutting depth = block height", {"Tool/Tip position=4.11e-3, 0"}, "Tool/Tip position");

@@ -46,6 +46,12 @@ namespace pfem_cut
     prm.declare_entry("Edge radius", "0.4e-3", Patterns::Double(),
                       "Radius [m] > 0 of the circular cutting edge joining rake and flank faces "
                       "tangentially.");
+    prm.declare_entry("Flank length", "0", Patterns::Double(),
+                      "Length L_f [m] >= 0 of the straight flank face, from the end of the edge arc; 0 = "
+                      "unbounded. A finite L_f closes the tool with a back face parallel to the rake face; "
+                      "the corner between flank and back face is rounded with the edge radius. With a 0° "
+                      "clearance an unbounded flank rubs the whole elastically recovering machined "
+                      "surface, and the feed force grows with the travel (doc/cutting.md).");
     prm.declare_entry("Tip position", "4.11e-3, 1.2e-3", Patterns::List(Patterns::Double(), 2, 3),
                       "Initial position [m] (x, y) of the tip = the lowest point of the tool (the point "
                       "of the edge arc with normal -y). Cutting depth = workpiece top - tip y. For rake "
@@ -56,7 +62,8 @@ namespace pfem_cut
                       "cutting direction is its direction.");
     prm.declare_entry("Outline length", "1.5e-3", Patterns::Double(),
                       "Length [m] of each straight face drawn in tool-*.vtu, from the end of the arc "
-                      "(output only; for contact both faces are unbounded).");
+                      "(output only; for contact the rake face is unbounded, and so is the flank "
+                      "face unless Flank length is set).");
     prm.leave_subsection();
   }
 
@@ -67,6 +74,7 @@ namespace pfem_cut
     rake_angle      = prm.get_double("Rake angle") * pi / 180.0;
     clearance_angle = prm.get_double("Clearance angle") * pi / 180.0;
     edge_radius     = prm.get_double("Edge radius");
+    flank_length    = prm.get_double("Flank length");
     outline_length  = prm.get_double("Outline length");
     const std::vector<double> p = read_list(prm, "Tip position");
     const std::vector<double> u = read_list(prm, "Velocity");
@@ -100,6 +108,8 @@ namespace pfem_cut
                     " degrees leaves a wedge angle 90 - rake - clearance = " + to_string(deg(wedge)) +
                     " degrees <= 0: the rake and flank faces would cross and the tool would "
                     "self-intersect");
+    require_input(std::isfinite(flank_length) && flank_length >= 0, "Tool/Flank length",
+                  "must be >= 0 (got " + to_string(flank_length) + " m); 0 means an unbounded flank face");
     require_input(std::isfinite(tip_position[0]) && std::isfinite(tip_position[1]), "Tool/Tip position",
                   "must be finite");
     require_input(std::isfinite(velocity[0]) && std::isfinite(velocity[1]), "Tool/Velocity", "must be finite");
@@ -171,42 +181,61 @@ namespace pfem_cut
     const Point<dim>  c = edge_centre(t);
     const Tensor<1, 2> q({x[0] - c[0], x[1] - c[1]});
     const double       dr = n_rake * q, df = n_flank * q;
+    // Finite flank: the back line, parallel to the rake face at the distance
+    // W = L_f·sin β behind it (through b = c + L_f t_flank), outward −n_rake.
+    const double       L  = prm.flank_length;
+    const bool         bounded = L > 0;
+    const double       db = bounded ? -dr - L * std::sin(wedge_angle()) : -1.0;
     Tensor<1, 2>       n;
     double             d_wedge;
-    if (dr <= 0 && df <= 0)
+    if (dr <= 0 && df <= 0 && db <= 0)
       {
-        // Inside the sharp wedge (penetration beyond the edge radius): the
+        // Inside the sharp core (penetration beyond the edge radius): the
         // distance of a convex set's interior point is the nearest face line.
-        if (dr >= df)
-          d_wedge = dr, n = n_rake, r.feature = ToolFeature::rake_face;
-        else
+        d_wedge = dr, n = n_rake, r.feature = ToolFeature::rake_face;
+        if (df > d_wedge)
           d_wedge = df, n = n_flank, r.feature = ToolFeature::flank_face;
+        if (bounded && db > d_wedge)
+          d_wedge = db, n = -n_rake, r.feature = ToolFeature::back_face;
       }
     else
       {
-        // Outside the sharp wedge: its boundary is the union of two rays from
-        // c, so the distance is the smaller distance to either ray; a ray's
-        // distance is the face line's where the projection is on the ray,
-        // else the vertex's (where the rounded tool has its arc).
+        // Outside the sharp core: its boundary is the rake ray from c, the
+        // flank ray (or segment c–b) and, when bounded, the back ray from b.
+        // A ray's or segment's distance is its line's where the projection
+        // falls on it, else its end vertex's (where the rounded tool has an
+        // arc).
         const double sr = t_rake * q, sf = t_flank * q;
         const double qn = q.norm();
+        Tensor<1, 2> vertex_offset = q; // from the nearest vertex
         d_wedge   = qn;
         r.feature = ToolFeature::cutting_edge;
         if (sr > 0 && std::abs(dr) < d_wedge)
           d_wedge = std::abs(dr), r.feature = ToolFeature::rake_face;
-        if (sf > 0 && std::abs(df) < d_wedge)
+        if (sf > 0 && (!bounded || sf < L) && std::abs(df) < d_wedge)
           d_wedge = std::abs(df), r.feature = ToolFeature::flank_face;
+        if (bounded)
+          {
+            const Tensor<1, 2> qb  = q - L * t_flank;
+            const double       qbn = qb.norm();
+            if (qbn < d_wedge)
+              d_wedge = qbn, r.feature = ToolFeature::back_edge, vertex_offset = qb;
+            if (t_rake * qb > 0 && std::abs(db) < d_wedge)
+              d_wedge = std::abs(db), r.feature = ToolFeature::back_face;
+          }
         if (r.feature == ToolFeature::rake_face)
           n = n_rake;
         else if (r.feature == ToolFeature::flank_face)
           n = n_flank;
+        else if (r.feature == ToolFeature::back_face)
+          n = -n_rake;
         else
           {
-            n = q / qn;
+            n = vertex_offset / d_wedge;
             // ∂(q/|q|)/∂x = (1 − n⊗n)/|q|: the arc's curvature term.
             for (unsigned int i = 0; i < 2; ++i)
               for (unsigned int j = 0; j < 2; ++j)
-                r.normal_gradient[i][j] = ((i == j ? 1.0 : 0.0) - n[i] * n[j]) / qn;
+                r.normal_gradient[i][j] = ((i == j ? 1.0 : 0.0) - n[i] * n[j]) / d_wedge;
           }
       }
     // Minkowski sum with the disk of the edge radius: exact for convex sets.
@@ -293,9 +322,24 @@ namespace pfem_cut
     const Point<2>   c(c3[0], c3[1]);
     const double     rad = prm.edge_radius, len = prm.outline_length;
     std::vector<Point<2>> pts;
-    pts.reserve(n_arc + 3);
-    pts.push_back(c + rad * n_flank + len * t_flank);
+    pts.reserve(2 * n_arc + 5);
     n_arc = std::max(1u, n_arc);
+    const double L = prm.flank_length;
+    if (L > 0)
+      {
+        // Back face (normal −n_rake, angle −γ) down to the back corner, whose
+        // normals sweep clockwise to the flank's.
+        const Point<2> b = c + L * t_flank;
+        pts.push_back(b - rad * n_rake + len * t_rake);
+        const double th_back = -prm.rake_angle;
+        for (unsigned int k = 0; k <= n_arc; ++k)
+          {
+            const double th = th_back + (theta_flank - th_back) * k / n_arc;
+            pts.push_back(b + rad * Tensor<1, 2>({std::cos(th), std::sin(th)}));
+          }
+      }
+    else
+      pts.push_back(c + rad * n_flank + len * t_flank);
     for (unsigned int k = 0; k <= n_arc; ++k)
       {
         const double th = theta_flank + (theta_rake - theta_flank) * k / n_arc;

@@ -1,5 +1,6 @@
 #include <pfem_cut/core/input_error.h>
 #include <pfem_cut/geometry/simplex_quadrature.h>
+#include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
 #include <deal.II/base/timer.h>
@@ -16,7 +17,6 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <Epetra_CrsMatrix.h>
-#include <suitesparse/umfpack.h>
 #include <Epetra_Vector.h>
 
 #include <algorithm>
@@ -105,19 +105,7 @@ namespace pfem_cut
   }
 
   template <int dim>
-  MixedMechanics<dim>::~MixedMechanics()
-  {
-    release_factorization();
-  }
-
-  template <int dim>
-  void
-  MixedMechanics<dim>::release_factorization()
-  {
-    if (umfpack_symbolic)
-      umfpack_di_free_symbolic(&umfpack_symbolic);
-    umfpack_symbolic = nullptr;
-  }
+  MixedMechanics<dim>::~MixedMechanics() = default;
 
   template <int dim>
   void
@@ -163,7 +151,7 @@ namespace pfem_cut
       volume += cell->measure();
     length_scale = std::pow(volume / t.n_active_cells(), 1.0 / dim);
 
-    release_factorization();
+    umfpack.reset();
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
     matrix.clear();
@@ -664,36 +652,9 @@ namespace pfem_cut
 
     if (parameters.linear_solver == "umfpack")
       {
-        // UMFPACK on the Trilinos matrix's own CSR arrays, no copy: CSR of
-        // A is CSC of Aᵀ, so solve with UMFPACK_At. The symbolic
-        // factorization depends only on the sparsity pattern and is reused
-        // until the mesh changes (setup()).
-        if (!A.StorageOptimized())
-          A.OptimizeStorage();
-        int    *row_ptr = nullptr, *cols = nullptr;
-        double *values = nullptr;
-        A.ExtractCrsDataPointers(row_ptr, cols, values);
-        const int n = A.NumMyRows();
-        // No iterative refinement: Newton corrects what a refinement step
-        // would, and the D^{-1/2} scaling keeps the system well conditioned.
-        // The cut2d forces agree to 10 digits with and without it, and the
-        // solves are 15% cheaper (doc/performance.md).
-        double control[UMFPACK_CONTROL];
-        umfpack_di_defaults(control);
-        control[UMFPACK_IRSTEP] = 0;
-        if (!umfpack_symbolic)
-          {
-            const int status = umfpack_di_symbolic(n, n, row_ptr, cols, values, &umfpack_symbolic, control, nullptr);
-            AssertThrow(status == UMFPACK_OK, ExcMessage("UMFPACK symbolic factorization failed: " + std::to_string(status)));
-          }
-        void     *numeric = nullptr;
-        const int status  = umfpack_di_numeric(row_ptr, cols, values, umfpack_symbolic, &numeric, control, nullptr);
-        AssertThrow(status == UMFPACK_OK || status == UMFPACK_WARNING_singular_matrix,
-                    ExcMessage("UMFPACK numeric factorization failed: " + std::to_string(status)));
-        Epetra_Vector &bv_ = *b.trilinos_vector()(0);
-        Epetra_Vector &xv_ = *x.trilinos_vector()(0);
-        umfpack_di_solve(UMFPACK_At, row_ptr, cols, values, &xv_[0], &bv_[0], numeric, control, nullptr);
-        umfpack_di_free_numeric(&numeric);
+        Epetra_Vector &b_vector = *b.trilinos_vector()(0);
+        Epetra_Vector &x_vector = *x.trilinos_vector()(0);
+        umfpack.solve(A, &b_vector[0], &x_vector[0], "mechanics");
       }
     else if (parameters.linear_solver == "direct")
       {

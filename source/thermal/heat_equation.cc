@@ -1,4 +1,5 @@
 #include <pfem_cut/core/input_error.h>
+#include <pfem_cut/geometry/simplex_quadrature.h>
 #include <pfem_cut/thermal/heat_equation.h>
 
 #include <deal.II/base/timer.h>
@@ -9,6 +10,9 @@
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/lac/trilinos_vector.h>
+
+#include <Epetra_CrsMatrix.h>
+#include <Epetra_Vector.h>
 
 #include <cmath>
 #include <sstream>
@@ -88,6 +92,7 @@ namespace pfem_cut
       }
     constraints.close();
 
+    umfpack.reset();
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, /*keep_constrained_dofs=*/false);
     matrix.clear();
@@ -105,7 +110,9 @@ namespace pfem_cut
   {
     const unsigned int nq  = quadrature.size();
     const unsigned int dpc = fe.n_dofs_per_cell();
-    FEValues<dim>      fe_values(mapping, fe, quadrature, update_values | update_gradients | update_JxW_values);
+    // Affine P1 simplices: shape values are those of the reference cell,
+    // gradients constant per cell (as in MixedMechanics); no FEValues.
+    const auto N_ref = p1_shape_table(quadrature);
 
     // Everything the loops touch is allocated here, once per assembly.
     FullMatrix<double>                   cell_matrix(dpc, dpc);
@@ -124,8 +131,22 @@ namespace pfem_cut
 
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        fe_values.reinit(cell);
         cell->get_dof_indices(dofs);
+        Tensor<2, dim>   cell_jacobian;
+        const Point<dim> x0 = cell->vertex(0);
+        for (unsigned int d = 0; d < dim; ++d)
+          for (unsigned int e = 0; e < dim; ++e)
+            cell_jacobian[d][e] = cell->vertex(e + 1)[d] - x0[d];
+        const double         abs_det      = std::abs(determinant(cell_jacobian));
+        const Tensor<2, dim> jacobian_inv = invert(cell_jacobian);
+        // P1: DoF i is vertex i. ∇N_0 = −Σ rows of J⁻¹, ∇N_a = row a−1.
+        G[0] = Tensor<1, dim>();
+        for (unsigned int i = 1; i < dpc; ++i)
+          {
+            for (unsigned int d = 0; d < dim; ++d)
+              G[i][d] = jacobian_inv[i - 1][d];
+            G[0] -= G[i];
+          }
         for (unsigned int i = 0; i < dpc; ++i)
           {
             th[i]     = theta(dofs[i]);
@@ -143,15 +164,14 @@ namespace pfem_cut
             Tensor<1, dim> grad_t;
             for (unsigned int i = 0; i < dpc; ++i)
               {
-                N[i] = fe_values.shape_value(i, q);
-                G[i] = fe_values.shape_grad(i, q);
+                N[i] = N_ref[q][i];
                 t += N[i] * th[i];
                 t_old += N[i] * th_old[i];
                 grad_t += G[i] * th[i];
               }
             // dV on the current mesh x_{n+1}; capacity and source per unit
             // reference volume dV/J if J is given (ρ = ρ0/J).
-            const double w  = fe_values.JxW(q);
+            const double w  = quadrature.weight(q) * abs_det;
             const double w0 = jacobian ? w / (*jacobian)[c0 + q] : w;
             // A temperature-dependent source is evaluated at θ_q, or, with
             // the lumped capacity, at each row's own nodal θ_i (nodal
@@ -285,11 +305,12 @@ namespace pfem_cut
     TrilinosWrappers::MPI::Vector x(all, MPI_COMM_SELF), b(all, MPI_COMM_SELF);
     b = residual;
     b *= -1.0;
-    // MUMPS through Amesos: the matrix is SPD for constant data but not for
-    // θ-dependent k (the dk term); a direct solve covers both.
-    SolverControl                  control(1, 0);
-    TrilinosWrappers::SolverDirect solver(control, TrilinosWrappers::SolverDirect::AdditionalData(false, "Amesos_Mumps"));
-    solver.solve(matrix, x, b);
+    // A direct solve: the matrix is SPD for constant data but not for
+    // θ-dependent k (the dk term). UMFPACK on the CSR arrays, symbolic
+    // factorization kept per mesh (it was Amesos_Mumps, whose setup cost
+    // dominated these small solves).
+    umfpack.solve(const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix()), &(*b.trilinos_vector()(0))[0],
+                  &(*x.trilinos_vector()(0))[0], "heat equation");
     delta = x;
     constraints.distribute(delta);
   }

@@ -33,6 +33,12 @@ namespace pfem_cut
    *    arc whose outward normal is −y. It sets the cutting depth
    *    (depth = workpiece top − tip y). For γ ≥ 0 the front of the tool is
    *    at x = tip x − edge radius (the point of the arc with normal −x).
+   *  - Flank length L_f: length of the straight flank face from the end of
+   *    the edge arc. 0 = unbounded (a half-infinite wedge). A finite L_f makes
+   *    the tool a blade: a back face parallel to the rake face closes it, and
+   *    the corner between flank and back face is rounded with the edge radius
+   *    (the tool is then the Minkowski sum of a strip of width
+   *    L_f·sin β above the flank line with the edge disk).
    *  - The tool translates with a constant velocity: tip(t) = tip(0) + v t.
    * Angles are read in degrees and stored in radians; lengths in m.
    */
@@ -41,6 +47,7 @@ namespace pfem_cut
     double              rake_angle      = 0.0; ///< γ [rad]
     double              clearance_angle = 0.0; ///< α [rad]
     double              edge_radius     = 0.4e-3;
+    double              flank_length    = 0.0; ///< L_f [m]; 0 = unbounded
     Point<2>            tip_position    = Point<2>(4.11e-3, 1.2e-3);
     Tensor<1, 2>        velocity; ///< [m/s]; default (−3.3333, 0), the paper's 3333.3 mm/s
     /// Length of each face drawn in the output, from the end of the arc.
@@ -60,7 +67,9 @@ namespace pfem_cut
   {
     rake_face,
     cutting_edge,
-    flank_face
+    flank_face,
+    back_edge, ///< the rounded corner between flank and back face (finite L_f)
+    back_face  ///< parallel to the rake face, behind it (finite L_f)
   };
 
   /**
@@ -84,7 +93,9 @@ namespace pfem_cut
    * circular arc. The rounded wedge is the Minkowski sum of a sharp wedge
    * (vertex at the arc centre c) with a disk of the edge radius r, so
    * φ = d_W(x) − r with d_W the exact signed distance to the sharp convex
-   * wedge: exact everywhere, not only near the surface.
+   * wedge: exact everywhere, not only near the surface. With a finite flank
+   * length the sharp core is the wedge cut by the back line (still convex),
+   * and the same construction holds.
    */
   template <int dim>
   class RigidTool
@@ -132,7 +143,9 @@ namespace pfem_cut
     void check_clear_of(const std::vector<Point<dim>> &particles, double min_gap = 0.0) const;
 
     /// The in-plane outline at time t as a polyline: flank face end → flank
-    /// face → edge arc (n_arc segments) → rake face → rake face end.
+    /// face → edge arc (n_arc segments) → rake face → rake face end; with a
+    /// finite flank it starts at the back face's top and runs down it and
+    /// round the back corner (n_arc segments) to the flank face.
     std::vector<Point<2>> outline(double t, unsigned int n_arc = 32) const;
 
     /**

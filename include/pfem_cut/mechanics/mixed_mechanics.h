@@ -11,6 +11,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <pfem_cut/constitutive/constitutive_model.h>
+#include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
 
 #include <array>
@@ -195,9 +196,8 @@ namespace pfem_cut
     /// Index of entry (row, col) in the CSR arrays (binary search in the row).
     static unsigned int csr_position(const int *row_ptr, const int *cols, unsigned int row, unsigned int col);
     void   solve_linear(dealii::Vector<double> &du);
-    void   release_factorization();
-    /// UMFPACK symbolic factorization of the current sparsity pattern.
-    void  *umfpack_symbolic = nullptr;
+    /// 'umfpack': the direct solver, its symbolic factorization kept per mesh.
+    UmfpackCsr umfpack;
 
     const ConstitutiveModel &model;
     const SolverParameters  &parameters;
