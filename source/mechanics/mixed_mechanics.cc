@@ -266,7 +266,6 @@ namespace pfem_cut
     auto &Nw_sum = scratch.Nw_sum;
     auto &gX     = scratch.gX;
     auto &gx     = scratch.gx;
-    auto &c_local = scratch.c_local;
     auto &inc    = scratch.inc;
     auto &resp   = scratch.resp;
     inc.dt       = dt;
@@ -343,7 +342,20 @@ namespace pfem_cut
       }
     const unsigned int first_state = cell->active_cell_index() * nq;
 
-    // The constitutive update and every term that involves the stress or ln J.
+    // Quadrature: the constitutive update at each point. ∇N and f are
+    // constant on the cell, so the displacement rows and the u–u and u–p
+    // blocks need only the weighted sums Σ_q w_q c_q, Σ_q w_q τ_q and
+    // Σ_q w_q N_b(q) (w_q = dV_0): the local matrix is formed once per cell,
+    // not once per point. The p–p terms need ∫N_a N_b dV_0.
+    auto &c_sum = scratch.c_local;
+    auto &mass  = scratch.mass;
+    c_sum.fill(0.0);
+    for (auto &row : mass)
+      row.fill(0.0);
+    Nw_sum.fill(0.0);
+    std::array<double, dim + 1> NJxW_sum{}; // ∫N_a dV_n, for the body force
+    Tensor<2, dim>              tau_sum;
+    double                      cell_vol = 0;
     for (unsigned int q = 0; q < nq; ++q)
       {
         for (unsigned int a = 0; a < nv; ++a)
@@ -363,90 +375,75 @@ namespace pfem_cut
         const double w   = JxW / committed[k].J; // dV_0
 
         // τ = p 1 + s (Table 1 (iii)), restricted to the dim×dim block.
-        Tensor<2, dim> tau;
         for (unsigned int d = 0; d < dim; ++d)
           for (unsigned int e = 0; e < dim; ++e)
-            tau[d][e] = resp.tau_dev[d][e] + (d == e ? p : 0.0);
-
-        for (unsigned int i = 0; i < dpc; ++i)
+            tau_sum[d][e] += w * (resp.tau_dev[d][e] + (d == e ? p : 0.0));
+        cell_vol += w;
+        for (unsigned int a = 0; a < nv; ++a)
           {
-            const unsigned int ci = comp[i], a = node[i];
-            if (ci < dim)
-              {
-                double r = 0;
-                for (unsigned int e = 0; e < dim; ++e)
-                  r += tau[ci][e] * gx[a][e];
-                cell_rhs(i) += r * w - N[a] * body_force[ci] * JxW * j;
-              }
-            else
-              {
-                cell_rhs(i) += N[a] * lnJ * w;
-                vscale[a] += N[a] * std::abs(lnJ) * w;
-              }
+            Nw_sum[a] += N[a] * w;
+            NJxW_sum[a] += N[a] * JxW;
+            // Pressure rows: ∫N_a (ln J − p/κ) dV_0; the p/κ part with the
+            // mass matrix below.
+            vscale[a] += N[a] * (std::abs(lnJ) + std::abs(p) / kappa) * w;
+            for (unsigned int b = 0; b < nv; ++b)
+              mass[a][b] += N[a] * N[b] * w;
           }
+        for (unsigned int i = 0; i < dpc; ++i)
+          if (comp[i] == dim)
+            cell_rhs(i) += N[node[i]] * lnJ * w;
 
         if (!with_matrix)
           continue;
-        // c = c_dev − 2p𝕀 on the dim×dim block, unrolled once per point.
+        // c = c_dev − 2p𝕀 on the dim×dim block.
         for (unsigned int a1 = 0; a1 < dim; ++a1)
           for (unsigned int b1 = 0; b1 < dim; ++b1)
             for (unsigned int a2 = 0; a2 < dim; ++a2)
               for (unsigned int b2 = 0; b2 < dim; ++b2)
-                c_local[((a1 * dim + b1) * dim + a2) * dim + b2] =
-                  resp.c_dev[a1][b1][a2][b2] -
-                  p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0));
-        for (unsigned int i = 0; i < dpc; ++i)
-          {
-            const unsigned int ci = comp[i], a = node[i];
-            for (unsigned int jj = 0; jj < dpc; ++jj)
-              {
-                const unsigned int cj = comp[jj], b = node[jj];
-                double             kij = 0;
-                if (ci < dim && cj < dim)
-                  {
-                    // Material part: ∇N_a c ∇N_b with c = c_dev − 2p𝕀.
-                    for (unsigned int l = 0; l < dim; ++l)
-                      for (unsigned int n = 0; n < dim; ++n)
-                        kij += gx[a][l] * c_local[((ci * dim + l) * dim + cj) * dim + n] * gx[b][n];
-                    // Geometric part δ_ij ∇N_a·τ·∇N_b.
-                    if (ci == cj)
-                      kij += gx[a] * (tau * gx[b]);
-                  }
-                else if (ci < dim && cj == dim)
-                  kij = gx[a][ci] * N[b];
-                else if (ci == dim && cj < dim)
-                  kij = N[a] * gx[b][cj];
-                else
-                  continue; // p–p: below, with the mass rule
-                cell_matrix(i, jj) += kij * w;
-              }
-          }
-      }
-
-    // Pressure mass terms −(1/κ)∫N_a N_b and the PPP projection (exact for
-    // P1×P1 with the degree-2 rule), on the reference volume dV_0.
-    auto &mass = scratch.mass;
-    for (auto &row : mass)
-      row.fill(0.0);
-    Nw_sum.fill(0.0);
-    double cell_vol = 0;
-    for (unsigned int q = 0; q < nq; ++q)
-      {
-        const auto  &Nq = N_ref[q];
-        const double w  = quadrature.weight(q) * std::abs(det_jacobian) / committed[first_state + q].J;
-        double       p  = 0;
-        for (unsigned int a = 0; a < nv; ++a)
-          p += nodal_p[a] * Nq[a];
-        cell_vol += w;
-        for (unsigned int a = 0; a < nv; ++a)
-          {
-            Nw_sum[a] += Nq[a] * w;
-            vscale[a] += Nq[a] * std::abs(p) / kappa * w;
-            for (unsigned int b = 0; b < nv; ++b)
-              mass[a][b] += Nq[a] * Nq[b] * w;
-          }
+                c_sum[((a1 * dim + b1) * dim + a2) * dim + b2] +=
+                  w * (resp.c_dev[a1][b1][a2][b2] -
+                       p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0)));
       }
     copy.volume = cell_vol;
+
+    // Displacement rows: ∫τ:∇N_a dV_0 − ∫N_a b dv.
+    for (unsigned int i = 0; i < dpc; ++i)
+      if (const unsigned int ci = comp[i]; ci < dim)
+        {
+          const unsigned int a = node[i];
+          double             r = 0;
+          for (unsigned int e = 0; e < dim; ++e)
+            r += tau_sum[ci][e] * gx[a][e];
+          cell_rhs(i) += r - body_force[ci] * NJxW_sum[a] * j;
+        }
+
+    if (with_matrix)
+      for (unsigned int i = 0; i < dpc; ++i)
+        {
+          const unsigned int ci = comp[i], a = node[i];
+          for (unsigned int jj = 0; jj < dpc; ++jj)
+            {
+              const unsigned int cj = comp[jj], b = node[jj];
+              double             kij = 0;
+              if (ci < dim && cj < dim)
+                {
+                  // Material part ∇N_a c ∇N_b, c = c_dev − 2p𝕀; geometric
+                  // part δ_ij ∇N_a·τ·∇N_b.
+                  for (unsigned int l = 0; l < dim; ++l)
+                    for (unsigned int n = 0; n < dim; ++n)
+                      kij += gx[a][l] * c_sum[((ci * dim + l) * dim + cj) * dim + n] * gx[b][n];
+                  if (ci == cj)
+                    kij += gx[a] * (tau_sum * gx[b]);
+                }
+              else if (ci < dim && cj == dim)
+                kij = gx[a][ci] * Nw_sum[b];
+              else if (ci == dim && cj < dim)
+                kij = Nw_sum[a] * gx[b][cj];
+              else
+                continue; // p–p: below
+              cell_matrix(i, jj) = kij;
+            }
+        }
 
     // PPP (Section 2.2): −(α/μ) ∫_e (N−Ñ)(p−p̃), Ñ the element mean, via
     // ∫(N_a−Ñ_a)(p−p̃) = ∫N_a p − (∫N_a)(∫p)/|e| with P1 p = Σ p_b N_b.
