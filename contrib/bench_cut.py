@@ -52,6 +52,7 @@ BLOCK_X = 3.7  # mm
 BLOCK_Y = 1.8  # mm
 TRAVEL_MM = 2.22  # 500 × 1.33e-6 s × 3.3333 m/s
 DT_NOMINAL = 1.33e-6
+TOOL_SPEED = 3.3333  # m/s
 STEPS_NOMINAL = 500
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -271,7 +272,8 @@ def run_one(binary, prm, run, outdir, reuse, threads=None):
                     cpu_children_delta=(ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime),
                     maxrss_children_kb=ru1.ru_maxrss, load_before=la0, load_after=la1,
                     env={k: os.environ.get(k) for k in THREAD_ENV}, threads=threads,
-                    step_times=step_times if run.get("timestamps") else None, header_time=header_time)
+                    step_times=step_times if run.get("timestamps") else None, header_time=header_time,
+                    git=git_info(binary, None))
         with open(meta_path, "w") as f:
             json.dump(meta, f, indent=1)
         print("  %-22s rc=%d wall %.1f s cpu %.1f s rss %.0f MB load %.1f" %
@@ -287,6 +289,8 @@ def run_one(binary, prm, run, outdir, reuse, threads=None):
     res["forces"] = read_forces(os.path.join(d, "forces.csv"))
     s = res["summary"]
     res["ok"] = meta["returncode"] == 0 and s.get("status") == "completed"
+    res["partial"] = (not res["ok"] and "scaling" not in run["series"] and
+                      travel_m(res) >= PARTIAL_FRACTION * run["steps"] * run["dt"] * TOOL_SPEED)
     res["status"] = s.get("status", "no summary (rc=%d)" % meta["returncode"])
     fr = res["forces"]
     res["mean_nodes"] = sum(r["n_nodes"] for r in fr) / len(fr) if fr else s.get("n_nodes", float("nan"))
@@ -377,11 +381,43 @@ def fit_power(xs, ys):
     return b, math.exp(my - b * mx)
 
 
+PARTIAL_FRACTION = 0.75  # a failed run that got this far along its travel still measures errors
+FORCE_COLUMN = {"steady_cutting_force_mean": "cutting_force", "steady_feed_force_mean": "feed_force",
+                "max_temperature": "max_temperature"}
+
+
+def travel_m(run):
+    """Tool travel [m] of the last accepted step (forces.csv)."""
+    return run["forces"][-1]["tool_displacement"] if run["forces"] else 0.0
+
+
+def window_value(run, key, length):
+    """A steady quantity of the run restricted to the first `length` metres of
+    travel: the mean force over its last third, or the maximum temperature
+    up to there (forces.csv)."""
+    rows = [x for x in run["forces"] if x["tool_displacement"] <= length * (1 + 1e-12)]
+    col = FORCE_COLUMN[key]
+    if not rows or col not in rows[0]:
+        return float("nan")
+    if key == "max_temperature":
+        return max(x[col] for x in rows)
+    sel = [x[col] for x in rows if x["tool_displacement"] >= 2.0 / 3.0 * length]
+    return sum(sel) / len(sel) if sel else float("nan")
+
+
 def relative_error(run, reference, key):
     """|f − f_ref| / |f_ref| of a summary.json quantity; NaN if either is
     missing, the reference is 0, or there is no reference run."""
     v = run["summary"].get(key)
     b = reference["summary"].get(key) if reference else None
+    if reference is not None and (not run["ok"] or not reference["ok"]):
+        # A run that failed late (run["partial"]) on either side: both over
+        # the travel that both completed, from forces.csv.
+        length = min(travel_m(run), travel_m(reference))
+        v, b = window_value(run, key, length), window_value(reference, key, length)
+        if not (math.isfinite(v) and math.isfinite(b)) or b == 0:
+            return float("nan")
+        return abs(v - b) / abs(b)
     if v is None or b is None or b == 0:
         return float("nan")
     return abs(v - b) / abs(b)
@@ -517,8 +553,10 @@ def write_outputs(results, args, steps, started, finished):
     dts = sorted([r for r in ok if "dt" in r["series"]], key=lambda r: -r["dt"])
 
     # Reference: the finest uniform run at nominal Δt (spatial), the
-    # smallest Δt of the Δt series (temporal).
-    ref = min(uni, key=lambda r: r["h"]) if uni else None
+    # smallest Δt of the Δt series (temporal). A finest run that failed late
+    # (≥ PARTIAL_FRACTION of the travel) still serves, over the common travel.
+    uni_pool = uni + [r for r in results if r.get("partial") and "uniform" in r["series"]]
+    ref = min(uni_pool, key=lambda r: r["h"]) if uni_pool else None
     ref_dt = min(dts, key=lambda r: r["dt"]) if dts else None
     rich = {}
     for key, _, _ in QUANTITIES:
@@ -537,7 +575,7 @@ def write_outputs(results, args, steps, started, finished):
         return abs(v - f0) / abs(f0) if v is not None and f0 != 0 else float("nan")
 
     for r in results:
-        use = r["ok"] and "scaling" not in r["series"]  # a few steps of transient: no error measure
+        use = (r["ok"] or r.get("partial")) and "scaling" not in r["series"]  # scaling: a few steps of transient
         r["err"] = {k: (err(r, k) if use else float("nan")) for k, _, _ in QUANTITIES}
         r["err_rich"] = {k: (err_rich(r, k) if use else float("nan")) for k, _, _ in QUANTITIES}
 
@@ -687,7 +725,14 @@ def write_outputs(results, args, steps, started, finished):
 
     # ---- markdown
     mi = machine_info()
-    gi = git_info(args.binary, args.source)
+    # The source state recorded when each run was made (older run directories
+    # lack it: then the tree's state now, which may differ from the binary's).
+    recorded = [r.get("git") for r in results if r.get("git")]
+    commits = sorted({(g["commit"], g["dirty"]) for g in recorded})
+    gi = recorded[0] if len(commits) == 1 and len(recorded) == len(results) else git_info(args.binary, args.source)
+    if len(commits) > 1:
+        gi = dict(gi, subject=gi["subject"] + "; NOTE: the runs were made at %d different source states: %s" % (
+            len(commits), ", ".join(c[:10] + ("+dirty" if d else "") for c, d in commits)))
     L = []
     w = L.append
     variant = "quick" if args.quick else "full"
@@ -758,6 +803,14 @@ def write_outputs(results, args, steps, started, finished):
       "smallest Δt (`%s`) for the Δt series. Richardson extrapolation f(h) = f0 + C h^p through the three "
       "finest uniform runs:" % (ref["name"] if ref else "–", ref["h"] if ref else float("nan"),
                                 ref_dt["name"] if ref_dt else "–"))
+    if ref is not None and not ref["ok"]:
+        w("* **the finest uniform run failed late**, at %.0f%% of its travel (%.3f mm; a failed run counts "
+          "when it got at least %.0f%% of the way). It still serves as the reference: every error against it "
+          "compares the two runs over the travel both completed, L = min(L_run, L_ref), i.e. the mean force "
+          "over [2L/3, L] and the maximum temperature up to L, from forces.csv. The same rule gives errors to "
+          "the other runs that failed late." % (
+              100 * travel_m(ref) / (ref["steps"] * ref["dt"] * TOOL_SPEED), 1e3 * travel_m(ref),
+              100 * PARTIAL_FRACTION))
     for key, label, unit in QUANTITIES:
         rr = rich[key]
         if rr is None:
@@ -1008,12 +1061,10 @@ def write_outputs(results, args, steps, started, finished):
     w("## Targets of issue 6 (from the %s grid above)\n" % variant)
     w("Items 2–5 are over the grid runs (not the few-step N-scaling runs, whose values are in their own "
       "rows of the phase table).\n")
-    # default resolution: the coarsest uniform run whose cutting-force error
-    # is ≤ 2 % (the issue's rule) and, stricter, whose feed-force error is too
-    cand_c = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
-    default_c = max(cand_c, key=lambda r: r["h"]) if cand_c else ref
-    cand = [r for r in cand_c if r["err"]["steady_feed_force_mean"] <= 0.02]
-    default = max(cand, key=lambda r: r["h"]) if cand else ref
+    # default resolution (the issue's rule): the coarsest completed uniform run
+    # whose cutting-force error is ≤ 2 %; its feed-force error is reported.
+    cand = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
+    default = max(cand, key=lambda r: r["h"]) if cand else (ref if ref is not None and ref["ok"] else None)
     if default is not None:
         full_scene = default["steps"] == STEPS_NOMINAL
         if full_scene:
@@ -1023,19 +1074,14 @@ def write_outputs(results, args, steps, started, finished):
             est = default["time_per_step"] * STEPS_NOMINAL
             how = ("estimated from the shortened scene: %.3f s per step × 500 = %.0f s wall (%.0f s CPU)" %
                    (default["time_per_step"], est, default["cpu"] / default["steps_done"] * STEPS_NOMINAL))
-        w("1. **≤ 60 s for the full scene at the default resolution — %s.** The coarsest uniform "
-          "spacing whose steady cutting- and feed-force errors are both ≤ 2%% against the finest run "
-          "(h = %g mm) is h = %g mm (`%s`, errors %.2f%% and %.2f%%)%s. At that resolution: %s, against the "
+        w("1. **≤ 60 s for the full scene at the default resolution — %s.** The coarsest completed uniform "
+          "spacing whose steady cutting-force error is ≤ 2%% against the finest run (h = %g mm) is h = %g mm "
+          "(`%s`, cutting-force error %.2f%%, feed-force error %.2f%%)%s. At that resolution: %s, against the "
           "target 60 s." % (
               ("met" if est <= 60 else "not met") + ("" if full_scene else " (estimate)"),
               ref["h"], default["h"], default["name"], 100 * default["err"]["steady_cutting_force_mean"],
               100 * default["err"]["steady_feed_force_mean"],
               " — that is the reference itself, so no coarser run qualifies" if default is ref else "", how))
-        if default_c is not default:
-            w("   By the cutting force alone (the issue's rule) h = %g mm would do (`%s`, cutting-force error "
-              "%.2f%%, %.1f s wall), but its feed-force error is %.2f%%." % (
-                  default_c["h"], default_c["name"], 100 * default_c["err"]["steady_cutting_force_mean"],
-                  default_c["wall"], 100 * default_c["err"]["steady_feed_force_mean"]))
         # The spacing of the scene file itself (Geometry/Subdivisions).
         h_prm = None
         try:
