@@ -35,6 +35,12 @@ namespace pfem_cut
     prm.declare_entry("Regularization velocity", "1e-2", Patterns::Double(),
                       "v_ε [m/s] > 0 of the regularized Coulomb law f_T = -μ f_N w/sqrt(|w|^2+v_ε^2), w "
                       "the tangential slip velocity. Small against the cutting speed.");
+    prm.declare_entry("Interior particles", "true", Patterns::Bool(),
+                      "Also push out of the tool the particles that the α-shape classified as interior "
+                      "while they lie inside the tool, with the contact measure h^(dim-1) (h the mean cell "
+                      "size) in place of a boundary measure. Such a particle is an α-shape artefact at the "
+                      "edge (the boundary passes between it and the tool surface); without a force it is "
+                      "dragged along inside the tool and Newton stalls at any Δt (doc/contact.md).");
     prm.leave_subsection();
   }
 
@@ -45,6 +51,7 @@ namespace pfem_cut
     penalty                 = prm.get_double("Penalty");
     friction_coefficient    = prm.get_double("Friction coefficient");
     regularization_velocity = prm.get_double("Regularization velocity");
+    interior_particles      = prm.get_bool("Interior particles");
     prm.leave_subsection();
     validate();
   }

@@ -20,6 +20,12 @@ namespace pfem_cut
     prm.declare_entry("Easy step iterations", "4", Patterns::Integer(1),
                       "After a cut-back, Δt doubles again (up to 'Time step') after every step that "
                       "converged in at most this many Newton iterations.");
+    prm.declare_entry("Retry without remesh after", "4", Patterns::Integer(0),
+                      "A remeshed step whose Newton solve still fails after this many halvings of Δt is "
+                      "retried once on the mesh before its remesh (the previous step's converged state) at "
+                      "its first Δt, then halved again if need be; the next step remeshes as usual. A remesh "
+                      "can leave a configuration that no Δt resolves (a particle inside the tool that the "
+                      "α-shape made interior gets no contact force). 0 = never.");
     prm.leave_subsection();
     prm.enter_subsection("Output");
     prm.declare_entry("Output directory", "output", Patterns::Anything(),
@@ -56,6 +62,7 @@ namespace pfem_cut
     n_steps   = prm.get_integer("Number of steps");
     min_time_step   = prm.get_double("Minimum time step");
     easy_iterations = prm.get_integer("Easy step iterations");
+    retry_without_remesh_after = prm.get_integer("Retry without remesh after");
     prm.leave_subsection();
     prm.enter_subsection("Output");
     output_directory = prm.get("Output directory");

@@ -74,6 +74,7 @@ namespace pfem_cut
     build_triangulation(mesh, tria);
     mechanics = std::make_unique<MixedMechanics<dim>>(*model, solver_parameters);
     mechanics->setup(tria);
+    set_interior_contact();
     thermal = std::make_unique<StaggeredThermal<dim>>(thermal_parameters, *mechanics, tria, run_parameters.temperature);
     displacement.assign(tria.n_vertices(), Tensor<1, dim>());
   }
@@ -86,6 +87,36 @@ namespace pfem_cut
   Simulator<dim>::remesh(std::string &message)
   {
     TimerOutput::Scope scope(timer, "remeshing");
+    {
+      // The converged state on its own mesh, for undo_remesh().
+      Checkpoint &c = before_remesh;
+      c.mesh.vertices = tria.get_vertices();
+      c.mesh.cells.clear();
+      c.mesh.boundary_faces.clear();
+      for (const auto &cell : tria.active_cell_iterators())
+        {
+          std::array<unsigned int, dim + 1> v;
+          for (unsigned int k = 0; k <= dim; ++k)
+            v[k] = cell->vertex_index(k);
+          c.mesh.cells.push_back(v);
+          for (const unsigned int f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                typename SimplexMesh<dim>::BoundaryFace face;
+                for (unsigned int k = 0; k < dim; ++k)
+                  face.vertices[k] = cell->face(f)->vertex_index(k);
+                face.id = cell->face(f)->boundary_id();
+                c.mesh.boundary_faces.push_back(face);
+              }
+        }
+      c.states       = mechanics->states();
+      c.increment    = mechanics->vertex_increment();
+      c.pressure     = mechanics->vertex_pressure();
+      c.displacement = displacement;
+      c.temperature  = thermal->enabled() ? thermal->vertex_temperature() : std::vector<double>();
+      c.tags         = particle_tags;
+      c.bodies       = n_bodies;
+    }
     // Points 1–3: smoothing Gauss → nodes; the particles carry everything.
     std::vector<std::string> names;
     for (unsigned int d = 0; d < dim; ++d)
@@ -154,6 +185,7 @@ namespace pfem_cut
       }
     particle_tags = result.cloud.boundary_tags;
     mechanics->setup(tria);
+    set_interior_contact();
     sub_rebuild.stop();
     TimerOutput::Scope sub_transfer(timer, "remeshing: transfer nodes -> Gauss");
     transfer::interpolate_to_quadrature(tria, mechanics->get_quadrature(), result.cloud, mechanics->states());
@@ -179,6 +211,39 @@ namespace pfem_cut
     else
       mechanics->set_temperature(nullptr, run_parameters.temperature);
     return true;
+  }
+
+  template <int dim>
+  void
+  Simulator<dim>::set_interior_contact()
+  {
+    if (contact && contact_parameters.interior_particles)
+      mechanics->set_interior_contact_measure(mechanics->mean_face_measure());
+  }
+
+  template <int dim>
+  void
+  Simulator<dim>::undo_remesh()
+  {
+    TimerOutput::Scope scope(timer, "remeshing");
+    const Checkpoint  &c = before_remesh;
+    // The cells come back in the order they had: build_triangulation sorts
+    // them along the same Morton curve, on which they already lie.
+    build_triangulation(c.mesh, tria);
+    AssertThrow(tria.n_active_cells() * mechanics->n_q_points() == c.states.size(),
+                ExcMessage("undo_remesh: the restored mesh does not match its states"));
+    mechanics->setup(tria);
+    set_interior_contact();
+    mechanics->states() = c.states;
+    mechanics->set_vertex_fields(c.increment, c.pressure);
+    displacement  = c.displacement;
+    particle_tags = c.tags;
+    n_bodies      = c.bodies;
+    if (thermal->enabled())
+      thermal->remeshed(c.temperature);
+    else
+      mechanics->set_temperature(nullptr, run_parameters.temperature);
+    ++remeshes_undone;
   }
 
   template <int dim>
@@ -230,7 +295,8 @@ namespace pfem_cut
     const double dt_min     = run_parameters.min_time_step * dt_nominal;
     double       dt         = dt_nominal;
     unsigned int step       = 0;
-    bool         remeshed_this_step = false;
+    bool         remeshed_this_step = false, remesh_undone_this_step = false;
+    double       dt_first_try = dt; // Δt of a step's first attempt
     auto fail = [&](const std::string &why) {
       log("ERROR: " + why);
       wall_seconds = wall.wall_time();
@@ -246,6 +312,7 @@ namespace pfem_cut
             if (!remesh(message))
               return fail("step " + std::to_string(step + 1) + " at t = " + std::to_string(time) + ": " + message);
             remeshed_this_step = true;
+            dt_first_try       = dt;
           }
 
         const double dt_try = std::min(dt, end_time - time);
@@ -271,6 +338,25 @@ namespace pfem_cut
                 std::ostringstream where;
                 where << ", tool distance " << std::setprecision(3) << tool->signed_distance(x, time + dt_try);
                 report.failure += where.str();
+              }
+            // A remesh can leave a configuration that no Δt resolves (e.g. a
+            // particle inside the tool that the α-shape made interior, so it
+            // gets no contact force). After `Retry without remesh after`
+            // halvings, the step starts again on the previous mesh, which was
+            // in equilibrium, at its first Δt; the next step remeshes as usual.
+            if (remeshed_this_step && !remesh_undone_this_step && run_parameters.retry_without_remesh_after > 0 &&
+                dt_try <= dt_first_try / std::pow(2.0, run_parameters.retry_without_remesh_after) * (1 + 1e-12))
+              {
+                undo_remesh();
+                remesh_undone_this_step = true;
+                ++cut_backs;
+                dt = dt_first_try;
+                std::ostringstream cut;
+                cut << "  cut-back " << cut_backs << ": " << report.failure
+                    << "; retrying on the mesh before this step's remesh with dt = " << std::scientific
+                    << std::setprecision(3) << dt;
+                log(cut.str());
+                continue;
               }
             if (dt_try / 2 >= dt_min * (1 - 1e-12))
               {
@@ -308,7 +394,8 @@ namespace pfem_cut
         last_dt = dt_try;
         ++step;
         ++steps_done;
-        remeshed_this_step = false;
+        remeshed_this_step      = false;
+        remesh_undone_this_step = false;
         newton_total += report.iterations;
         line_search_cuts += report.line_search_cuts;
         if (report.iterations <= run_parameters.easy_iterations && dt < dt_nominal)
@@ -357,7 +444,7 @@ namespace pfem_cut
     write_summary("completed");
     log("done: " + std::to_string(steps_done) + " steps, " + std::to_string(newton_total) +
         " Newton iterations, " + std::to_string(cut_backs) + " cut-backs, " + std::to_string(remeshes) +
-        " remeshes, " + std::to_string(wall_seconds) + " s");
+        " remeshes (" + std::to_string(remeshes_undone) + " undone), " + std::to_string(wall_seconds) + " s");
     return 0;
   }
 
@@ -447,7 +534,8 @@ namespace pfem_cut
     s << "  \"pressure_roughness\": " << pressure_roughness() << ",\n";
     s << "  \"time_step_cut_backs\": " << cut_backs << ",\n";
     if (remesher)
-      s << "  \"remeshes\": " << remeshes << ",\n  \"particles_inserted\": " << particles_inserted
+      s << "  \"remeshes\": " << remeshes << ",\n  \"remeshes_undone\": " << remeshes_undone
+        << ",\n  \"particles_inserted\": " << particles_inserted
         << ",\n  \"particles_removed\": " << particles_removed << ",\n  \"max_remesh_measure_change\": "
         << max_remesh_measure_change << ",\n  \"bodies\": " << n_bodies << ",\n";
     if (thermal->enabled())

@@ -582,7 +582,12 @@ namespace pfem_cut
               }
         };
         Timer contact_timer;
-        contact->assemble(x, du, boundary_measure, t_n, dt, system);
+        contact_measure = boundary_measure;
+        if (interior_contact_measure > 0)
+          for (double &m : contact_measure)
+            if (!(m > 0))
+              m = interior_contact_measure;
+        contact->assemble(x, du, contact_measure, t_n, dt, system);
         contact_seconds += contact_timer.wall_time();
       }
 

@@ -19,6 +19,10 @@ namespace pfem_cut
     /// v_ε [m/s] of the regularized Coulomb law
     /// f_T = −μ f_N w/√(|w|² + v_ε²), w the tangential slip velocity.
     double regularization_velocity = 1e-2;
+    /// Particles that the α-shape made interior but that lie inside the tool
+    /// get the penalty force too, with the contact measure h^(dim−1) (h the
+    /// mean cell size) instead of a boundary measure.
+    bool   interior_particles = true;
 
     static void declare_parameters(ParameterHandler &prm);
     /// Reads and validates (throws InputError naming "Contact/...").

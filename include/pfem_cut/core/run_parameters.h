@@ -22,6 +22,9 @@ namespace pfem_cut
     /// Δt doubles back (up to the nominal Δt) after a step with at most
     /// this many Newton iterations.
     unsigned int easy_iterations = 4;
+    /// After this many halvings of a remeshed step's Δt, the step is retried
+    /// once on the mesh before its remesh (0 = never).
+    unsigned int retry_without_remesh_after = 4;
     unsigned int output_interval = 10; ///< VTU every N steps (0 = none)
     bool         write_vtu = true;
     bool         write_hdf5 = false; ///< HDF5 + XDMF fields, forces.h5

@@ -56,7 +56,13 @@ namespace pfem_cut
 
   private:
     /// PFEM points 1–7 (Section 3); returns false with `message` on failure.
+    /// Keeps the state before it in `before_remesh`.
     bool remesh(std::string &message);
+    /// Puts back the mesh and every field as they were before the last
+    /// remesh (the converged state of the previous step).
+    void undo_remesh();
+    /// Contact/Interior particles: the contact measure of interior vertices.
+    void set_interior_contact();
     void write_fields(unsigned int step) const;
     void write_summary(const std::string &status) const;
     void write_force_row(unsigned int step, unsigned int iterations);
@@ -89,6 +95,20 @@ namespace pfem_cut
     std::vector<Tensor<1, dim>> displacement;
     double                      initial_measure = 0;
     unsigned int                n_bodies = 1;
+
+    /// The converged state of the previous step on its own mesh, kept by
+    /// remesh(): a step that fails on the new mesh is retried on this one
+    /// (Time/Retry without remesh).
+    struct Checkpoint
+    {
+      SimplexMesh<dim>            mesh;
+      std::vector<MaterialState>  states;
+      std::vector<Tensor<1, dim>> increment, displacement;
+      std::vector<double>         pressure, temperature;
+      std::vector<std::uint64_t>  tags;
+      unsigned int                bodies = 1;
+    } before_remesh;
+    unsigned int remeshes_undone = 0;
 
     double       time = 0;
     unsigned int steps_done = 0, newton_total = 0, cut_backs = 0, remeshes = 0;

@@ -15,6 +15,7 @@
 #include <pfem_cut/mechanics/boundary_conditions.h>
 
 #include <array>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -171,6 +172,11 @@ namespace pfem_cut
     }
     /// Boundary measure (length/area) associated with each vertex.
     const std::vector<double> &vertex_boundary_measure() const { return boundary_measure; }
+    /// Interior vertices get this contact measure (0: none, the default):
+    /// the nodal contribution then also acts on interior vertices.
+    void set_interior_contact_measure(double m) { interior_contact_measure = m; }
+    /// h^(dim−1), h the mean cell size of the current mesh.
+    double mean_face_measure() const { return std::pow(length_scale, dim - 1); }
 
     /// Wall time of the last solve's phases (assembly, linear solve) [s].
     double assembly_seconds = 0, solve_seconds = 0;
@@ -233,6 +239,8 @@ namespace pfem_cut
     std::vector<std::array<types::global_dof_index, n_components>> vertex_to_dof;
     std::vector<std::vector<unsigned int>>                       boundary_vertices_by_id;
     std::vector<double>                                          boundary_measure;
+    std::vector<double>                                          contact_measure; // boundary or interior
+    double                                                       interior_contact_measure = 0;
     std::vector<Tensor<1, dim>>                                  vertex_du;
     std::vector<double>                                          vertex_p;
     const std::vector<double> *temperature = nullptr;
