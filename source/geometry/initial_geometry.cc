@@ -4,7 +4,9 @@
 
 #include <deal.II/base/function_parser.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <map>
 
 namespace pfem_cut
@@ -33,6 +35,12 @@ namespace pfem_cut
     prm.declare_entry("Boundary regions", "", Patterns::Anything(),
                       "Semicolon-separated 'id: expression' pairs; a boundary face whose "
                       "centroid (x,y,z) makes the expression non-zero gets that id.");
+    prm.declare_entry("Jitter", "0", Patterns::Double(0, 0.25),
+                      "Box only: each lattice node is moved along each axis by a deterministic "
+                      "pseudo-random fraction in (-Jitter, Jitter) of the smaller adjacent spacing; "
+                      "nodes on a box face move only within the face, edges along the edge, corners "
+                      "stay. 0 = the regular lattice. In 3D a regular lattice is degenerate for "
+                      "Delaunay (eight co-spherical nodes per cell), see doc/cutting3d.md.");
     prm.leave_subsection();
   }
 
@@ -45,12 +53,14 @@ namespace pfem_cut
     upper            = Utilities::string_to_double(Utilities::split_string_list(prm.get("Upper corner")));
     grading          = Utilities::string_to_double(Utilities::split_string_list(prm.get("Grading")));
     boundary_regions = prm.get("Boundary regions");
+    jitter           = prm.get_double("Jitter");
     cluster_point    = Utilities::string_to_double(Utilities::split_string_list(prm.get("Cluster point")));
     for (const int s : Utilities::string_to_int(Utilities::split_string_list(prm.get("Subdivisions"))))
       subdivisions.push_back(s);
     prm.leave_subsection();
 
     const unsigned int n_axes = (shape == "cook membrane") ? 2 : dim;
+    require_input(jitter == 0 || shape == "box", "Geometry/Jitter", "only for Shape = box");
     require_input(shape != "cook membrane" || dim == 2, "Geometry/Shape",
                   "'cook membrane' is a 2D scene; set Dimension = 2");
     require_input(subdivisions.size() == n_axes, "Geometry/Subdivisions",
@@ -159,6 +169,45 @@ namespace pfem_cut
       mesh.orient_positively();
       return mesh;
     }
+
+    /// Deterministic value in (−1, 1) from integers (splitmix64).
+    inline double
+    hash_unit(std::uint64_t a)
+    {
+      a += 0x9e3779b97f4a7c15ULL;
+      a = (a ^ (a >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      a = (a ^ (a >> 27)) * 0x94d049bb133111ebULL;
+      a ^= a >> 31;
+      return 2.0 * (double(a >> 11) / double(1ULL << 53)) - 1.0;
+    }
+
+    /// Moves the nodes of a structured lattice (numbered as in
+    /// structured_simplices) by up to ±jitter of the smaller adjacent
+    /// spacing per axis; nodes on the first/last plane of an axis keep that
+    /// coordinate, so the box faces stay plane.
+    template <int dim>
+    void
+    jitter_lattice(SimplexMesh<dim> &mesh, const std::vector<unsigned int> &n, double jitter)
+    {
+      const unsigned int nx = n[0], ny = n[1], nz = dim == 3 ? n[2] : 0;
+      const std::vector<Point<dim>> x0 = mesh.vertices;
+      std::array<unsigned int, 3>   stride = {1, nx + 1, (nx + 1) * (ny + 1)};
+      std::array<unsigned int, 3>   count  = {nx, ny, nz};
+      for (unsigned int k = 0; k <= nz; ++k)
+        for (unsigned int j = 0; j <= ny; ++j)
+          for (unsigned int i = 0; i <= nx; ++i)
+            {
+              const std::array<unsigned int, 3> ijk = {i, j, k};
+              const unsigned int                v   = i + stride[1] * j + stride[2] * k;
+              for (unsigned int d = 0; d < dim; ++d)
+                {
+                  if (ijk[d] == 0 || ijk[d] == count[d])
+                    continue;
+                  const double h = std::min(x0[v + stride[d]][d] - x0[v][d], x0[v][d] - x0[v - stride[d]][d]);
+                  mesh.vertices[v][d] = x0[v][d] + jitter * h * hash_unit(std::uint64_t(v) * 4 + d);
+                }
+            }
+    }
   } // namespace
 
   template <int dim>
@@ -204,6 +253,11 @@ namespace pfem_cut
             return x;
           },
           uniform);
+        if (p.jitter > 0)
+          {
+            jitter_lattice<dim>(mesh, p.subdivisions, p.jitter);
+            mesh.orient_positively();
+          }
       }
 
     // Boundary faces: the faces that belong to exactly one cell.

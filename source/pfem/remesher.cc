@@ -19,6 +19,8 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -47,6 +49,11 @@ namespace pfem_cut
     prm.declare_entry("Sliver factor", "0.01", Patterns::Double(),
                       "A simplex whose measure is below this times the regular simplex of edge h is a "
                       "sliver: removed at the boundary, a node removed inside (Section 3.1).");
+    prm.declare_entry("Sliver edge removal", "true", Patterns::Bool(),
+                      "3D only: a sliver among the simplices that pass the radius test is first "
+                      "removed by edge removal (the tetrahedra around one of its edges are "
+                      "re-tetrahedralised, same volume, no particle lost); only slivers this cannot "
+                      "fix lose a node (doc/pfem.md). false = node removal only (the paper).");
     prm.declare_entry("Obstacle depth factor", "0.1", Patterns::Double(),
                       "With a rigid tool: a Delaunay simplex whose centroid or an edge midpoint lies "
                       "deeper than this times h inside the tool is removed by the α-shape whatever its "
@@ -87,6 +94,7 @@ namespace pfem_cut
                                                                           AlphaRadius::smallest_enclosing;
     critical_length_factor = prm.get_double("Critical length factor");
     sliver_factor          = prm.get_double("Sliver factor");
+    sliver_edge_removal    = prm.get_bool("Sliver edge removal");
     obstacle_depth_factor  = prm.get_double("Obstacle depth factor");
     adaptive_refinement    = prm.get_bool("Adaptive refinement");
     refinement_tolerance   = prm.get_double("Refinement tolerance");
@@ -135,7 +143,8 @@ namespace pfem_cut
       << " (removed: short edge " << removed_short_edge << ", sliver " << removed_sliver << ", duplicate "
       << removed_duplicate << ", isolated " << removed_isolated << ", coarsening " << removed_coarsening
       << ", small body " << removed_small_body << "; inserted " << inserted << "), cells " << cells
-      << " (alpha removed " << alpha_removed_cells << "), bodies " << bodies << ", measure " << measure_before
+      << " (alpha removed " << alpha_removed_cells << (flipped_sliver ? ", slivers flipped " + std::to_string(flipped_sliver) : std::string())
+      << "), bodies " << bodies << ", measure " << measure_before
       << " -> " << measure_after << " (rel. change " << relative_change << "), " << seconds_total << " s";
     if (!success)
       o << ": " << message;
@@ -397,6 +406,252 @@ namespace pfem_cut
       return std::isfinite(best) ? best : R;
     }
 
+    /// Quality of a tetrahedron for the sliver test: signed volume over the
+    /// volume of the regular tetrahedron with the same mean edge length
+    /// (1 = regular, < Sliver factor = sliver, ≤ 0 = inverted).
+    inline double
+    tet_quality(const Point<3> &p0, const Point<3> &p1, const Point<3> &p2, const Point<3> &p3)
+    {
+      const double v = scalar_product(p1 - p0, cross_product_3d(p2 - p0, p3 - p0)) / 6.0;
+      const double l = (p0.distance(p1) + p0.distance(p2) + p0.distance(p3) + p1.distance(p2) +
+                        p1.distance(p3) + p2.distance(p3)) / 6.0;
+      return l > 0 ? v / regular_measure<3>(l) : -1.0;
+    }
+
+    /// Interior slivers of a 3D Delaunay mesh removed by *edge removal*
+    /// (Shewchuk's flip generalising the 3-2 flip) instead of node removal.
+    ///
+    /// Why: the particles of a structured 3D lattice are co-spherical in
+    /// groups of eight; once they move a little, the Delaunay triangulation
+    /// of the nearly co-spherical sets contains flat tetrahedra spanning four
+    /// nearly co-planar, co-circular particles (a lattice square or a
+    /// diagonal rectangle). They are Delaunay (small circumradius), so no
+    /// radius test sees them, and removing a node for each removed 24% of the
+    /// particles of a 3D cutting block in six remeshes. The neighbourhood of
+    /// such a sliver can always be tetrahedralised well: the sliver is only
+    /// the Delaunay tie-break between two diagonals.
+    ///
+    /// For a kept sliver all of whose edge rings are closed and kept, each of
+    /// its six edges (a, b) is tried: the ring r_0 … r_{m-1} of vertices
+    /// around it (m ≤ 8) is triangulated optimally (dynamic programming over
+    /// the polygon triangulations, maximising the smallest tet_quality) and
+    /// the m tets around (a, b) are replaced by 2(m−2) tets (a, T), (b, T).
+    /// The best edge is used if its worst new tet is no sliver. The outer
+    /// faces of the ring are unchanged, so the covered volume is exactly the
+    /// same, the boundary and the α-shape are untouched, no particle is
+    /// removed. Slivers it cannot fix keep the node removal (the paper's
+    /// rule, Section 3.1). A sliver whose neighbours were changed in this
+    /// call waits for the next call. Deterministic (index order).
+    ///
+    /// Input: cells, their neighbours (−1 = hull) and keep flags. Output:
+    /// the new cells (old kept order with the removed ones dropped, new ones
+    /// appended), their neighbours rebuilt from shared faces, keep, and for
+    /// every output cell its index in the input (−1: new). Returns the
+    /// number of slivers removed.
+    unsigned int
+    remove_slivers_by_edge_removal(const std::vector<Point<3>>             &x,
+                                   std::vector<std::array<unsigned int, 4>> &cells,
+                                   std::vector<std::array<int, 4>>          &nbr,
+                                   std::vector<char>                        &keep,
+                                   std::vector<int>                         &origin,
+                                   double                                    sliver_factor)
+    {
+      constexpr unsigned int max_ring = 8;
+      const unsigned int     nc       = cells.size();
+      std::vector<char>      changed(nc, 0);
+      std::vector<std::array<unsigned int, 4>> added;
+      unsigned int                             fixed = 0;
+
+      auto quality = [&](unsigned int c) {
+        const auto &v = cells[c];
+        return std::abs(tet_quality(x[v[0]], x[v[1]], x[v[2]], x[v[3]]));
+      };
+      auto position_of = [&](unsigned int c, unsigned int vertex) {
+        for (unsigned int i = 0; i < 4; ++i)
+          if (cells[c][i] == vertex)
+            return i;
+        return 4u;
+      };
+
+      std::array<unsigned int, max_ring>                     ring;
+      std::array<int, max_ring>                              ring_cells;
+      std::array<std::array<double, max_ring>, max_ring>     Q;
+      std::array<std::array<unsigned int, max_ring>, max_ring> K;
+      std::vector<std::array<unsigned int, 4>>               plan, best_plan;
+      std::vector<int>                                       best_cells;
+
+      for (unsigned int c = 0; c < nc; ++c)
+        {
+          if (!keep[c] || changed[c] || !(quality(c) < sliver_factor))
+            continue;
+          double best_q = -std::numeric_limits<double>::infinity();
+          best_plan.clear();
+          best_cells.clear();
+          for (const auto &e : edges<3>())
+            {
+              unsigned int a = cells[c][e[0]], b = cells[c][e[1]];
+              unsigned int o[2], k = 0;
+              for (unsigned int i = 0; i < 4; ++i)
+                if (i != e[0] && i != e[1])
+                  o[k++] = i;
+              // Walk around the edge (a, b): across the face opposite the
+              // previous ring vertex, which contains a, b and the next one.
+              unsigned int m = 0;
+              ring[m]        = cells[c][o[0]];
+              ring_cells[m]  = c;
+              ++m;
+              ring[m]            = cells[c][o[1]];
+              unsigned int prev  = ring[0], next = ring[1];
+              int          cur   = c;
+              bool         ok    = true;
+              while (true)
+                {
+                  const int n = nbr[cur][position_of(cur, prev)];
+                  if (n < 0 || !keep[n] || changed[n] || n == int(c))
+                    {
+                      ok = false;
+                      break;
+                    }
+                  unsigned int w = numbers::invalid_unsigned_int;
+                  for (const unsigned int v : cells[n])
+                    if (v != a && v != b && v != next)
+                      w = v;
+                  if (m + 1 > max_ring)
+                    {
+                      ok = false;
+                      break;
+                    }
+                  ring_cells[m] = n;
+                  if (w == ring[0])
+                    {
+                      ++m; // closed: m cells, m vertices
+                      break;
+                    }
+                  ++m;
+                  if (m >= max_ring)
+                    {
+                      ok = false;
+                      break;
+                    }
+                  ring[m] = w;
+                  prev    = next;
+                  next    = w;
+                  cur     = n;
+                }
+              if (!ok || m < 3)
+                continue;
+              // Orient the ring positively about a → b.
+              double total = 0, old_q = std::numeric_limits<double>::infinity();
+              for (unsigned int i = 0; i < m; ++i)
+                {
+                  total += scalar_product(x[b] - x[a], cross_product_3d(x[ring[i]] - x[a], x[ring[(i + 1) % m]] - x[a]));
+                  old_q = std::min(old_q, quality(ring_cells[i]));
+                }
+              if (total < 0)
+                std::swap(a, b);
+              // New tets for the triangle (i, k, j), i < k < j in ring order:
+              // (r_i, r_k, r_j, b) and (r_i, r_j, r_k, a), both positive.
+              auto q3 = [&](unsigned int i, unsigned int kk, unsigned int j) {
+                return std::min(tet_quality(x[ring[i]], x[ring[kk]], x[ring[j]], x[b]),
+                                tet_quality(x[ring[i]], x[ring[j]], x[ring[kk]], x[a]));
+              };
+              for (unsigned int i = 0; i + 1 < m; ++i)
+                Q[i][i + 1] = std::numeric_limits<double>::infinity();
+              for (unsigned int len = 2; len < m; ++len)
+                for (unsigned int i = 0; i + len < m; ++i)
+                  {
+                    const unsigned int j = i + len;
+                    Q[i][j]              = -std::numeric_limits<double>::infinity();
+                    for (unsigned int kk = i + 1; kk < j; ++kk)
+                      {
+                        const double q = std::min({Q[i][kk], Q[kk][j], q3(i, kk, j)});
+                        if (q > Q[i][j])
+                          Q[i][j] = q, K[i][j] = kk;
+                      }
+                  }
+              const double q = Q[0][m - 1];
+              if (!(q > best_q) || !(q > old_q))
+                continue;
+              plan.clear();
+              std::vector<std::pair<unsigned int, unsigned int>> stack = {{0u, m - 1}};
+              while (!stack.empty())
+                {
+                  const auto [i, j] = stack.back();
+                  stack.pop_back();
+                  if (j < i + 2)
+                    continue;
+                  const unsigned int kk = K[i][j];
+                  plan.push_back({{ring[i], ring[kk], ring[j], b}});
+                  plan.push_back({{ring[i], ring[j], ring[kk], a}});
+                  stack.emplace_back(i, kk);
+                  stack.emplace_back(kk, j);
+                }
+              best_q    = q;
+              best_plan = plan;
+              best_cells.assign(ring_cells.begin(), ring_cells.begin() + m);
+            }
+          if (best_plan.empty() || !(best_q >= sliver_factor))
+            continue;
+          for (const int rc : best_cells)
+            changed[rc] = 1;
+          added.insert(added.end(), best_plan.begin(), best_plan.end());
+          ++fixed;
+        }
+      if (fixed == 0)
+        {
+          origin.resize(nc);
+          std::iota(origin.begin(), origin.end(), 0);
+          return 0;
+        }
+
+      // Compact (survivors in order, then the new cells) and rebuild the
+      // neighbours from shared faces.
+      std::vector<std::array<unsigned int, 4>> out;
+      std::vector<char>                        out_keep;
+      origin.clear();
+      for (unsigned int c = 0; c < nc; ++c)
+        if (!changed[c])
+          {
+            out.push_back(cells[c]);
+            out_keep.push_back(keep[c]);
+            origin.push_back(c);
+          }
+      for (const auto &t : added)
+        {
+          out.push_back(t);
+          out_keep.push_back(1);
+          origin.push_back(-1);
+        }
+      const unsigned int n_out = out.size();
+      std::vector<std::pair<std::array<unsigned int, 3>, unsigned int>> faces;
+      faces.reserve(4 * std::size_t(n_out));
+      for (unsigned int c = 0; c < n_out; ++c)
+        for (unsigned int i = 0; i < 4; ++i)
+          {
+            std::array<unsigned int, 3> f;
+            unsigned int                k = 0;
+            for (unsigned int v = 0; v < 4; ++v)
+              if (v != i)
+                f[k++] = out[c][v];
+            std::sort(f.begin(), f.end());
+            faces.emplace_back(f, 4 * c + i);
+          }
+      std::sort(faces.begin(), faces.end());
+      std::vector<std::array<int, 4>> out_nbr(n_out, {{-1, -1, -1, -1}});
+      for (std::size_t i = 0; i + 1 < faces.size(); ++i)
+        if (faces[i].first == faces[i + 1].first)
+          {
+            const unsigned int f0 = faces[i].second, f1 = faces[i + 1].second;
+            out_nbr[f0 / 4][f0 % 4] = f1 / 4;
+            out_nbr[f1 / 4][f1 % 4] = f0 / 4;
+            ++i;
+          }
+      cells.swap(out);
+      nbr.swap(out_nbr);
+      keep.swap(out_keep);
+      return fixed;
+    }
+
     inline double
     seconds_since(const std::chrono::steady_clock::time_point &t0)
     {
@@ -487,19 +742,69 @@ namespace pfem_cut
     auto is_sliver = [&](unsigned int c) {
       return measure[c] < P.sliver_factor * regular_measure<dim>(mean_edge[c]);
     };
+    // 3D: slivers of the Delaunay triangulation are removed by edge removal
+    // (no particle lost, see remove_slivers_by_edge_removal) before the
+    // α-shape, among the simplices that pass the radius test (keep = 1):
+    // material, not the gaps the α-shape must open. The per-cell arrays are
+    // carried over to the new cells; hp is that of the Delaunay
+    // triangulation. The α-shape then classifies the modified mesh.
+    std::vector<int> cell_origin;
+    auto flip_slivers = [&]() {
+      if constexpr (dim == 3)
+        {
+          if (!P.sliver_edge_removal || !(P.sliver_factor > 0))
+            return;
+          const unsigned int n =
+            remove_slivers_by_edge_removal(work.positions, cells, nbr, keep, cell_origin, P.sliver_factor);
+          if (n > 0)
+            {
+              rep.flipped_sliver = n; // of the last pass
+              const unsigned int  nc = cells.size();
+              std::vector<double> m(nc), l(nc), r(nc), h(nc);
+              Simplex<dim>        x;
+              for (unsigned int c = 0; c < nc; ++c)
+                {
+                  const int o = cell_origin[c];
+                  if (o >= 0)
+                    {
+                      m[c] = measure[o], l[c] = mean_edge[o], r[c] = radius[o], h[c] = cell_h[o];
+                      continue;
+                    }
+                  for (unsigned int v = 0; v <= dim; ++v)
+                    x[v] = work.positions[cells[c][v]];
+                  m[c]        = std::abs(signed_measure<dim>(x));
+                  double len  = 0;
+                  for (const auto &e : edges<dim>())
+                    len += x[e[0]].distance(x[e[1]]);
+                  l[c] = len / edges<dim>().size();
+                  r[c] = P.alpha_radius == RemeshParameters::AlphaRadius::circumradius ?
+                           circumcenter_offset<dim>(x).norm() :
+                           enclosing_radius<dim>(x);
+                  h[c] = 0;
+                  for (const unsigned int v : cells[c])
+                    h[c] = std::max(h[c], hp[v]);
+                }
+              measure.swap(m);
+              mean_edge.swap(l);
+              radius.swap(r);
+              cell_h.swap(h);
+            }
+        }
+    };
+
     auto classify = [&]() {
       const auto t = std::chrono::steady_clock::now();
       dt.extract(cells, nbr);
       rep.seconds_delaunay += seconds_since(t);
       const auto         ta = std::chrono::steady_clock::now();
-      const unsigned int nc = cells.size();
-      measure.resize(nc);
-      mean_edge.resize(nc);
-      radius.resize(nc);
-      cell_h.resize(nc);
+      const unsigned int nc0 = cells.size();
+      measure.resize(nc0);
+      mean_edge.resize(nc0);
+      radius.resize(nc0);
+      cell_h.resize(nc0);
       hp.assign(work.size(), inf);
       Simplex<dim> x;
-      for (unsigned int c = 0; c < nc; ++c)
+      for (unsigned int c = 0; c < nc0; ++c)
         {
           for (unsigned int v = 0; v <= dim; ++v)
             x[v] = work.positions[cells[c][v]];
@@ -514,16 +819,24 @@ namespace pfem_cut
           for (const unsigned int v : cells[c])
             hp[v] = std::min(hp[v], mean_edge[c]);
         }
-      for (unsigned int c = 0; c < nc; ++c)
+      for (unsigned int c = 0; c < nc0; ++c)
         {
           double h = 0;
           for (const unsigned int v : cells[c])
             h = std::max(h, hp[v]);
           cell_h[c] = h;
         }
+      if constexpr (dim == 3)
+        {
+          keep.resize(nc0);
+          for (unsigned int c = 0; c < nc0; ++c)
+            keep[c] = radius[c] <= P.alpha * cell_h[c];
+          flip_slivers();
+        }
       auto fails = [&](unsigned int c) {
         return !(radius[c] <= P.alpha * cell_h[c]) || is_sliver(c);
       };
+      const unsigned int nc = cells.size();
       keep.assign(nc, 1);
       queue.clear();
       // Simplices reaching into the obstacle are removed whatever their
@@ -898,6 +1211,23 @@ namespace pfem_cut
             used[v] = 1;
         }
     rep.bodies = n_bodies;
+    if (std::getenv("PFEM_CUT_REMESH_DEBUG") && body_size.size() > 1)
+      for (unsigned int b = 0; b < body_size.size(); ++b)
+        {
+          Point<dim> lo, hi;
+          bool first = true;
+          for (unsigned int c = 0; c < nc; ++c)
+            if (body[c] == b)
+              for (const unsigned int v : cells[c])
+                for (unsigned int d = 0; d < dim; ++d)
+                  {
+                    if (first || work.positions[v][d] < lo[d]) lo[d] = work.positions[v][d];
+                    if (first || work.positions[v][d] > hi[d]) hi[d] = work.positions[v][d];
+                    if (d == dim - 1) first = false;
+                  }
+          std::fprintf(stderr, "  body %u: %u cells, box (%g %g %g)-(%g %g %g)\n", b, body_size[b], lo[0], lo[1],
+                       dim == 3 ? lo[dim - 1] : 0.0, hi[0], hi[1], dim == 3 ? hi[dim - 1] : 0.0);
+        }
 
     // New cloud: survivors in their old order, then the inserted particles.
     std::vector<unsigned int> new_index(work.size(), numbers::invalid_unsigned_int);
@@ -973,6 +1303,8 @@ namespace pfem_cut
     rep.success = why.str().empty();
     rep.message = why.str();
     rep.seconds_total = seconds_since(t_start);
+    if (std::getenv("PFEM_CUT_REMESH_DEBUG"))
+      std::fprintf(stderr, "%s\n", rep.summary().c_str());
     return result;
   }
 

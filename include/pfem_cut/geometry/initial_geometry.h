@@ -29,6 +29,10 @@ namespace pfem_cut
     /// empty = the lower corner.
     std::vector<double>       cluster_point;
     std::string               boundary_regions;
+    /// Box only: deterministic perturbation of the lattice nodes, per axis a
+    /// fraction in (−jitter, jitter) of the smaller adjacent spacing; nodes on
+    /// a box face move only within it (0 = the regular lattice).
+    double                    jitter = 0;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm, unsigned int dim);

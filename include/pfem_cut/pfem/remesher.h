@@ -41,6 +41,10 @@ namespace pfem_cut
     double critical_length_factor = 0.2;
     /// Sliver: measure below this times the regular simplex of edge h.
     double sliver_factor = 0.01;
+    /// 3D: try edge removal (re-tetrahedralise the tets around an edge of
+    /// the sliver, no particle lost) before removing a node of an interior
+    /// sliver. 2D always removes a node.
+    bool sliver_edge_removal = true;
     /// h-adaptivity by equidistribution of plastic power (Section 3.2).
     bool   adaptive_refinement = false;
     /// TOL: an element whose plastic power ∫_K σ_y ξ̇ exceeds it is refined.
@@ -84,6 +88,9 @@ namespace pfem_cut
     unsigned int removed_duplicate = 0;   ///< coincident with another particle
     unsigned int removed_short_edge = 0;  ///< Section 3.1, critical length
     unsigned int removed_sliver = 0;      ///< Section 3.1, interior slivers
+    /// 3D: interior slivers removed by edge removal (re-tetrahedralising
+    /// the tets around one of their edges), no particle lost (doc/pfem.md).
+    unsigned int flipped_sliver = 0;
     unsigned int removed_isolated = 0;    ///< in no simplex after the α-shape
     unsigned int removed_coarsening = 0;  ///< Section 3.2
     unsigned int removed_small_body = 0;  ///< particles of dropped bodies
