@@ -652,6 +652,81 @@ namespace pfem_cut
       return fixed;
     }
 
+    /// 3D: a boundary face whose three particles share two or more tags
+    /// (all three come from an edge of the initial box, e.g. the top-back
+    /// edge once it is drawn into the chip) would get the lowest shared tag,
+    /// which is right only if the face lies on that side: a face of the back
+    /// plane made of three top-back-edge particles got the top id and lost
+    /// the back face's boundary condition (u_z = 0 in prm/cut3d.prm; measured
+    /// 6 particles up to 1.2 µm off the plane). Such a face takes, among its
+    /// edge-neighbours on the boundary whose id is one of its shared tags and
+    /// who are themselves unambiguous, the id of the one whose normal is the
+    /// most parallel to its own. Faces with no such neighbour keep the
+    /// lowest tag. 2D has no such faces (only corners carry two tags).
+    void
+    resolve_ambiguous_face_ids(SimplexMesh<3> &mesh, const std::vector<std::uint64_t> &tags)
+    {
+      auto &faces = mesh.boundary_faces;
+      const unsigned int nf = faces.size();
+      std::vector<std::uint64_t> common(nf, ~std::uint64_t(0));
+      std::vector<char>          ambiguous(nf, 0);
+      bool                       any = false;
+      for (unsigned int f = 0; f < nf; ++f)
+        {
+          for (const unsigned int v : faces[f].vertices)
+            common[f] &= tags[v];
+          ambiguous[f] = __builtin_popcountll(common[f]) >= 2;
+          any          = any || ambiguous[f];
+        }
+      if (!any)
+        return;
+      auto normal = [&](unsigned int f) {
+        const auto    &v = faces[f].vertices;
+        const Tensor<1, 3> n = cross_product_3d(mesh.vertices[v[1]] - mesh.vertices[v[0]],
+                                                mesh.vertices[v[2]] - mesh.vertices[v[0]]);
+        const double       l = n.norm();
+        return l > 0 ? Tensor<1, 3>(n / l) : n;
+      };
+      // Edge -> boundary faces (sorted keys).
+      std::vector<std::pair<std::pair<unsigned int, unsigned int>, unsigned int>> edge_face;
+      edge_face.reserve(3 * std::size_t(nf));
+      for (unsigned int f = 0; f < nf; ++f)
+        for (unsigned int i = 0; i < 3; ++i)
+          {
+            const unsigned int a = faces[f].vertices[i], b = faces[f].vertices[(i + 1) % 3];
+            edge_face.push_back({{std::min(a, b), std::max(a, b)}, f});
+          }
+      std::sort(edge_face.begin(), edge_face.end());
+      std::vector<types::boundary_id> id(nf);
+      for (unsigned int f = 0; f < nf; ++f)
+        id[f] = faces[f].id;
+      for (unsigned int f = 0; f < nf; ++f)
+        {
+          if (!ambiguous[f])
+            continue;
+          const Tensor<1, 3> n    = normal(f);
+          double             best = -2;
+          for (unsigned int i = 0; i < 3; ++i)
+            {
+              const unsigned int a = faces[f].vertices[i], b = faces[f].vertices[(i + 1) % 3];
+              const std::pair<unsigned int, unsigned int> key(std::min(a, b), std::max(a, b));
+              for (auto it = std::lower_bound(edge_face.begin(), edge_face.end(), std::make_pair(key, 0u));
+                   it != edge_face.end() && it->first == key; ++it)
+                {
+                  const unsigned int g = it->second;
+                  if (g == f || ambiguous[g] || faces[g].id >= 64 || !((common[f] >> faces[g].id) & 1))
+                    continue;
+                  // boundary_faces_of orients both normals outwards.
+                  const double c = scalar_product(n, normal(g));
+                  if (c > best)
+                    best = c, id[f] = faces[g].id;
+                }
+            }
+        }
+      for (unsigned int f = 0; f < nf; ++f)
+        faces[f].id = id[f];
+    }
+
     inline double
     seconds_since(const std::chrono::steady_clock::time_point &t0)
     {
@@ -1271,6 +1346,8 @@ namespace pfem_cut
           common &= out.boundary_tags[v];
         face.id = face_boundary_id(common, P.free_surface_id);
       }
+    if constexpr (dim == 3)
+      resolve_ambiguous_face_ids(mesh, out.boundary_tags);
     rep.cells          = mesh.cells.size();
     rep.boundary_faces = mesh.boundary_faces.size();
     rep.delaunay_cells = nc;
