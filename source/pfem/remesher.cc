@@ -143,8 +143,9 @@ namespace pfem_cut
       << " (removed: short edge " << removed_short_edge << ", sliver " << removed_sliver << ", duplicate "
       << removed_duplicate << ", isolated " << removed_isolated << ", coarsening " << removed_coarsening
       << ", small body " << removed_small_body << "; inserted " << inserted << "), cells " << cells
-      << " (alpha removed " << alpha_removed_cells << (flipped_sliver ? ", slivers flipped " + std::to_string(flipped_sliver) : std::string())
-      << "), bodies " << bodies << ", measure " << measure_before
+      << " (alpha removed " << alpha_removed_cells
+      << (flipped_sliver ? ", slivers flipped " + std::to_string(flipped_sliver) : std::string()) << "), bodies "
+      << bodies << ", measure " << measure_before
       << " -> " << measure_after << " (rel. change " << relative_change << "), " << seconds_total << " s";
     if (!success)
       o << ": " << message;
@@ -418,7 +419,7 @@ namespace pfem_cut
       return l > 0 ? v / regular_measure<3>(l) : -1.0;
     }
 
-    /// Interior slivers of a 3D Delaunay mesh removed by *edge removal*
+    /// Slivers of a 3D Delaunay mesh removed by *edge removal*
     /// (Shewchuk's flip generalising the 3-2 flip) instead of node removal.
     ///
     /// Why: the particles of a structured 3D lattice are co-spherical in
@@ -431,8 +432,9 @@ namespace pfem_cut
     /// such a sliver can always be tetrahedralised well: the sliver is only
     /// the Delaunay tie-break between two diagonals.
     ///
-    /// For a kept sliver all of whose edge rings are closed and kept, each of
-    /// its six edges (a, b) is tried: the ring r_0 … r_{m-1} of vertices
+    /// Called before the α-shape with keep = "passes the radius test". For
+    /// a kept sliver, each of its six edges (a, b) whose ring is closed and
+    /// kept is tried: the ring r_0 … r_{m-1} of vertices
     /// around it (m ≤ 8) is triangulated optimally (dynamic programming over
     /// the polygon triangulations, maximising the smallest tet_quality) and
     /// the m tets around (a, b) are replaced by 2(m−2) tets (a, T), (b, T).
