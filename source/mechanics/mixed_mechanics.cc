@@ -1,4 +1,6 @@
 #include <pfem_cut/core/input_error.h>
+#include <pfem_cut/geometry/simplex_quadrature.h>
+#include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
 #include <deal.II/base/timer.h>
@@ -15,7 +17,6 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <Epetra_CrsMatrix.h>
-#include <suitesparse/umfpack.h>
 #include <Epetra_Vector.h>
 
 #include <algorithm>
@@ -89,18 +90,7 @@ namespace pfem_cut
     // of the reference cell, gradients are constant per cell and JxW is
     // w_q·|det J_K|. Computing them directly is several times cheaper than
     // FEValues with MappingFE, which is generic in the mapping.
-    N_ref.resize(quadrature.size());
-    for (unsigned int q = 0; q < quadrature.size(); ++q)
-      {
-        const Point<dim> &xq  = quadrature.point(q);
-        double            sum = 0;
-        for (unsigned int d = 0; d < dim; ++d)
-          {
-            N_ref[q][d + 1] = xq[d];
-            sum += xq[d];
-          }
-        N_ref[q][0] = 1.0 - sum;
-      }
+    N_ref = p1_shape_table(quadrature);
   }
 
   template <int dim>
@@ -115,19 +105,7 @@ namespace pfem_cut
   }
 
   template <int dim>
-  MixedMechanics<dim>::~MixedMechanics()
-  {
-    release_factorization();
-  }
-
-  template <int dim>
-  void
-  MixedMechanics<dim>::release_factorization()
-  {
-    if (umfpack_symbolic)
-      umfpack_di_free_symbolic(&umfpack_symbolic);
-    umfpack_symbolic = nullptr;
-  }
+  MixedMechanics<dim>::~MixedMechanics() = default;
 
   template <int dim>
   void
@@ -173,7 +151,7 @@ namespace pfem_cut
       volume += cell->measure();
     length_scale = std::pow(volume / t.n_active_cells(), 1.0 / dim);
 
-    release_factorization();
+    umfpack.reset();
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
     matrix.clear();
@@ -254,6 +232,8 @@ namespace pfem_cut
     std::array<double, dim + 1>                N{}, Nw_sum{};
     std::array<Tensor<1, dim>, dim + 1>        gX, gx;
     std::array<double, dim * dim * dim * dim>  c_local{};
+    std::array<std::array<double, dim + 1>, dim + 1> mass{}; ///< ∫N_a N_b dV_0
+
     StrainIncrement                            inc;
     StressResponse                             resp;
   };
@@ -286,7 +266,6 @@ namespace pfem_cut
     auto &Nw_sum = scratch.Nw_sum;
     auto &gX     = scratch.gX;
     auto &gx     = scratch.gx;
-    auto &c_local = scratch.c_local;
     auto &inc    = scratch.inc;
     auto &resp   = scratch.resp;
     inc.dt       = dt;
@@ -327,136 +306,160 @@ namespace pfem_cut
           gX[a][d] = jacobian_inv[a - 1][d];
         gX[0] -= gX[a];
       }
-    Nw_sum.fill(0.0);
-    double cell_vol = 0;
+    // Linear simplex: ∇Δu and hence f = 1 + ∇Δu are constant on the cell.
+    Tensor<2, dim> grad_du;
+    for (unsigned int a = 0; a < nv; ++a)
+      {
+        const auto &vd = vertex_to_dof[cell->vertex_index(a)];
+        for (unsigned int d = 0; d < dim; ++d)
+          for (unsigned int e = 0; e < dim; ++e)
+            grad_du[d][e] += solution(vd[d]) * gX[a][e];
+      }
+    const Tensor<2, dim> f_d = unit_symmetric_tensor<dim>() + grad_du;
+    const double         j   = determinant(f_d);
+    if (!(j > 0))
+      {
+        std::ostringstream s;
+        s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
+          << " near x = " << cell->center();
+        copy.failure = s.str();
+        return;
+      }
+    const Tensor<2, dim> f_inv = invert(f_d);
+    for (unsigned int a = 0; a < nv; ++a)
+      gx[a] = gX[a] * f_inv; // (∇_x N)_j = (∇_X N)_k f⁻¹_kj
+    inc.f = unit_symmetric_tensor<3>();
+    for (unsigned int d = 0; d < dim; ++d)
+      for (unsigned int e = 0; e < dim; ++e)
+        inc.f[d][e] = f_d[d][e];
 
+    std::array<double, dim + 1> nodal_p, nodal_theta;
+    for (unsigned int a = 0; a < nv; ++a)
+      {
+        const unsigned int v = cell->vertex_index(a);
+        nodal_p[a]           = solution(vertex_to_dof[v][dim]);
+        nodal_theta[a]       = temperature ? (*temperature)[v] : uniform_temperature;
+      }
+    const unsigned int first_state = cell->active_cell_index() * nq;
+
+    // Quadrature: the constitutive update at each point. ∇N and f are
+    // constant on the cell, so the displacement rows and the u–u and u–p
+    // blocks need only the weighted sums Σ_q w_q c_q, Σ_q w_q τ_q and
+    // Σ_q w_q N_b(q) (w_q = dV_0): the local matrix is formed once per cell,
+    // not once per point. The p–p terms need ∫N_a N_b dV_0.
+    auto &c_sum = scratch.c_local;
+    auto &mass  = scratch.mass;
+    c_sum.fill(0.0);
+    for (auto &row : mass)
+      row.fill(0.0);
+    Nw_sum.fill(0.0);
+    std::array<double, dim + 1> NJxW_sum{}; // ∫N_a dV_n, for the body force
+    Tensor<2, dim>              tau_sum;
+    double                      cell_vol = 0;
     for (unsigned int q = 0; q < nq; ++q)
       {
         for (unsigned int a = 0; a < nv; ++a)
           N[a] = N_ref[q][a];
-        const double   JxW = quadrature.weight(q) * std::abs(det_jacobian);
-        Tensor<2, dim> grad_du;
-        double         p = 0, theta = 0;
+        const double JxW = quadrature.weight(q) * std::abs(det_jacobian);
+        double       p = 0, theta = 0;
         for (unsigned int a = 0; a < nv; ++a)
           {
-            const auto &vd = vertex_to_dof[cell->vertex_index(a)];
-            for (unsigned int d = 0; d < dim; ++d)
-              for (unsigned int e = 0; e < dim; ++e)
-                grad_du[d][e] += solution(vd[d]) * gX[a][e];
-            p += solution(vd[dim]) * N[a];
-            theta += N[a] * (temperature ? (*temperature)[cell->vertex_index(a)] : uniform_temperature);
+            p += nodal_p[a] * N[a];
+            theta += nodal_theta[a] * N[a];
           }
-        Tensor<2, dim> f_d = unit_symmetric_tensor<dim>() + grad_du;
-        const double   j   = determinant(f_d);
-        if (!(j > 0))
-          {
-            std::ostringstream s;
-            s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
-              << " near x = " << cell->center();
-            copy.failure = s.str();
-            return;
-          }
-        inc.f = unit_symmetric_tensor<3>();
-        for (unsigned int d = 0; d < dim; ++d)
-          for (unsigned int e = 0; e < dim; ++e)
-            inc.f[d][e] = f_d[d][e];
-        inc.temperature = theta;
-        const unsigned int k = cell->active_cell_index() * nq + q;
+        inc.temperature     = theta;
+        const unsigned int k = first_state + q;
         model.update(inc, committed[k], trial[k], resp);
 
-        const double         lnJ   = std::log(trial[k].J);
-        const double         w     = JxW / committed[k].J; // dV_0
-        const Tensor<2, dim> f_inv = invert(f_d);
-        for (unsigned int a = 0; a < nv; ++a)
-          gx[a] = gX[a] * f_inv; // (∇_x N)_j = (∇_X N)_k f⁻¹_kj
+        const double lnJ = std::log(trial[k].J);
+        const double w   = JxW / committed[k].J; // dV_0
 
         // τ = p 1 + s (Table 1 (iii)), restricted to the dim×dim block.
-        Tensor<2, dim> tau;
         for (unsigned int d = 0; d < dim; ++d)
           for (unsigned int e = 0; e < dim; ++e)
-            tau[d][e] = resp.tau_dev[d][e] + (d == e ? p : 0.0);
-
+            tau_sum[d][e] += w * (resp.tau_dev[d][e] + (d == e ? p : 0.0));
         cell_vol += w;
         for (unsigned int a = 0; a < nv; ++a)
-          Nw_sum[a] += N[a] * w;
-
-        for (unsigned int i = 0; i < dpc; ++i)
           {
-            const unsigned int ci = comp[i], a = node[i];
-            if (ci < dim)
-              {
-                double r = 0;
-                for (unsigned int e = 0; e < dim; ++e)
-                  r += tau[ci][e] * gx[a][e];
-                cell_rhs(i) += r * w - N[a] * body_force[ci] * JxW * j;
-              }
-            else
-              {
-                cell_rhs(i) += N[a] * (lnJ - p / kappa) * w;
-                vscale[a] += N[a] * (std::abs(lnJ) + std::abs(p) / kappa) * w;
-              }
+            Nw_sum[a] += N[a] * w;
+            NJxW_sum[a] += N[a] * JxW;
+            // Pressure rows: ∫N_a (ln J − p/κ) dV_0; the p/κ part with the
+            // mass matrix below.
+            vscale[a] += N[a] * (std::abs(lnJ) + std::abs(p) / kappa) * w;
+            for (unsigned int b = 0; b < nv; ++b)
+              mass[a][b] += N[a] * N[b] * w;
           }
+        for (unsigned int i = 0; i < dpc; ++i)
+          if (comp[i] == dim)
+            cell_rhs(i) += N[node[i]] * lnJ * w;
 
         if (!with_matrix)
           continue;
-        // c = c_dev − 2p𝕀 on the dim×dim block, unrolled once per point.
+        // c = c_dev − 2p𝕀 on the dim×dim block.
         for (unsigned int a1 = 0; a1 < dim; ++a1)
           for (unsigned int b1 = 0; b1 < dim; ++b1)
             for (unsigned int a2 = 0; a2 < dim; ++a2)
               for (unsigned int b2 = 0; b2 < dim; ++b2)
-                c_local[((a1 * dim + b1) * dim + a2) * dim + b2] =
-                  resp.c_dev[a1][b1][a2][b2] -
-                  p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0));
-        for (unsigned int i = 0; i < dpc; ++i)
-          {
-            const unsigned int ci = comp[i], a = node[i];
-            for (unsigned int jj = 0; jj < dpc; ++jj)
-              {
-                const unsigned int cj = comp[jj], b = node[jj];
-                double             kij = 0;
-                if (ci < dim && cj < dim)
-                  {
-                    // Material part: ∇N_a c ∇N_b with c = c_dev − 2p𝕀.
-                    for (unsigned int l = 0; l < dim; ++l)
-                      for (unsigned int n = 0; n < dim; ++n)
-                        kij += gx[a][l] * c_local[((ci * dim + l) * dim + cj) * dim + n] * gx[b][n];
-                    // Geometric part δ_ij ∇N_a·τ·∇N_b.
-                    if (ci == cj)
-                      kij += gx[a] * (tau * gx[b]);
-                  }
-                else if (ci < dim && cj == dim)
-                  kij = gx[a][ci] * N[b];
-                else if (ci == dim && cj < dim)
-                  kij = N[a] * gx[b][cj];
-                else
-                  kij = -N[a] * N[b] / kappa;
-                cell_matrix(i, jj) += kij * w;
-              }
-          }
+                c_sum[((a1 * dim + b1) * dim + a2) * dim + b2] +=
+                  w * (resp.c_dev[a1][b1][a2][b2] -
+                       p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0)));
       }
     copy.volume = cell_vol;
 
+    // Displacement rows: ∫τ:∇N_a dV_0 − ∫N_a b dv.
+    for (unsigned int i = 0; i < dpc; ++i)
+      if (const unsigned int ci = comp[i]; ci < dim)
+        {
+          const unsigned int a = node[i];
+          double             r = 0;
+          for (unsigned int e = 0; e < dim; ++e)
+            r += tau_sum[ci][e] * gx[a][e];
+          cell_rhs(i) += r - body_force[ci] * NJxW_sum[a] * j;
+        }
+
+    if (with_matrix)
+      for (unsigned int i = 0; i < dpc; ++i)
+        {
+          const unsigned int ci = comp[i], a = node[i];
+          for (unsigned int jj = 0; jj < dpc; ++jj)
+            {
+              const unsigned int cj = comp[jj], b = node[jj];
+              double             kij = 0;
+              if (ci < dim && cj < dim)
+                {
+                  // Material part ∇N_a c ∇N_b, c = c_dev − 2p𝕀; geometric
+                  // part δ_ij ∇N_a·τ·∇N_b.
+                  for (unsigned int l = 0; l < dim; ++l)
+                    for (unsigned int n = 0; n < dim; ++n)
+                      kij += gx[a][l] * c_sum[((ci * dim + l) * dim + cj) * dim + n] * gx[b][n];
+                  if (ci == cj)
+                    kij += gx[a] * (tau_sum * gx[b]);
+                }
+              else if (ci < dim && cj == dim)
+                kij = gx[a][ci] * Nw_sum[b];
+              else if (ci == dim && cj < dim)
+                kij = Nw_sum[a] * gx[b][cj];
+              else
+                continue; // p–p: below
+              cell_matrix(i, jj) = kij;
+            }
+        }
+
     // PPP (Section 2.2): −(α/μ) ∫_e (N−Ñ)(p−p̃), Ñ the element mean, via
     // ∫(N_a−Ñ_a)(p−p̃) = ∫N_a p − (∫N_a)(∫p)/|e| with P1 p = Σ p_b N_b.
-    if (alpha > 0)
-      {
-        const double scale = alpha / mu;
-        for (unsigned int i = 0; i < dpc; ++i)
-          if (comp[i] == dim)
-            for (unsigned int jj = 0; jj < dpc; ++jj)
-              if (comp[jj] == dim)
-                {
-                  double m_ab = 0;
-                  for (unsigned int q = 0; q < nq; ++q)
-                    m_ab += N_ref[q][node[i]] * N_ref[q][node[jj]] * quadrature.weight(q) * std::abs(det_jacobian) /
-                            committed[copy.cell * nq + q].J;
-                  const double s_ab = scale * (m_ab - Nw_sum[node[i]] * Nw_sum[node[jj]] / cell_vol);
-                  const double pb   = solution(copy.dofs[jj]);
-                  cell_rhs(i) -= s_ab * pb;
-                  if (with_matrix)
-                    cell_matrix(i, jj) -= s_ab;
-                }
-      }
+    const double ppp_scale = alpha / mu;
+    for (unsigned int i = 0; i < dpc; ++i)
+      if (comp[i] == dim)
+        for (unsigned int jj = 0; jj < dpc; ++jj)
+          if (comp[jj] == dim)
+            {
+              const unsigned int a = node[i], b = node[jj];
+              const double       k_ab =
+                -mass[a][b] / kappa - ppp_scale * (mass[a][b] - Nw_sum[a] * Nw_sum[b] / cell_vol);
+              cell_rhs(i) += k_ab * nodal_p[b];
+              if (with_matrix)
+                cell_matrix(i, jj) += k_ab;
+            }
   }
 
   template <int dim>
@@ -579,7 +582,12 @@ namespace pfem_cut
               }
         };
         Timer contact_timer;
-        contact->assemble(x, du, boundary_measure, t_n, dt, system);
+        contact_measure = boundary_measure;
+        if (interior_contact_measure > 0)
+          for (double &m : contact_measure)
+            if (!(m > 0))
+              m = interior_contact_measure;
+        contact->assemble(x, du, contact_measure, t_n, dt, system);
         contact_seconds += contact_timer.wall_time();
       }
 
@@ -646,36 +654,9 @@ namespace pfem_cut
 
     if (parameters.linear_solver == "umfpack")
       {
-        // UMFPACK on the Trilinos matrix's own CSR arrays, no copy: CSR of
-        // A is CSC of Aᵀ, so solve with UMFPACK_At. The symbolic
-        // factorization depends only on the sparsity pattern and is reused
-        // until the mesh changes (setup()).
-        if (!A.StorageOptimized())
-          A.OptimizeStorage();
-        int    *row_ptr = nullptr, *cols = nullptr;
-        double *values = nullptr;
-        A.ExtractCrsDataPointers(row_ptr, cols, values);
-        const int n = A.NumMyRows();
-        // No iterative refinement: Newton corrects what a refinement step
-        // would, and the D^{-1/2} scaling keeps the system well conditioned.
-        // The cut2d forces agree to 10 digits with and without it, and the
-        // solves are 15% cheaper (doc/performance.md).
-        double control[UMFPACK_CONTROL];
-        umfpack_di_defaults(control);
-        control[UMFPACK_IRSTEP] = 0;
-        if (!umfpack_symbolic)
-          {
-            const int status = umfpack_di_symbolic(n, n, row_ptr, cols, values, &umfpack_symbolic, control, nullptr);
-            AssertThrow(status == UMFPACK_OK, ExcMessage("UMFPACK symbolic factorization failed: " + std::to_string(status)));
-          }
-        void     *numeric = nullptr;
-        const int status  = umfpack_di_numeric(row_ptr, cols, values, umfpack_symbolic, &numeric, control, nullptr);
-        AssertThrow(status == UMFPACK_OK || status == UMFPACK_WARNING_singular_matrix,
-                    ExcMessage("UMFPACK numeric factorization failed: " + std::to_string(status)));
-        Epetra_Vector &bv_ = *b.trilinos_vector()(0);
-        Epetra_Vector &xv_ = *x.trilinos_vector()(0);
-        umfpack_di_solve(UMFPACK_At, row_ptr, cols, values, &xv_[0], &bv_[0], numeric, control, nullptr);
-        umfpack_di_free_numeric(&numeric);
+        Epetra_Vector &b_vector = *b.trilinos_vector()(0);
+        Epetra_Vector &x_vector = *x.trilinos_vector()(0);
+        umfpack.solve(A, &b_vector[0], &x_vector[0], "mechanics");
       }
     else if (parameters.linear_solver == "direct")
       {

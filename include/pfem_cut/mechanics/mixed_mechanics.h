@@ -11,9 +11,11 @@
 #include <deal.II/lac/vector.h>
 
 #include <pfem_cut/constitutive/constitutive_model.h>
+#include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
 
 #include <array>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -112,7 +114,8 @@ namespace pfem_cut
 
     const ConstitutiveModel &constitutive_model() const { return model; }
 
-    /// Number of quadrature points per cell.
+    /// Number of material (quadrature) points per cell: where the
+    /// constitutive update runs and the history lives.
     unsigned int n_q_points() const { return quadrature.size(); }
     const Quadrature<dim> &get_quadrature() const { return quadrature; }
     const MappingFE<dim>  &get_mapping() const { return mapping; }
@@ -169,6 +172,11 @@ namespace pfem_cut
     }
     /// Boundary measure (length/area) associated with each vertex.
     const std::vector<double> &vertex_boundary_measure() const { return boundary_measure; }
+    /// Interior vertices get this contact measure (0: none, the default):
+    /// the nodal contribution then also acts on interior vertices.
+    void set_interior_contact_measure(double m) { interior_contact_measure = m; }
+    /// h^(dim−1), h the mean cell size of the current mesh.
+    double mean_face_measure() const { return std::pow(length_scale, dim - 1); }
 
     /// Wall time of the last solve's phases (assembly, linear solve) [s].
     double assembly_seconds = 0, solve_seconds = 0;
@@ -194,9 +202,8 @@ namespace pfem_cut
     /// Index of entry (row, col) in the CSR arrays (binary search in the row).
     static unsigned int csr_position(const int *row_ptr, const int *cols, unsigned int row, unsigned int col);
     void   solve_linear(dealii::Vector<double> &du);
-    void   release_factorization();
-    /// UMFPACK symbolic factorization of the current sparsity pattern.
-    void  *umfpack_symbolic = nullptr;
+    /// 'umfpack': the direct solver, its symbolic factorization kept per mesh.
+    UmfpackCsr umfpack;
 
     const ConstitutiveModel &model;
     const SolverParameters  &parameters;
@@ -204,6 +211,9 @@ namespace pfem_cut
     Triangulation<dim>       *tria = nullptr;
     FESystem<dim>             fe;
     MappingFE<dim>            mapping;
+    /// Degree 2 (dim+1 points): exact for the P1×P1 pressure terms; the
+    /// material points where the history lives (doc/performance.md: one
+    /// centroid point per cell was measured and rejected).
     QGaussSimplex<dim>        quadrature;
     QGaussSimplex<dim - 1>    face_quadrature;
     DoFHandler<dim>           dof_handler;
@@ -229,6 +239,8 @@ namespace pfem_cut
     std::vector<std::array<types::global_dof_index, n_components>> vertex_to_dof;
     std::vector<std::vector<unsigned int>>                       boundary_vertices_by_id;
     std::vector<double>                                          boundary_measure;
+    std::vector<double>                                          contact_measure; // boundary or interior
+    double                                                       interior_contact_measure = 0;
     std::vector<Tensor<1, dim>>                                  vertex_du;
     std::vector<double>                                          vertex_p;
     const std::vector<double> *temperature = nullptr;
