@@ -290,22 +290,8 @@ namespace pfem_cut
     auto &cell_rhs    = copy.rhs;
     auto &vscale      = copy.volume_scale;
 
-    // Geometry of the cell: J_K = [x_1 − x_0, ..., x_dim − x_0].
-    Tensor<2, dim>   jacobian;
-    const Point<dim> x0 = cell->vertex(0);
-    for (unsigned int d = 0; d < dim; ++d)
-      for (unsigned int e = 0; e < dim; ++e)
-        jacobian[d][e] = cell->vertex(e + 1)[d] - x0[d];
-    const double         det_jacobian = determinant(jacobian);
-    const Tensor<2, dim> jacobian_inv = invert(jacobian);
-    // ∇N_0 = −Σ rows of J_K⁻¹, ∇N_a = row a−1 of J_K⁻¹ (as a vector).
-    gX[0] = Tensor<1, dim>();
-    for (unsigned int a = 1; a < nv; ++a)
-      {
-        for (unsigned int d = 0; d < dim; ++d)
-          gX[a][d] = jacobian_inv[a - 1][d];
-        gX[0] -= gX[a];
-      }
+    // Geometry of the cell: the constant ∇_X N and det J_K.
+    const double det_jacobian = p1_shape_gradients<dim>(cell, gX);
     // Linear simplex: ∇Δu and hence f = 1 + ∇Δu are constant on the cell.
     Tensor<2, dim> grad_du;
     for (unsigned int a = 0; a < nv; ++a)

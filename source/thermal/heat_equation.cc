@@ -132,21 +132,8 @@ namespace pfem_cut
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
         cell->get_dof_indices(dofs);
-        Tensor<2, dim>   cell_jacobian;
-        const Point<dim> x0 = cell->vertex(0);
-        for (unsigned int d = 0; d < dim; ++d)
-          for (unsigned int e = 0; e < dim; ++e)
-            cell_jacobian[d][e] = cell->vertex(e + 1)[d] - x0[d];
-        const double         abs_det      = std::abs(determinant(cell_jacobian));
-        const Tensor<2, dim> jacobian_inv = invert(cell_jacobian);
-        // P1: DoF i is vertex i. ∇N_0 = −Σ rows of J⁻¹, ∇N_a = row a−1.
-        G[0] = Tensor<1, dim>();
-        for (unsigned int i = 1; i < dpc; ++i)
-          {
-            for (unsigned int d = 0; d < dim; ++d)
-              G[i][d] = jacobian_inv[i - 1][d];
-            G[0] -= G[i];
-          }
+        // P1: DoF i is vertex i.
+        const double abs_det = std::abs(p1_shape_gradients<dim>(cell, G));
         for (unsigned int i = 0; i < dpc; ++i)
           {
             th[i]     = theta(dofs[i]);
