@@ -87,36 +87,37 @@ namespace pfem_cut
   Simulator<dim>::remesh(std::string &message)
   {
     TimerOutput::Scope scope(timer, "remeshing");
-    {
-      // The converged state on its own mesh, for undo_remesh().
-      Checkpoint &c = before_remesh;
-      c.mesh.vertices = tria.get_vertices();
-      c.mesh.cells.clear();
-      c.mesh.boundary_faces.clear();
-      for (const auto &cell : tria.active_cell_iterators())
-        {
-          std::array<unsigned int, dim + 1> v;
-          for (unsigned int k = 0; k <= dim; ++k)
-            v[k] = cell->vertex_index(k);
-          c.mesh.cells.push_back(v);
-          for (const unsigned int f : cell->face_indices())
-            if (cell->face(f)->at_boundary())
-              {
-                typename SimplexMesh<dim>::BoundaryFace face;
-                for (unsigned int k = 0; k < dim; ++k)
-                  face.vertices[k] = cell->face(f)->vertex_index(k);
-                face.id = cell->face(f)->boundary_id();
-                c.mesh.boundary_faces.push_back(face);
-              }
-        }
-      c.states       = mechanics->states();
-      c.increment    = mechanics->vertex_increment();
-      c.pressure     = mechanics->vertex_pressure();
-      c.displacement = displacement;
-      c.temperature  = thermal->enabled() ? thermal->vertex_temperature() : std::vector<double>();
-      c.tags         = particle_tags;
-      c.bodies       = n_bodies;
-    }
+    if (run_parameters.retry_without_remesh_after > 0)
+      {
+        // The converged state on its own mesh, for undo_remesh().
+        Checkpoint &c = before_remesh;
+        c.mesh.vertices = tria.get_vertices();
+        c.mesh.cells.clear();
+        c.mesh.boundary_faces.clear();
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            std::array<unsigned int, dim + 1> v;
+            for (unsigned int k = 0; k <= dim; ++k)
+              v[k] = cell->vertex_index(k);
+            c.mesh.cells.push_back(v);
+            for (const unsigned int f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  typename SimplexMesh<dim>::BoundaryFace face;
+                  for (unsigned int k = 0; k < dim; ++k)
+                    face.vertices[k] = cell->face(f)->vertex_index(k);
+                  face.id = cell->face(f)->boundary_id();
+                  c.mesh.boundary_faces.push_back(face);
+                }
+          }
+        c.states       = mechanics->states();
+        c.increment    = mechanics->vertex_increment();
+        c.pressure     = mechanics->vertex_pressure();
+        c.displacement = displacement;
+        c.temperature  = thermal->enabled() ? thermal->vertex_temperature() : std::vector<double>();
+        c.tags         = particle_tags;
+        c.bodies       = n_bodies;
+      }
     // Points 1–3: smoothing Gauss → nodes; the particles carry everything.
     std::vector<std::string> names;
     for (unsigned int d = 0; d < dim; ++d)

@@ -146,6 +146,8 @@ namespace pfem_cut
               }
           }
 
+    update_contact_measure();
+
     double volume = 0;
     for (const auto &cell : t.active_cell_iterators())
       volume += cell->measure();
@@ -191,6 +193,25 @@ namespace pfem_cut
     trial = committed;
     vertex_du.assign(n_vertices, Tensor<1, dim>());
     vertex_p.assign(n_vertices, 0.0);
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::update_contact_measure()
+  {
+    contact_measure = boundary_measure;
+    if (interior_contact_measure > 0)
+      for (double &m : contact_measure)
+        if (!(m > 0))
+          m = interior_contact_measure;
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::set_interior_contact_measure(double m)
+  {
+    interior_contact_measure = m;
+    update_contact_measure();
   }
 
   template <int dim>
@@ -568,11 +589,6 @@ namespace pfem_cut
               }
         };
         Timer contact_timer;
-        contact_measure = boundary_measure;
-        if (interior_contact_measure > 0)
-          for (double &m : contact_measure)
-            if (!(m > 0))
-              m = interior_contact_measure;
         contact->assemble(x, du, contact_measure, t_n, dt, system);
         contact_seconds += contact_timer.wall_time();
       }

@@ -816,6 +816,19 @@ namespace pfem_cut
     // Sliver (Section 3.1): measure below the sliver factor times the regular
     // simplex with the same mean edge length. A shape test: it does not
     // depend on the neighbours, so refined regions are not slivers.
+    // Measure, mean edge length and α-radius of one simplex of `cells`.
+    auto simplex_geometry = [&](const auto &cell, double &m, double &mean_len, double &rad) {
+      Simplex<dim> x;
+      for (unsigned int v = 0; v <= dim; ++v)
+        x[v] = work.positions[cell[v]];
+      m          = std::abs(signed_measure<dim>(x));
+      double len = 0;
+      for (const auto &e : edges<dim>())
+        len += x[e[0]].distance(x[e[1]]);
+      mean_len = len / edges<dim>().size();
+      rad      = P.alpha_radius == RemeshParameters::AlphaRadius::circumradius ? circumcenter_offset<dim>(x).norm() :
+                                                                                 enclosing_radius<dim>(x);
+    };
     auto is_sliver = [&](unsigned int c) {
       return measure[c] < P.sliver_factor * regular_measure<dim>(mean_edge[c]);
     };
@@ -838,7 +851,6 @@ namespace pfem_cut
               rep.flipped_sliver = n; // of the last pass
               const unsigned int  nc = cells.size();
               std::vector<double> m(nc), l(nc), r(nc), h(nc);
-              Simplex<dim>        x;
               for (unsigned int c = 0; c < nc; ++c)
                 {
                   const int o = cell_origin[c];
@@ -847,16 +859,7 @@ namespace pfem_cut
                       m[c] = measure[o], l[c] = mean_edge[o], r[c] = radius[o], h[c] = cell_h[o];
                       continue;
                     }
-                  for (unsigned int v = 0; v <= dim; ++v)
-                    x[v] = work.positions[cells[c][v]];
-                  m[c]        = std::abs(signed_measure<dim>(x));
-                  double len  = 0;
-                  for (const auto &e : edges<dim>())
-                    len += x[e[0]].distance(x[e[1]]);
-                  l[c] = len / edges<dim>().size();
-                  r[c] = P.alpha_radius == RemeshParameters::AlphaRadius::circumradius ?
-                           circumcenter_offset<dim>(x).norm() :
-                           enclosing_radius<dim>(x);
+                  simplex_geometry(cells[c], m[c], l[c], r[c]);
                   h[c] = 0;
                   for (const unsigned int v : cells[c])
                     h[c] = std::max(h[c], hp[v]);
@@ -880,19 +883,9 @@ namespace pfem_cut
       radius.resize(nc0);
       cell_h.resize(nc0);
       hp.assign(work.size(), inf);
-      Simplex<dim> x;
       for (unsigned int c = 0; c < nc0; ++c)
         {
-          for (unsigned int v = 0; v <= dim; ++v)
-            x[v] = work.positions[cells[c][v]];
-          measure[c] = std::abs(signed_measure<dim>(x));
-          double l   = 0;
-          for (const auto &e : edges<dim>())
-            l += x[e[0]].distance(x[e[1]]);
-          mean_edge[c] = l / edges<dim>().size();
-          radius[c]    = P.alpha_radius == RemeshParameters::AlphaRadius::circumradius ?
-                           circumcenter_offset<dim>(x).norm() :
-                           enclosing_radius<dim>(x);
+          simplex_geometry(cells[c], measure[c], mean_edge[c], radius[c]);
           for (const unsigned int v : cells[c])
             hp[v] = std::min(hp[v], mean_edge[c]);
         }

@@ -174,7 +174,7 @@ namespace pfem_cut
     const std::vector<double> &vertex_boundary_measure() const { return boundary_measure; }
     /// Interior vertices get this contact measure (0: none, the default):
     /// the nodal contribution then also acts on interior vertices.
-    void set_interior_contact_measure(double m) { interior_contact_measure = m; }
+    void set_interior_contact_measure(double m);
     /// h^(dim−1), h the mean cell size of the current mesh.
     double mean_face_measure() const { return std::pow(length_scale, dim - 1); }
 
@@ -202,6 +202,8 @@ namespace pfem_cut
     /// Index of entry (row, col) in the CSR arrays (binary search in the row).
     static unsigned int csr_position(const int *row_ptr, const int *cols, unsigned int row, unsigned int col);
     void   solve_linear(dealii::Vector<double> &du);
+    /// contact_measure = boundary measure, interior vertices filled in.
+    void update_contact_measure();
     /// 'umfpack': the direct solver, its symbolic factorization kept per mesh.
     UmfpackCsr umfpack;
 
