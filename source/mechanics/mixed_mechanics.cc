@@ -1,5 +1,6 @@
 #include <pfem_cut/core/input_error.h>
 #include <pfem_cut/geometry/simplex_quadrature.h>
+#include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
@@ -94,17 +95,6 @@ namespace pfem_cut
   }
 
   template <int dim>
-  unsigned int
-  MixedMechanics<dim>::csr_position(const int *row_ptr, const int *cols, unsigned int row, unsigned int col)
-  {
-    const int *begin = cols + row_ptr[row], *end = cols + row_ptr[row + 1];
-    const int *it    = std::lower_bound(begin, end, int(col));
-    AssertThrow(it != end && *it == int(col),
-                ExcMessage("entry (" + std::to_string(row) + ", " + std::to_string(col) + ") is not in the sparsity pattern"));
-    return it - cols;
-  }
-
-  template <int dim>
   MixedMechanics<dim>::~MixedMechanics() = default;
 
   template <int dim>
@@ -154,37 +144,11 @@ namespace pfem_cut
     length_scale = std::pow(volume / t.n_active_cells(), 1.0 / dim);
 
     umfpack.reset();
-    DynamicSparsityPattern dsp(dof_handler.n_dofs());
-    DoFTools::make_sparsity_pattern(dof_handler, dsp);
-    matrix.clear();
-    matrix.reinit(dsp);
-    {
-      // CSR positions of the local matrices (the layout stays until the
-      // next setup(): values are only ever changed in place).
-      Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
-      if (!A.StorageOptimized())
-        A.OptimizeStorage();
-      int    *row_ptr = nullptr, *cols = nullptr;
-      double *values  = nullptr;
-      A.ExtractCrsDataPointers(row_ptr, cols, values);
-      for (int r = 0; r < A.NumMyRows(); ++r)
-        AssertThrow(std::is_sorted(cols + row_ptr[r], cols + row_ptr[r + 1]),
-                    ExcMessage("the CSR columns of the Trilinos matrix are not sorted"));
-      const unsigned int                   dpc = fe.n_dofs_per_cell();
-      std::vector<types::global_dof_index> dofs(dpc);
-      cell_matrix_positions.resize(std::size_t(t.n_active_cells()) * dpc * dpc);
-      for (const auto &cell : dof_handler.active_cell_iterators())
-        {
-          cell->get_dof_indices(dofs);
-          unsigned int *position = &cell_matrix_positions[std::size_t(cell->active_cell_index()) * dpc * dpc];
-          for (unsigned int i = 0; i < dpc; ++i)
-            for (unsigned int j = 0; j < dpc; ++j)
-              position[i * dpc + j] = csr_position(row_ptr, cols, dofs[i], dofs[j]);
-        }
-      diagonal_position.resize(dof_handler.n_dofs());
-      for (unsigned int r = 0; r < dof_handler.n_dofs(); ++r)
-        diagonal_position[r] = csr_position(row_ptr, cols, r, r);
-    }
+    // The tangent goes straight into the CSR arrays of the Trilinos matrix
+    // at positions computed once per mesh (values change only in place).
+    layout.build(dof_handler, comp, node);
+    layout.reinit_matrix(matrix);
+    constrained.assign(dof_handler.n_dofs(), 0);
 
     solution.reinit(dof_handler.n_dofs());
     residual.reinit(dof_handler.n_dofs());
@@ -228,6 +192,7 @@ namespace pfem_cut
   {
     constraints.clear();
     prescribed.clear();
+    constrained.assign(dof_handler.n_dofs(), 0);
     auto constrain = [&](unsigned int id, const std::array<bool, dim> &mask, const Tensor<1, dim> &value) {
       if (id >= boundary_vertices_by_id.size())
         return;
@@ -237,6 +202,7 @@ namespace pfem_cut
             {
               constraints.add_line(vertex_to_dof[v][d]);
               prescribed.emplace_back(vertex_to_dof[v][d], value[d]);
+              constrained[vertex_to_dof[v][d]] = 1;
             }
     };
     // Fixed first, so that a vertex shared with a moving boundary stays put.
@@ -262,10 +228,14 @@ namespace pfem_cut
   template <int dim>
   struct MixedMechanics<dim>::CellCopy
   {
+    /// P1 system: dim + 1 components at dim + 1 vertices.
+    static constexpr unsigned int n = (dim + 1) * (dim + 1);
     unsigned int                         cell = 0;
-    std::vector<types::global_dof_index> dofs;
-    FullMatrix<double>                   matrix;
-    dealii::Vector<double>               rhs;
+    std::array<types::global_dof_index, n> dofs{};
+    /// Local tangent, row-major, with the rows and columns of constrained
+    /// DoFs zeroed by the worker, so that the (serial) copier adds blindly.
+    std::array<double, n * n>            matrix{};
+    std::array<double, n>                rhs{};
     std::array<double, dim + 1>          volume_scale{};
     double                               volume = 0;
     std::string                          failure;
@@ -297,17 +267,13 @@ namespace pfem_cut
 
     copy.cell = cell->active_cell_index();
     copy.failure.clear();
-    copy.dofs.resize(dpc);
-    cell->get_dof_indices(copy.dofs);
+    for (unsigned int i = 0; i < dpc; ++i)
+      copy.dofs[i] = vertex_to_dof[cell->vertex_index(node[i])][comp[i]];
     if (with_matrix)
-      {
-        copy.matrix.reinit(dpc, dpc); // no reallocation after the first cell
-        copy.matrix = 0;
-      }
-    copy.rhs.reinit(dpc);
+      copy.matrix.fill(0.0);
+    copy.rhs.fill(0.0);
     copy.volume_scale.fill(0.0);
     copy.volume = 0;
-    auto &cell_matrix = copy.matrix;
     auto &cell_rhs    = copy.rhs;
     auto &vscale      = copy.volume_scale;
 
@@ -398,7 +364,7 @@ namespace pfem_cut
           }
         for (unsigned int i = 0; i < dpc; ++i)
           if (comp[i] == dim)
-            cell_rhs(i) += N[node[i]] * lnJ * w;
+            cell_rhs[i] += N[node[i]] * lnJ * w;
 
         if (!with_matrix)
           continue;
@@ -421,7 +387,7 @@ namespace pfem_cut
           double             r = 0;
           for (unsigned int e = 0; e < dim; ++e)
             r += tau_sum[ci][e] * gx[a][e];
-          cell_rhs(i) += r - body_force[ci] * NJxW_sum[a] * j;
+          cell_rhs[i] += r - body_force[ci] * NJxW_sum[a] * j;
         }
 
     if (with_matrix)
@@ -448,7 +414,7 @@ namespace pfem_cut
                 kij = Nw_sum[a] * gx[b][cj];
               else
                 continue; // p–p: below
-              cell_matrix(i, jj) = kij;
+              copy.matrix[i * dpc + jj] = kij;
             }
         }
 
@@ -463,10 +429,18 @@ namespace pfem_cut
               const unsigned int a = node[i], b = node[jj];
               const double       k_ab =
                 -mass[a][b] / kappa - ppp_scale * (mass[a][b] - Nw_sum[a] * Nw_sum[b] / cell_vol);
-              cell_rhs(i) += k_ab * nodal_p[b];
+              cell_rhs[i] += k_ab * nodal_p[b];
               if (with_matrix)
-                cell_matrix(i, jj) += k_ab;
+                copy.matrix[i * dpc + jj] += k_ab;
             }
+
+    // Constrained DoFs: their rows and columns hold only the diagonal 1 that
+    // assemble() sets (the Δu there is prescribed).
+    if (with_matrix)
+      for (unsigned int i = 0; i < dpc; ++i)
+        if (constrained[copy.dofs[i]])
+          for (unsigned int jj = 0; jj < dpc; ++jj)
+            copy.matrix[i * dpc + jj] = copy.matrix[jj * dpc + i] = 0.0;
   }
 
   template <int dim>
@@ -494,11 +468,8 @@ namespace pfem_cut
       {
         std::fill(values, values + row_ptr[A.NumMyRows()], 0.0);
         for (const auto &[dof, value] : prescribed)
-          values[diagonal_position[dof]] = 1.0;
+          values[layout.diagonal(dof)] = 1.0;
       }
-    std::vector<char> constrained(dof_handler.n_dofs(), 0);
-    for (const auto &[dof, value] : prescribed)
-      constrained[dof] = 1;
 
     internal_force = 0;
     dealii::Vector<double> volume_scale(dof_handler.n_dofs());
@@ -519,16 +490,17 @@ namespace pfem_cut
             failure = copy.failure;
           return;
         }
-      const unsigned int *position = &cell_matrix_positions[std::size_t(copy.cell) * dpc * dpc];
       for (unsigned int i = 0; i < dpc; ++i)
         {
-          internal_force(copy.dofs[i]) += copy.rhs(i);
+          internal_force(copy.dofs[i]) += copy.rhs[i];
           if (comp[i] == dim)
             volume_scale(copy.dofs[i]) += copy.volume_scale[node[i]];
-          if (with_matrix && !constrained[copy.dofs[i]])
-            for (unsigned int jj = 0; jj < dpc; ++jj)
-              if (!constrained[copy.dofs[jj]])
-                values[position[i * dpc + jj]] += copy.matrix(i, jj);
+        }
+      if (with_matrix)
+        {
+          const unsigned int *position = layout.cell_positions(copy.cell);
+          for (unsigned int e = 0; e < dpc * dpc; ++e)
+            values[position[e]] += copy.matrix[e];
         }
       total_volume += copy.volume;
     };
@@ -584,8 +556,10 @@ namespace pfem_cut
             for (unsigned int e = 0; e < dim; ++e)
               {
                 const auto row = vertex_to_dof[a][d], col = vertex_to_dof[a][e];
+                // The DoFs of a vertex are consecutive: (row, col) lies
+                // e − d entries from row's diagonal.
                 if (!constrained[row] && !constrained[col])
-                  values[csr_position(row_ptr, cols, row, col)] += k[d][e];
+                  values[layout.diagonal(row) + e - d] += k[d][e];
               }
         };
         Timer contact_timer;

@@ -93,10 +93,17 @@ namespace pfem_cut
     constraints.close();
 
     umfpack.reset();
-    DynamicSparsityPattern dsp(dof_handler.n_dofs());
-    DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, /*keep_constrained_dofs=*/false);
-    matrix.clear();
-    matrix.reinit(dsp);
+    // The layout of the mechanics (one component): the matrix is written at
+    // positions computed once per mesh. Dirichlet rows and columns stay in
+    // the pattern and hold only their diagonal (assemble()).
+    std::vector<unsigned int> component(fe.n_dofs_per_cell(), 0), node(fe.n_dofs_per_cell());
+    for (unsigned int i = 0; i < node.size(); ++i)
+      node[i] = i;
+    layout.build(dof_handler, component, node);
+    layout.reinit_matrix(matrix);
+    is_dirichlet.assign(dof_handler.n_dofs(), 0);
+    for (const auto &[d, value] : dirichlet)
+      is_dirichlet[d] = 1;
     theta.reinit(dof_handler.n_dofs());
     theta_old.reinit(dof_handler.n_dofs());
     residual.reinit(dof_handler.n_dofs());
@@ -126,8 +133,23 @@ namespace pfem_cut
     const double inv_dt = 1.0 / dt;
     heat_generated = heat_lost = 0.0;
     residual = 0;
+    double *values = nullptr;
     if (with_matrix)
-      matrix = 0;
+      {
+        matrix = 0;
+        int *row_ptr = nullptr, *cols = nullptr;
+        const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix()).ExtractCrsDataPointers(row_ptr, cols, values);
+      }
+    // A cell's (or its face's) matrix into the CSR values; a Dirichlet row
+    // or column gets only its diagonal, and its residual is zero, so the
+    // Newton correction vanishes there.
+    auto add_matrix = [&](const unsigned int cell_index) {
+      const unsigned int *position = layout.cell_positions(cell_index);
+      for (unsigned int i = 0; i < dpc; ++i)
+        for (unsigned int j = 0; j < dpc; ++j)
+          if (i == j || !(is_dirichlet[dofs[i]] || is_dirichlet[dofs[j]]))
+            values[position[i * dpc + j]] += cell_matrix(i, j);
+    };
 
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
@@ -208,9 +230,8 @@ namespace pfem_cut
               }
           }
         if (with_matrix)
-          constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, residual);
-        else
-          constraints.distribute_local_to_global(cell_rhs, dofs, residual);
+          add_matrix(cell->active_cell_index());
+        constraints.distribute_local_to_global(cell_rhs, dofs, residual);
         for (unsigned int i = 0; i < dpc; ++i)
           {
             scale(dofs[i]) += cell_scale(i);
@@ -261,15 +282,12 @@ namespace pfem_cut
                     }
                 }
               if (with_matrix)
-                constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, residual);
-              else
-                constraints.distribute_local_to_global(cell_rhs, dofs, residual);
+                add_matrix(cell->active_cell_index());
+              constraints.distribute_local_to_global(cell_rhs, dofs, residual);
               for (unsigned int i = 0; i < dpc; ++i)
                 scale(dofs[i]) += cell_scale(i);
             }
       }
-    if (with_matrix)
-      matrix.compress(VectorOperation::add);
 
     // Γ_Dθ rows are satisfied exactly (θ = θ̄ there): they belong neither to
     // the residual nor to its scale.

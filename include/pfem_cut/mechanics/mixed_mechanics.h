@@ -11,6 +11,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <pfem_cut/constitutive/constitutive_model.h>
+#include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
 
@@ -199,8 +200,6 @@ namespace pfem_cut
                        double                                               dt,
                        const Tensor<1, dim>                                &body_force,
                        bool                                                 with_matrix);
-    /// Index of entry (row, col) in the CSR arrays (binary search in the row).
-    static unsigned int csr_position(const int *row_ptr, const int *cols, unsigned int row, unsigned int col);
     void   solve_linear(dealii::Vector<double> &du);
     /// contact_measure = boundary measure, interior vertices filled in.
     void update_contact_measure();
@@ -221,6 +220,7 @@ namespace pfem_cut
     DoFHandler<dim>           dof_handler;
     AffineConstraints<double> constraints;         // homogeneous, for corrections
     std::vector<std::pair<types::global_dof_index, double>> prescribed; // Δu values
+    std::vector<char>         constrained; // 1 at the DoFs of `prescribed`
 
     TrilinosWrappers::SparseMatrix matrix;
     dealii::Vector<double>         solution;       // (Δu, p) of the current step
@@ -233,9 +233,9 @@ namespace pfem_cut
     std::vector<unsigned int> comp, node;
     /// P1 shape values at the quadrature points of the reference simplex.
     std::vector<std::array<double, dim + 1>> N_ref;
-    /// CSR position of every local matrix entry, cell by cell (dpc² each),
-    /// and of every diagonal entry: assembly writes there directly.
-    std::vector<unsigned int> cell_matrix_positions, diagonal_position;
+    /// CSR layout of the tangent and the position of every local matrix
+    /// entry: assembly writes there directly.
+    P1CsrLayout layout;
 
     std::vector<MaterialState> committed, trial;
     std::vector<std::array<types::global_dof_index, n_components>> vertex_to_dof;

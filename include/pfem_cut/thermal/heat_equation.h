@@ -10,6 +10,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <pfem_cut/constitutive/material_state.h>
+#include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 #include <pfem_cut/thermal/thermal_parameters.h>
@@ -147,6 +148,8 @@ namespace pfem_cut
     std::vector<types::global_dof_index> vertex_to_dof;
 
     TrilinosWrappers::SparseMatrix matrix;
+    P1CsrLayout                    layout;  // positions of the cell matrices in `matrix`
+    std::vector<char>              is_dirichlet;
     UmfpackCsr                     umfpack; // symbolic factorization per mesh
     dealii::Vector<double>         theta, theta_old, residual;
   };

@@ -1,0 +1,63 @@
+#pragma once
+
+#include <deal.II/base/types.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+
+#include <vector>
+
+namespace pfem_cut
+{
+  using namespace dealii;
+
+  /**
+   * The CSR layout of a P1 system on a simplex mesh, built from the vertex
+   * adjacency in O(cells) without any search per matrix entry, and the CSR
+   * position of every entry of every cell matrix.
+   *
+   * Why: the mesh is rebuilt every step (Section 3), so the sparsity pattern
+   * is too. DoFTools::make_sparsity_pattern plus a binary search per local
+   * entry cost half of the remeshing (doc/performance.md). Here each vertex
+   * lists its neighbour vertices once; a row's columns are the neighbours'
+   * DoFs, and a cell entry (a, b) sits at row_ptr[row] + k·n_c + c, with k
+   * the place of b among a's neighbours.
+   *
+   * Requires the DoFs of a vertex to be consecutive (vertex_dof_index(v, c)
+   * = first + c), which deal.II's distribute_dofs does for P1 systems and
+   * which build() checks.
+   */
+  class P1CsrLayout
+  {
+  public:
+    /**
+     * `component[i]`, `node[i]`: component and cell vertex of local DoF i
+     * (FiniteElement::system_to_component_index). Cells are taken in
+     * active_cell_index() order.
+     */
+    template <int dim>
+    void build(const DoFHandler<dim>            &dof_handler,
+               const std::vector<unsigned int> &component,
+               const std::vector<unsigned int> &node);
+
+    /// Gives `matrix` this layout, and checks that Trilinos stores exactly
+    /// these CSR arrays (so that the positions below address its values).
+    void reinit_matrix(TrilinosWrappers::SparseMatrix &matrix) const;
+
+    /// Position in the CSR value array of local entry (i, j) of cell c.
+    const unsigned int *cell_positions(unsigned int c) const
+    {
+      return &positions[std::size_t(c) * dofs_per_cell * dofs_per_cell];
+    }
+    /// Position of the diagonal entry of row r.
+    unsigned int diagonal(unsigned int r) const { return diagonal_position[r]; }
+
+    unsigned int n_rows() const { return row_ptr.empty() ? 0 : row_ptr.size() - 1; }
+    std::size_t  n_nonzeros() const { return cols.size(); }
+
+  private:
+    unsigned int                         dofs_per_cell = 0;
+    std::vector<unsigned int>            row_ptr;
+    std::vector<types::global_dof_index> cols;
+    std::vector<unsigned int> positions, diagonal_position;
+  };
+} // namespace pfem_cut

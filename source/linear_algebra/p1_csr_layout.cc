@@ -1,0 +1,159 @@
+#include <pfem_cut/linear_algebra/p1_csr_layout.h>
+
+#include <deal.II/base/exceptions.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+
+#include <Epetra_CrsMatrix.h>
+
+#include <algorithm>
+#include <string>
+
+namespace pfem_cut
+{
+  template <int dim>
+  void
+  P1CsrLayout::build(const DoFHandler<dim>            &dof_handler,
+                     const std::vector<unsigned int> &component,
+                     const std::vector<unsigned int> &node)
+  {
+    const auto        &fe  = dof_handler.get_fe();
+    const unsigned int nc  = fe.n_components();
+    const unsigned int nv  = dim + 1;
+    dofs_per_cell          = fe.n_dofs_per_cell();
+    AssertThrow(fe.n_dofs_per_vertex() == nc && dofs_per_cell == nc * nv,
+                ExcMessage("P1CsrLayout: not a P1 system with one DoF per component and vertex"));
+    const auto        &tria       = dof_handler.get_triangulation();
+    const unsigned int n_vertices = tria.n_vertices();
+    const unsigned int n_cells    = tria.n_active_cells();
+
+    // First DoF of each vertex; the others follow consecutively.
+    constexpr auto                       invalid = numbers::invalid_dof_index;
+    std::vector<types::global_dof_index> first(n_vertices, invalid);
+    std::vector<unsigned int>            cell_vertices(std::size_t(n_cells) * nv);
+    std::vector<unsigned int>            count(n_vertices + 1, 0);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      for (unsigned int a = 0; a < nv; ++a)
+        {
+          const unsigned int v = cell->vertex_index(a);
+          cell_vertices[std::size_t(cell->active_cell_index()) * nv + a] = v;
+          count[v + 1] += nv;
+          if (first[v] == invalid)
+            {
+              first[v] = cell->vertex_dof_index(a, 0);
+              for (unsigned int c = 1; c < nc; ++c)
+                AssertThrow(cell->vertex_dof_index(a, c) == first[v] + c,
+                            ExcMessage("P1CsrLayout: the DoFs of vertex " + std::to_string(v) +
+                                       " are not consecutive"));
+            }
+        }
+
+    // Neighbour vertices (self included) of every vertex, sorted by their
+    // first DoF, so that a row's columns come out sorted.
+    for (unsigned int v = 0; v < n_vertices; ++v)
+      count[v + 1] += count[v];
+    std::vector<unsigned int> neighbours(count[n_vertices]);
+    {
+      std::vector<unsigned int> fill(count.begin(), count.end() - 1);
+      for (unsigned int c = 0; c < n_cells; ++c)
+        for (unsigned int a = 0; a < nv; ++a)
+          for (unsigned int b = 0; b < nv; ++b)
+            neighbours[fill[cell_vertices[c * nv + a]]++] = cell_vertices[c * nv + b];
+    }
+    std::vector<unsigned int> nb_begin(n_vertices), nb_size(n_vertices, 0);
+    for (unsigned int v = 0; v < n_vertices; ++v)
+      {
+        const auto begin = neighbours.begin() + count[v], end = neighbours.begin() + count[v + 1];
+        std::sort(begin, end, [&](unsigned int x, unsigned int y) { return first[x] < first[y]; });
+        nb_begin[v] = count[v];
+        nb_size[v]  = std::unique(begin, end) - begin;
+      }
+
+    // Rows: the DoFs of vertex v all have the columns of v's neighbours.
+    const unsigned int n_dofs = dof_handler.n_dofs();
+    row_ptr.assign(n_dofs + 1, 0);
+    unsigned int n_used = 0;
+    for (unsigned int v = 0; v < n_vertices; ++v)
+      if (first[v] != invalid)
+        {
+          ++n_used;
+          for (unsigned int c = 0; c < nc; ++c)
+            row_ptr[first[v] + c + 1] = nb_size[v] * nc;
+        }
+    AssertThrow(n_used * nc == n_dofs, ExcMessage("P1CsrLayout: DoFs that belong to no vertex"));
+    std::vector<unsigned int> row_vertex(n_dofs);
+    for (unsigned int v = 0; v < n_vertices; ++v)
+      if (first[v] != invalid)
+        for (unsigned int c = 0; c < nc; ++c)
+          row_vertex[first[v] + c] = v;
+    for (unsigned int r = 0; r < n_dofs; ++r)
+      row_ptr[r + 1] += row_ptr[r];
+    cols.resize(row_ptr[n_dofs]);
+    diagonal_position.resize(n_dofs);
+    for (unsigned int r = 0; r < n_dofs; ++r)
+      {
+        const unsigned int v = row_vertex[r];
+        unsigned int       p = row_ptr[r];
+        for (unsigned int k = 0; k < nb_size[v]; ++k)
+          {
+            const unsigned int n = neighbours[nb_begin[v] + k];
+            if (n == v)
+              diagonal_position[r] = p + (r - first[v]);
+            for (unsigned int e = 0; e < nc; ++e)
+              cols[p++] = first[n] + e;
+          }
+      }
+
+    // Local entry (i, j) of a cell: row of (node i, component i), block k of
+    // node j among node i's neighbours, column offset = component j.
+    positions.resize(std::size_t(n_cells) * dofs_per_cell * dofs_per_cell);
+    unsigned int block[nv][nv];
+    for (unsigned int c = 0; c < n_cells; ++c)
+      {
+        const unsigned int *cv = &cell_vertices[std::size_t(c) * nv];
+        for (unsigned int a = 0; a < nv; ++a)
+          for (unsigned int b = 0; b < nv; ++b)
+            {
+              const unsigned int *nb = &neighbours[nb_begin[cv[a]]];
+              block[a][b] = std::find(nb, nb + nb_size[cv[a]], cv[b]) - nb;
+            }
+        unsigned int *pos = &positions[std::size_t(c) * dofs_per_cell * dofs_per_cell];
+        for (unsigned int i = 0; i < dofs_per_cell; ++i)
+          {
+            const unsigned int row = first[cv[node[i]]] + component[i];
+            for (unsigned int j = 0; j < dofs_per_cell; ++j)
+              pos[i * dofs_per_cell + j] = row_ptr[row] + block[node[i]][node[j]] * nc + component[j];
+          }
+      }
+  }
+
+  void
+  P1CsrLayout::reinit_matrix(TrilinosWrappers::SparseMatrix &matrix) const
+  {
+    const unsigned int     n = n_rows();
+    DynamicSparsityPattern dsp(n);
+    for (unsigned int r = 0; r < n; ++r)
+      dsp.add_entries(r, cols.begin() + row_ptr[r], cols.begin() + row_ptr[r + 1], /*is_sorted=*/true);
+    matrix.clear();
+    matrix.reinit(dsp);
+
+    Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
+    if (!A.StorageOptimized())
+      A.OptimizeStorage();
+    int    *a_row_ptr = nullptr, *a_cols = nullptr;
+    double *values    = nullptr;
+    A.ExtractCrsDataPointers(a_row_ptr, a_cols, values);
+    // The assembly writes into Trilinos' value array at our positions: the
+    // two layouts must be the same, entry by entry (serial: local = global).
+    bool same = A.NumMyRows() == int(n);
+    for (unsigned int r = 0; same && r <= n; ++r)
+      same = a_row_ptr[r] == int(row_ptr[r]);
+    for (std::size_t k = 0; same && k < cols.size(); ++k)
+      same = a_cols[k] == int(cols[k]);
+    AssertThrow(same, ExcMessage("P1CsrLayout: the Trilinos matrix does not store the expected CSR layout"));
+  }
+
+  template void P1CsrLayout::build<2>(const DoFHandler<2> &, const std::vector<unsigned int> &,
+                                      const std::vector<unsigned int> &);
+  template void P1CsrLayout::build<3>(const DoFHandler<3> &, const std::vector<unsigned int> &,
+                                      const std::vector<unsigned int> &);
+} // namespace pfem_cut
