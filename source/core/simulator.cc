@@ -399,6 +399,7 @@ namespace pfem_cut
         remesh_undone_this_step = false;
         newton_total += report.iterations;
         line_search_cuts += report.line_search_cuts;
+        mispredicted_assemblies += report.extra_assemblies;
         if (report.iterations <= run_parameters.easy_iterations && dt < dt_nominal)
           dt = std::min(2 * dt, dt_nominal);
         const double elapsed = wall.wall_time();
@@ -582,6 +583,7 @@ namespace pfem_cut
     }
     s << "  \"steps\": " << steps_done << ",\n  \"newton_iterations_total\": " << newton_total
       << ",\n  \"line_search_cuts_total\": " << line_search_cuts
+      << ",\n  \"residual_only_assemblies_repeated\": " << mispredicted_assemblies
       << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"n_nodes\": " << tria.n_vertices()
       << ",\n  \"n_cells\": " << tria.n_active_cells() << ",\n  \"n_dofs\": " << mechanics->n_dofs() << "\n}\n";
   }

@@ -1,9 +1,13 @@
 #include <pfem_cut/linear_algebra/p1_csr_layout.h>
 
 #include <deal.II/base/exceptions.h>
-#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/base/parallel.h>
 
+#include <deal.II/base/utilities.h>
+
+#include <Epetra_CrsGraph.h>
 #include <Epetra_CrsMatrix.h>
+#include <Epetra_Map.h>
 
 #include <algorithm>
 #include <string>
@@ -124,17 +128,84 @@ namespace pfem_cut
               pos[i * dofs_per_cell + j] = row_ptr[row] + block[node[i]][node[j]] * nc + component[j];
           }
       }
+
+    // The inverse maps for the gathers, in cell order.
+    auto invert = [](const std::vector<unsigned int> &target_of, unsigned int n_targets, std::vector<unsigned int> &start,
+                     std::vector<unsigned int> &source) {
+      start.assign(n_targets + 1, 0);
+      for (const unsigned int t : target_of)
+        ++start[t + 1];
+      for (unsigned int t = 0; t < n_targets; ++t)
+        start[t + 1] += start[t];
+      source.resize(target_of.size());
+      std::vector<unsigned int> fill(start.begin(), start.end() - 1);
+      for (unsigned int k = 0; k < target_of.size(); ++k)
+        source[fill[target_of[k]]++] = k;
+    };
+    invert(positions, cols.size(), entry_start, entry_source);
+    std::vector<unsigned int> row_of(std::size_t(n_cells) * dofs_per_cell);
+    for (unsigned int c = 0; c < n_cells; ++c)
+      for (unsigned int i = 0; i < dofs_per_cell; ++i)
+        row_of[c * dofs_per_cell + i] = first[cell_vertices[c * nv + node[i]]] + component[i];
+    invert(row_of, n_dofs, row_start, row_source);
+  }
+
+  namespace
+  {
+    /// out[t] = Σ_k in[source[start[t] .. start[t+1])], in parallel over t.
+    void
+    gather(const std::vector<unsigned int> &start, const std::vector<unsigned int> &source, const double *in,
+           double *out)
+    {
+      const unsigned int n = start.size() - 1;
+      parallel::apply_to_subranges(
+        0u, n,
+        [&](const unsigned int begin, const unsigned int end) {
+          for (unsigned int t = begin; t < end; ++t)
+            {
+              double sum = 0.0;
+              for (unsigned int k = start[t]; k < start[t + 1]; ++k)
+                sum += in[source[k]];
+              out[t] = sum;
+            }
+        },
+        /*grainsize=*/512);
+    }
+  } // namespace
+
+  void
+  P1CsrLayout::gather_matrix(const double *cell_matrices, double *values) const
+  {
+    gather(entry_start, entry_source, cell_matrices, values);
+  }
+
+  void
+  P1CsrLayout::gather_vector(const double *cell_vectors, double *out) const
+  {
+    gather(row_start, row_source, cell_vectors, out);
   }
 
   void
   P1CsrLayout::reinit_matrix(TrilinosWrappers::SparseMatrix &matrix) const
   {
-    const unsigned int     n = n_rows();
-    DynamicSparsityPattern dsp(n);
-    for (unsigned int r = 0; r < n; ++r)
-      dsp.add_entries(r, cols.begin() + row_ptr[r], cols.begin() + row_ptr[r + 1], /*is_sorted=*/true);
+    // The Epetra graph straight from our CSR arrays (its rows are already
+    // sorted and unique): deal.II's reinit from a sparsity pattern inserts
+    // row by row through its own index sets and costs several times more.
+    const int                  n = n_rows();
+    const Epetra_Map           map(n, 0, Utilities::Trilinos::comm_self());
+    std::vector<int>           row_length(n), row_cols;
+    for (int r = 0; r < n; ++r)
+      row_length[r] = row_ptr[r + 1] - row_ptr[r];
+    Epetra_CrsGraph graph(Copy, map, row_length.data(), /*StaticProfile=*/true);
+    for (int r = 0; r < n; ++r)
+      {
+        row_cols.assign(cols.begin() + row_ptr[r], cols.begin() + row_ptr[r + 1]);
+        graph.InsertGlobalIndices(r, row_length[r], row_cols.data());
+      }
+    graph.FillComplete();
+    graph.OptimizeStorage();
     matrix.clear();
-    matrix.reinit(dsp);
+    matrix.reinit(Epetra_CrsMatrix(Copy, graph), /*copy_values=*/false);
 
     Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
     if (!A.StorageOptimized())
@@ -144,8 +215,8 @@ namespace pfem_cut
     A.ExtractCrsDataPointers(a_row_ptr, a_cols, values);
     // The assembly writes into Trilinos' value array at our positions: the
     // two layouts must be the same, entry by entry (serial: local = global).
-    bool same = A.NumMyRows() == int(n);
-    for (unsigned int r = 0; same && r <= n; ++r)
+    bool same = A.NumMyRows() == n && a_row_ptr != nullptr;
+    for (int r = 0; same && r <= n; ++r)
       same = a_row_ptr[r] == int(row_ptr[r]);
     for (std::size_t k = 0; same && k < cols.size(); ++k)
       same = a_cols[k] == int(cols[k]);

@@ -5,7 +5,7 @@
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
 #include <deal.II/base/timer.h>
-#include <deal.II/base/work_stream.h>
+#include <deal.II/base/parallel.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_values.h>
@@ -149,6 +149,15 @@ namespace pfem_cut
     layout.build(dof_handler, comp, node);
     layout.reinit_matrix(matrix);
     constrained.assign(dof_handler.n_dofs(), 0);
+    cells.assign(t.n_active_cells(), {});
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      cells[cell->active_cell_index()] = cell;
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    cell_matrices.assign(std::size_t(t.n_active_cells()) * dpc * dpc, 0.0);
+    cell_residuals.assign(std::size_t(t.n_active_cells()) * dpc, 0.0);
+    cell_volume_scales.assign(std::size_t(t.n_active_cells()) * dpc, 0.0);
+    cell_volumes.assign(t.n_active_cells(), 0.0);
+    cell_failures.assign(t.n_active_cells(), std::string());
 
     solution.reinit(dof_handler.n_dofs());
     residual.reinit(dof_handler.n_dofs());
@@ -226,26 +235,9 @@ namespace pfem_cut
   };
 
   template <int dim>
-  struct MixedMechanics<dim>::CellCopy
-  {
-    /// P1 system: dim + 1 components at dim + 1 vertices.
-    static constexpr unsigned int n = (dim + 1) * (dim + 1);
-    unsigned int                         cell = 0;
-    std::array<types::global_dof_index, n> dofs{};
-    /// Local tangent, row-major, with the rows and columns of constrained
-    /// DoFs zeroed by the worker, so that the (serial) copier adds blindly.
-    std::array<double, n * n>            matrix{};
-    std::array<double, n>                rhs{};
-    std::array<double, dim + 1>          volume_scale{};
-    double                               volume = 0;
-    std::string                          failure;
-  };
-
-  template <int dim>
   void
   MixedMechanics<dim>::assemble_cell(const typename DoFHandler<dim>::active_cell_iterator &cell,
                                      CellScratch                                         &scratch,
-                                     CellCopy                                            &copy,
                                      double                                               dt,
                                      const Tensor<1, dim>                                &body_force,
                                      bool                                                 with_matrix)
@@ -265,17 +257,19 @@ namespace pfem_cut
     const double mu    = model.shear_modulus();
     const double alpha = parameters.ppp_alpha;
 
-    copy.cell = cell->active_cell_index();
-    copy.failure.clear();
+    // This cell's slots of the per-cell results (disjoint: no locking).
+    const unsigned int c        = cell->active_cell_index();
+    double            *K        = &cell_matrices[std::size_t(c) * dpc * dpc];
+    double            *cell_rhs = &cell_residuals[std::size_t(c) * dpc];
+    std::string       &failure  = cell_failures[c];
+    failure.clear();
+    std::array<types::global_dof_index, (dim + 1) * (dim + 1)> dofs;
     for (unsigned int i = 0; i < dpc; ++i)
-      copy.dofs[i] = vertex_to_dof[cell->vertex_index(node[i])][comp[i]];
+      dofs[i] = vertex_to_dof[cell->vertex_index(node[i])][comp[i]];
     if (with_matrix)
-      copy.matrix.fill(0.0);
-    copy.rhs.fill(0.0);
-    copy.volume_scale.fill(0.0);
-    copy.volume = 0;
-    auto &cell_rhs    = copy.rhs;
-    auto &vscale      = copy.volume_scale;
+      std::fill(K, K + dpc * dpc, 0.0);
+    std::fill(cell_rhs, cell_rhs + dpc, 0.0);
+    std::array<double, dim + 1> vscale{}; // per cell vertex
 
     // Geometry of the cell: the constant ∇_X N and det J_K.
     const double det_jacobian = p1_shape_gradients<dim>(cell, gX);
@@ -295,7 +289,7 @@ namespace pfem_cut
         std::ostringstream s;
         s << "element inverted (det f = " << j << ") in cell " << cell->active_cell_index()
           << " near x = " << cell->center();
-        copy.failure = s.str();
+        failure = s.str();
         return;
       }
     const Tensor<2, dim> f_inv = invert(f_d);
@@ -377,7 +371,7 @@ namespace pfem_cut
                   w * (resp.c_dev[a1][b1][a2][b2] -
                        p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0)));
       }
-    copy.volume = cell_vol;
+    cell_volumes[c] = cell_vol;
 
     // Displacement rows: ∫τ:∇N_a dV_0 − ∫N_a b dv.
     for (unsigned int i = 0; i < dpc; ++i)
@@ -414,7 +408,7 @@ namespace pfem_cut
                 kij = Nw_sum[a] * gx[b][cj];
               else
                 continue; // p–p: below
-              copy.matrix[i * dpc + jj] = kij;
+              K[i * dpc + jj] = kij;
             }
         }
 
@@ -431,16 +425,18 @@ namespace pfem_cut
                 -mass[a][b] / kappa - ppp_scale * (mass[a][b] - Nw_sum[a] * Nw_sum[b] / cell_vol);
               cell_rhs[i] += k_ab * nodal_p[b];
               if (with_matrix)
-                copy.matrix[i * dpc + jj] += k_ab;
+                K[i * dpc + jj] += k_ab;
             }
 
     // Constrained DoFs: their rows and columns hold only the diagonal 1 that
     // assemble() sets (the Δu there is prescribed).
     if (with_matrix)
       for (unsigned int i = 0; i < dpc; ++i)
-        if (constrained[copy.dofs[i]])
+        if (constrained[dofs[i]])
           for (unsigned int jj = 0; jj < dpc; ++jj)
-            copy.matrix[i * dpc + jj] = copy.matrix[jj * dpc + i] = 0.0;
+            K[i * dpc + jj] = K[jj * dpc + i] = 0.0;
+    for (unsigned int i = 0; i < dpc; ++i)
+      cell_volume_scales[std::size_t(c) * dpc + i] = comp[i] == dim ? vscale[node[i]] : 0.0;
   }
 
   template <int dim>
@@ -459,54 +455,50 @@ namespace pfem_cut
     // The tangent goes straight into the CSR arrays of the Trilinos matrix
     // through positions found once per mesh (setup()): no search per entry.
     // Rows and columns of constrained DoFs get nothing but a diagonal 1
-    // (the Δu there is prescribed; the diagonal scaling maps it to 1).
+    // (the Δu there is prescribed; the diagonal scaling maps it to 1): the
+    // cell worker zeroes them in its local matrix.
     int    *row_ptr = nullptr, *cols = nullptr;
     double *values  = nullptr;
     Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
     A.ExtractCrsDataPointers(row_ptr, cols, values);
-    if (with_matrix)
-      {
-        std::fill(values, values + row_ptr[A.NumMyRows()], 0.0);
-        for (const auto &[dof, value] : prescribed)
-          values[layout.diagonal(dof)] = 1.0;
-      }
 
-    internal_force = 0;
     dealii::Vector<double> volume_scale(dof_handler.n_dofs());
     double                 total_volume   = 0;
     double                 external_norm2 = 0;
     const double           mu             = model.shear_modulus();
 
-    // Cells in parallel (WorkStream); the copier adds in cell order, so the
-    // result is bit-identical for any number of threads.
+    // Cells in parallel (TBB): each writes its own slots of the per-cell
+    // results; then every matrix entry and residual row sums its cells'
+    // contributions in cell order (P1CsrLayout::gather_*), also in
+    // parallel. The result is bit-identical for any number of threads, and
+    // no serial scatter limits the speed-up (a WorkStream copier did).
     const Tensor<1, dim> body_force = bc.body_force;
-    auto worker = [&](const typename DoFHandler<dim>::active_cell_iterator &cell, CellScratch &scratch, CellCopy &copy) {
-      assemble_cell(cell, scratch, copy, dt, body_force, with_matrix);
-    };
-    auto copier = [&](const CellCopy &copy) {
-      if (!copy.failure.empty())
-        {
-          if (failure.empty())
-            failure = copy.failure;
-          return;
-        }
-      for (unsigned int i = 0; i < dpc; ++i)
-        {
-          internal_force(copy.dofs[i]) += copy.rhs[i];
-          if (comp[i] == dim)
-            volume_scale(copy.dofs[i]) += copy.volume_scale[node[i]];
-        }
-      if (with_matrix)
-        {
-          const unsigned int *position = layout.cell_positions(copy.cell);
-          for (unsigned int e = 0; e < dpc * dpc; ++e)
-            values[position[e]] += copy.matrix[e];
-        }
-      total_volume += copy.volume;
-    };
-    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier, CellScratch(), CellCopy());
-    if (!failure.empty())
-      return 0;
+    const unsigned int   n_cells    = cells.size();
+    parallel::apply_to_subranges(
+      0u, n_cells,
+      [&](const unsigned int begin, const unsigned int end) {
+        CellScratch scratch;
+        for (unsigned int c = begin; c < end; ++c)
+          assemble_cell(cells[c], scratch, dt, body_force, with_matrix);
+      },
+      /*grainsize=*/64);
+    for (unsigned int c = 0; c < n_cells; ++c)
+      {
+        if (!cell_failures[c].empty())
+          {
+            failure = cell_failures[c];
+            return 0;
+          }
+        total_volume += cell_volumes[c];
+      }
+    layout.gather_vector(cell_residuals.data(), internal_force.begin());
+    layout.gather_vector(cell_volume_scales.data(), volume_scale.begin());
+    if (with_matrix)
+      {
+        layout.gather_matrix(cell_matrices.data(), values);
+        for (const auto &[dof, value] : prescribed)
+          values[layout.diagonal(dof)] = 1.0;
+      }
 
     // Neumann: dead traction on the configuration x_n (Eq. 4, F_ext).
     if (!bc.traction.empty())
@@ -699,10 +691,17 @@ namespace pfem_cut
       return std::hypot(last_residual_norms[0] / frozen_scale[0], last_residual_norms[1] / frozen_scale[1]);
     };
     unsigned int       backtracks = 0;
+    // The tangent is formed with the residual, except where the iterate is
+    // expected to be the converged one: the last correction was below the
+    // increment tolerance and the residual before it below √tol, so that
+    // the quadratic rate puts the new residual at about tol. If the
+    // prediction fails, the same iterate is assembled again with the
+    // tangent. This saves the tangent of the last assembly of most steps.
+    bool with_matrix = true;
     for (unsigned int it = 0; it <= parameters.max_iterations;)
       {
         std::string  failure;
-        const double r = assemble(bc, contact, t_n, dt, true, failure);
+        const double r = assemble(bc, contact, t_n, dt, with_matrix, failure);
         if (it == 0 && failure.empty())
           frozen_scale = {last_residual_norms[2], last_residual_norms[3]};
         // Near the tolerance the residual is at round-off level and may
@@ -717,6 +716,7 @@ namespace pfem_cut
             solution.add(-step_length, du);
             ++backtracks;
             ++report.line_search_cuts;
+            with_matrix = true;
             continue;
           }
         if (!failure.empty())
@@ -731,6 +731,14 @@ namespace pfem_cut
             report.iterations = it;
             last_dt           = dt;
             return report;
+          }
+        if (!with_matrix)
+          {
+            // Not converged after all: this iterate again, with the tangent.
+            report.residuals.pop_back();
+            with_matrix = true;
+            ++report.extra_assemblies;
+            continue;
           }
         if (it == parameters.max_iterations)
           break;
@@ -757,6 +765,7 @@ namespace pfem_cut
         // that a body (nearly) at rest can converge.
         const double u_floor2 = std::pow(1e-6 * length_scale, 2) * vertex_to_dof.size();
         increment_ratio       = std::sqrt(du2 / std::max(u2, u_floor2));
+        with_matrix = !(increment_ratio < parameters.increment_tolerance && r < std::sqrt(parameters.residual_tolerance));
         report.iterations = ++it;
       }
     // Where: the vertex carrying the largest out-of-balance force.

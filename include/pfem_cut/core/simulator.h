@@ -114,6 +114,7 @@ namespace pfem_cut
     unsigned int steps_done = 0, newton_total = 0, cut_backs = 0, remeshes = 0;
     /// Line-search halvings of the accepted steps' Newton iterations.
     unsigned int line_search_cuts = 0;
+    unsigned int mispredicted_assemblies = 0; ///< NewtonReport::extra_assemblies, summed
     unsigned int particles_inserted = 0, particles_removed = 0;
     double       max_remesh_measure_change = 0;
     double       wall_seconds = 0;

@@ -51,6 +51,18 @@ namespace pfem_cut
     /// Position of the diagonal entry of row r.
     unsigned int diagonal(unsigned int r) const { return diagonal_position[r]; }
 
+    /**
+     * values[k] = Σ of the cell-matrix entries that belong to CSR entry k,
+     * for every k; `cell_matrices` holds the cells' local matrices
+     * (row-major, dofs_per_cell² each) in active_cell_index() order. The
+     * sums run in cell order, in parallel over the entries: the result does
+     * not depend on the number of threads.
+     */
+    void gather_matrix(const double *cell_matrices, double *values) const;
+    /// out[r] = Σ of the cell-vector entries of DoF r (dofs_per_cell per
+    /// cell, in cell order), in parallel over the rows.
+    void gather_vector(const double *cell_vectors, double *out) const;
+
     unsigned int n_rows() const { return row_ptr.empty() ? 0 : row_ptr.size() - 1; }
     std::size_t  n_nonzeros() const { return cols.size(); }
 
@@ -59,5 +71,9 @@ namespace pfem_cut
     std::vector<unsigned int>            row_ptr;
     std::vector<types::global_dof_index> cols;
     std::vector<unsigned int> positions, diagonal_position;
+    /// For CSR entry k: the local entries (cell·dpc² + i·dpc + j) that add
+    /// to it, entry_source[entry_start[k] .. entry_start[k+1]), in cell
+    /// order; for row r: the local DoFs (cell·dpc + i), likewise.
+    std::vector<unsigned int> entry_start, entry_source, row_start, row_source;
   };
 } // namespace pfem_cut

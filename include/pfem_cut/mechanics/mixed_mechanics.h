@@ -77,6 +77,9 @@ namespace pfem_cut
     bool                converged = false;
     unsigned int        iterations = 0;
     unsigned int        line_search_cuts = 0; ///< halvings of Newton steps
+    /// Residual-only assemblies at an iterate predicted converged that was
+    /// not (that iterate was then assembled again with the tangent).
+    unsigned int        extra_assemblies = 0;
     std::vector<double> residuals; ///< relative residual per iteration
     std::string         failure;   ///< why it failed, with where
     /// On failure: the vertex with the largest displacement residual, its
@@ -190,13 +193,11 @@ namespace pfem_cut
     /// force scale used for the relative residual.
     double assemble(const MechanicalBoundaryConditions<dim> &bc, const NodalContribution<dim> *contact,
                     double t_n, double dt, bool with_matrix, std::string &failure);
-    /// WorkStream pieces of assemble(): per-thread buffers, one cell's
-    /// contribution, and the worker that computes it.
+    /// Per-thread buffers of assemble(), and the worker that computes one
+    /// cell's contribution into its slots of the per-cell results.
     struct CellScratch;
-    struct CellCopy;
     void assemble_cell(const typename DoFHandler<dim>::active_cell_iterator &cell,
                        CellScratch                                         &scratch,
-                       CellCopy                                            &copy,
                        double                                               dt,
                        const Tensor<1, dim>                                &body_force,
                        bool                                                 with_matrix);
@@ -236,6 +237,12 @@ namespace pfem_cut
     /// CSR layout of the tangent and the position of every local matrix
     /// entry: assembly writes there directly.
     P1CsrLayout layout;
+    /// The cells by active_cell_index(), and the per-cell results of the
+    /// parallel assembly in that order: local matrices (row-major), local
+    /// residuals and volume scales per local DoF, volumes, failure messages.
+    std::vector<typename DoFHandler<dim>::active_cell_iterator> cells;
+    std::vector<double>      cell_matrices, cell_residuals, cell_volume_scales, cell_volumes;
+    std::vector<std::string> cell_failures;
 
     std::vector<MaterialState> committed, trial;
     std::vector<std::array<types::global_dof_index, n_components>> vertex_to_dof;
