@@ -33,3 +33,7 @@ endforeach()
 add_test(NAME parameter_reference
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parameter_reference.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/parameter_reference)
+
+add_test(NAME assembly_threads
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/assembly_threads.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/assembly_threads)
