@@ -54,10 +54,33 @@ namespace pfem_cut
   {
     const double j = determinant(f);
     J              = committed.J * j;
-    const Tensor<2, 3> f_bar = (1.0 / std::cbrt(j)) * f;
-    be_bar = symmetrize(f_bar * static_cast<Tensor<2, 3>>(committed.be_bar) * transpose(f_bar));
-    s      = mu * deviator(be_bar);
-    mu_bar = mu * trace(be_bar) / 3.0;
+    // b̄_trial = f̄ b̄_n f̄ᵀ = j^{-2/3} f b̄_n fᵀ, written out: this runs at
+    // every material point of every assembly, and the generic tensor
+    // contractions cost several times more.
+    // Raw order of SymmetricTensor<2,3>: 00, 11, 22, 01, 02, 12.
+    const SymmetricTensor<2, 3> &bn = committed.be_bar;
+    const double b[3][3] = {{bn.access_raw_entry(0), bn.access_raw_entry(3), bn.access_raw_entry(4)},
+                            {bn.access_raw_entry(3), bn.access_raw_entry(1), bn.access_raw_entry(5)},
+                            {bn.access_raw_entry(4), bn.access_raw_entry(5), bn.access_raw_entry(2)}};
+    double fb[3][3]; // f·b̄_n
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int k = 0; k < 3; ++k)
+        fb[i][k] = f[i][0] * b[0][k] + f[i][1] * b[1][k] + f[i][2] * b[2][k];
+    const double c     = 1.0 / std::cbrt(j * j);
+    auto         entry = [&](unsigned int i, unsigned int k) {
+      return c * (fb[i][0] * f[k][0] + fb[i][1] * f[k][1] + fb[i][2] * f[k][2]);
+    };
+    be_bar.access_raw_entry(0) = entry(0, 0);
+    be_bar.access_raw_entry(1) = entry(1, 1);
+    be_bar.access_raw_entry(2) = entry(2, 2);
+    be_bar.access_raw_entry(3) = entry(0, 1);
+    be_bar.access_raw_entry(4) = entry(0, 2);
+    be_bar.access_raw_entry(5) = entry(1, 2);
+    const double tr = be_bar.access_raw_entry(0) + be_bar.access_raw_entry(1) + be_bar.access_raw_entry(2);
+    s               = mu * be_bar;
+    for (unsigned int i = 0; i < 3; ++i)
+      s.access_raw_entry(i) -= mu * tr / 3.0;
+    mu_bar = mu * tr / 3.0;
   }
 
   SymmetricTensor<4, 3>
@@ -81,21 +104,17 @@ namespace pfem_cut
         nr[k] = n.access_raw_entry(k);
         mr[k] = m.access_raw_entry(k);
       }
-    const double two_mu_bar = 2.0 * mu_bar;
+    // 𝕀 − ⅓1⊗1 on symmetric tensors: ⅔ / −⅓ on the normal pairs, ½ on the
+    // shear pairs' diagonal; 1 = (1, 1, 1, 0, 0, 0).
+    static constexpr double dev[6][6] = {{2.0 / 3, -1.0 / 3, -1.0 / 3, 0, 0, 0}, {-1.0 / 3, 2.0 / 3, -1.0 / 3, 0, 0, 0},
+                                         {-1.0 / 3, -1.0 / 3, 2.0 / 3, 0, 0, 0}, {0, 0, 0, 0.5, 0, 0},
+                                         {0, 0, 0, 0, 0.5, 0},                   {0, 0, 0, 0, 0, 0.5}};
+    static constexpr double one[6]    = {1, 1, 1, 0, 0, 0};
+    const double            two_mu_bar = 2.0 * mu_bar;
     for (unsigned int P = 0; P < 6; ++P)
       for (unsigned int Q = 0; Q < 6; ++Q)
-        {
-          // 𝕀 − ⅓1⊗1 on symmetric tensors: ⅔ / −⅓ on the normal pairs, ½ on
-          // the shear pairs' diagonal.
-          double dev = 0;
-          if (P < 3 && Q < 3)
-            dev = (P == Q ? 2.0 / 3.0 : -1.0 / 3.0);
-          else if (P == Q)
-            dev = 0.5;
-          const double one_P = P < 3 ? 1.0 : 0.0, one_Q = Q < 3 ? 1.0 : 0.0;
-          c.access_raw_entry(P * 6 + Q) =
-            a * (two_mu_bar * dev - 2.0 / 3.0 * (sr[P] * one_Q + one_P * sr[Q])) - b * nr[P] * nr[Q] - d * nr[P] * mr[Q];
-        }
+        c.access_raw_entry(P * 6 + Q) = a * (two_mu_bar * dev[P][Q] - 2.0 / 3.0 * (sr[P] * one[Q] + one[P] * sr[Q])) -
+                                        b * nr[P] * nr[Q] - d * nr[P] * mr[Q];
   }
 
   // ---------------------------------------------------------------- Neo-Hooke

@@ -18,7 +18,8 @@ namespace pfem_cut
   void
   P1CsrLayout::build(const DoFHandler<dim>            &dof_handler,
                      const std::vector<unsigned int> &component,
-                     const std::vector<unsigned int> &node)
+                     const std::vector<unsigned int> &node,
+                     bool                             with_gather)
   {
     const auto        &fe  = dof_handler.get_fe();
     const unsigned int nc  = fe.n_components();
@@ -129,6 +130,10 @@ namespace pfem_cut
           }
       }
 
+    entry_start.clear();
+    row_start.clear();
+    if (!with_gather)
+      return;
     // The inverse maps for the gathers, in cell order.
     auto invert = [](const std::vector<unsigned int> &target_of, unsigned int n_targets, std::vector<unsigned int> &start,
                      std::vector<unsigned int> &source) {
@@ -176,12 +181,14 @@ namespace pfem_cut
   void
   P1CsrLayout::gather_matrix(const double *cell_matrices, double *values) const
   {
+    Assert(!entry_start.empty(), ExcMessage("P1CsrLayout: built without the gather maps"));
     gather(entry_start, entry_source, cell_matrices, values);
   }
 
   void
   P1CsrLayout::gather_vector(const double *cell_vectors, double *out) const
   {
+    Assert(!row_start.empty(), ExcMessage("P1CsrLayout: built without the gather maps"));
     gather(row_start, row_source, cell_vectors, out);
   }
 
@@ -224,7 +231,7 @@ namespace pfem_cut
   }
 
   template void P1CsrLayout::build<2>(const DoFHandler<2> &, const std::vector<unsigned int> &,
-                                      const std::vector<unsigned int> &);
+                                      const std::vector<unsigned int> &, bool);
   template void P1CsrLayout::build<3>(const DoFHandler<3> &, const std::vector<unsigned int> &,
-                                      const std::vector<unsigned int> &);
+                                      const std::vector<unsigned int> &, bool);
 } // namespace pfem_cut

@@ -92,6 +92,21 @@ namespace pfem_cut
     // w_q·|det J_K|. Computing them directly is several times cheaper than
     // FEValues with MappingFE, which is generic in the mapping.
     N_ref = p1_shape_table(quadrature);
+
+    // Entry (a1 b1 a2 b2) of the dim×dim block of c: raw entry P·6 + Q of a
+    // SymmetricTensor<4,3>, P and Q the unrolled indices of the pairs (a1 b1)
+    // and (a2 b2); and the 2𝕀 of c = c_dev − 2p𝕀.
+    for (unsigned int a1 = 0; a1 < dim; ++a1)
+      for (unsigned int b1 = 0; b1 < dim; ++b1)
+        for (unsigned int a2 = 0; a2 < dim; ++a2)
+          for (unsigned int b2 = 0; b2 < dim; ++b2)
+            {
+              const unsigned int e = ((a1 * dim + b1) * dim + a2) * dim + b2;
+              const unsigned int P = SymmetricTensor<2, 3>::component_to_unrolled_index(TableIndices<2>(a1, b1));
+              const unsigned int Q = SymmetricTensor<2, 3>::component_to_unrolled_index(TableIndices<2>(a2, b2));
+              c_dev_raw_entry[e]   = P * 6 + Q;
+              two_identity[e] = (a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0);
+            }
   }
 
   template <int dim>
@@ -146,7 +161,7 @@ namespace pfem_cut
     umfpack.reset();
     // The tangent goes straight into the CSR arrays of the Trilinos matrix
     // at positions computed once per mesh (values change only in place).
-    layout.build(dof_handler, comp, node);
+    layout.build(dof_handler, comp, node, /*with_gather=*/true);
     layout.reinit_matrix(matrix);
     constrained.assign(dof_handler.n_dofs(), 0);
     cells.assign(t.n_active_cells(), {});
@@ -362,14 +377,10 @@ namespace pfem_cut
 
         if (!with_matrix)
           continue;
-        // c = c_dev − 2p𝕀 on the dim×dim block.
-        for (unsigned int a1 = 0; a1 < dim; ++a1)
-          for (unsigned int b1 = 0; b1 < dim; ++b1)
-            for (unsigned int a2 = 0; a2 < dim; ++a2)
-              for (unsigned int b2 = 0; b2 < dim; ++b2)
-                c_sum[((a1 * dim + b1) * dim + a2) * dim + b2] +=
-                  w * (resp.c_dev[a1][b1][a2][b2] -
-                       p * ((a1 == a2 && b1 == b2 ? 1.0 : 0.0) + (a1 == b2 && b1 == a2 ? 1.0 : 0.0)));
+        // c = c_dev − 2p𝕀 on the dim×dim block, through the raw entries of
+        // the symmetric rank-4 tensor (tables of the constructor).
+        for (unsigned int e = 0; e < c_sum.size(); ++e)
+          c_sum[e] += w * (resp.c_dev.access_raw_entry(c_dev_raw_entry[e]) - p * two_identity[e]);
       }
     cell_volumes[c] = cell_vol;
 

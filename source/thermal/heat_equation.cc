@@ -99,7 +99,7 @@ namespace pfem_cut
     std::vector<unsigned int> component(fe.n_dofs_per_cell(), 0), node(fe.n_dofs_per_cell());
     for (unsigned int i = 0; i < node.size(); ++i)
       node[i] = i;
-    layout.build(dof_handler, component, node);
+    layout.build(dof_handler, component, node, /*with_gather=*/false);
     layout.reinit_matrix(matrix);
     is_dirichlet.assign(dof_handler.n_dofs(), 0);
     for (const auto &[d, value] : dirichlet)

@@ -32,12 +32,14 @@ namespace pfem_cut
     /**
      * `component[i]`, `node[i]`: component and cell vertex of local DoF i
      * (FiniteElement::system_to_component_index). Cells are taken in
-     * active_cell_index() order.
+     * active_cell_index() order. `with_gather` also builds the inverse maps
+     * that gather_matrix() and gather_vector() need.
      */
     template <int dim>
     void build(const DoFHandler<dim>            &dof_handler,
                const std::vector<unsigned int> &component,
-               const std::vector<unsigned int> &node);
+               const std::vector<unsigned int> &node,
+               bool                             with_gather);
 
     /// Gives `matrix` this layout, and checks that Trilinos stores exactly
     /// these CSR arrays (so that the positions below address its values).

@@ -232,6 +232,10 @@ namespace pfem_cut
 
     /// Per cell DoF: its component and node (P1: node = vertex of the cell).
     std::vector<unsigned int> comp, node;
+    /// Per entry (a1 b1 a2 b2) of the dim×dim block of the moduli: its raw
+    /// index in a SymmetricTensor<4,3>, and 𝕀 + its transpose there.
+    std::array<unsigned int, dim * dim * dim * dim> c_dev_raw_entry;
+    std::array<double, dim * dim * dim * dim>       two_identity;
     /// P1 shape values at the quadrature points of the reference simplex.
     std::vector<std::array<double, dim + 1>> N_ref;
     /// CSR layout of the tangent and the position of every local matrix
