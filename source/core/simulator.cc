@@ -541,7 +541,9 @@ namespace pfem_cut
         << ",\n  \"particles_removed\": " << particles_removed << ",\n  \"max_remesh_measure_change\": "
         << max_remesh_measure_change << ",\n  \"bodies\": " << n_bodies << ",\n";
     if (thermal->enabled())
-      s << "  \"max_temperature\": " << thermal->max_temperature() << ",\n";
+      s << "  \"max_temperature\": " << thermal->max_temperature() << ",\n"
+        << "  \"heat_linear_solves_iterative\": " << thermal->heat_equation()->iterative_solves << ",\n"
+        << "  \"heat_linear_solves_direct\": " << thermal->heat_equation()->direct_solves << ",\n";
     if (tool && !force_history.empty())
       {
         // Steady state: mean and standard deviation over the last third of

@@ -7,6 +7,7 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/solver_bicgstab.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/lac/trilinos_vector.h>
@@ -302,22 +303,83 @@ namespace pfem_cut
     return scale.l2_norm();
   }
 
+  namespace
+  {
+    /// The CSR matrix of a serial Trilinos matrix as an operator for deal.II's
+    /// solvers, and its Jacobi preconditioner.
+    struct CsrOperator
+    {
+      const int    *row_ptr;
+      const int    *cols;
+      const double *values;
+      void
+      vmult(dealii::Vector<double> &y, const dealii::Vector<double> &x) const
+      {
+        for (unsigned int r = 0; r < y.size(); ++r)
+          {
+            double sum = 0;
+            for (int k = row_ptr[r]; k < row_ptr[r + 1]; ++k)
+              sum += values[k] * x(cols[k]);
+            y(r) = sum;
+          }
+      }
+    };
+    struct InverseDiagonal
+    {
+      dealii::Vector<double> inverse;
+      void
+      vmult(dealii::Vector<double> &y, const dealii::Vector<double> &x) const
+      {
+        for (unsigned int r = 0; r < y.size(); ++r)
+          y(r) = inverse(r) * x(r);
+      }
+    };
+  } // namespace
+
   template <int dim>
   void
   HeatEquation<dim>::solve_linear(dealii::Vector<double> &delta)
   {
-    const IndexSet                all = complete_index_set(dof_handler.n_dofs());
-    TrilinosWrappers::MPI::Vector x(all, MPI_COMM_SELF), b(all, MPI_COMM_SELF);
-    b = residual;
+    // Backward Euler at the time steps of cutting makes the capacity term
+    // dominate: ρc h²/Δt ≫ k, so the matrix is nearly diagonal and
+    // Jacobi-preconditioned BiCGStab (it is not symmetric for θ-dependent
+    // k) converges in a few iterations, at a fraction of the cost of a
+    // factorization. Where it does not (large Δt, fine meshes), UMFPACK on
+    // the same CSR arrays, symbolic factorization kept per mesh.
+    Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
+    int              *row_ptr = nullptr, *cols = nullptr;
+    double           *values  = nullptr;
+    A.ExtractCrsDataPointers(row_ptr, cols, values);
+    dealii::Vector<double> b(residual);
     b *= -1.0;
-    // A direct solve: the matrix is SPD for constant data but not for
-    // θ-dependent k (the dk term). UMFPACK on the CSR arrays, symbolic
-    // factorization kept per mesh (it was Amesos_Mumps, whose setup cost
-    // dominated these small solves).
-    umfpack.solve(const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix()), &(*b.trilinos_vector()(0))[0],
-                  &(*x.trilinos_vector()(0))[0], "heat equation");
-    delta = x;
-    constraints.distribute(delta);
+    delta = 0;
+    if (b.l2_norm() == 0)
+      return;
+    const CsrOperator op{row_ptr, cols, values};
+    InverseDiagonal   jacobi;
+    jacobi.inverse.reinit(b.size());
+    bool diagonal_ok = true;
+    for (unsigned int r = 0; r < b.size(); ++r)
+      {
+        const double d    = values[layout.diagonal(r)];
+        diagonal_ok       = diagonal_ok && d > 0;
+        jacobi.inverse(r) = d > 0 ? 1.0 / d : 1.0;
+      }
+    if (diagonal_ok)
+      try
+        {
+          SolverControl control(max_linear_iterations, 1e-12 * b.l2_norm(), false, false);
+          SolverBicgstab<dealii::Vector<double>> bicgstab(control);
+          bicgstab.solve(op, delta, b, jacobi);
+          ++iterative_solves;
+          return;
+        }
+      catch (const SolverControl::NoConvergence &)
+        {
+          delta = 0;
+        }
+    ++direct_solves;
+    umfpack.solve(A, b.begin(), delta.begin(), "heat equation");
   }
 
   template <int dim>

@@ -114,6 +114,11 @@ namespace pfem_cut
     /// energy checks) [J or J/m].
     double heat_content(const std::vector<double> &vertex_temperature) const;
 
+    /// Linear solves so far: Jacobi–BiCGStab, and UMFPACK where BiCGStab
+    /// did not converge in max_linear_iterations (solve_linear()).
+    unsigned int iterative_solves = 0, direct_solves = 0;
+    static constexpr unsigned int max_linear_iterations = 50;
+
     const DoFHandler<dim>  &get_dof_handler() const { return dof_handler; }
     const MappingFE<dim>   &get_mapping() const { return mapping; }
     const Quadrature<dim>  &get_quadrature() const { return quadrature; }
