@@ -116,6 +116,9 @@ namespace
           }
         max_newton = std::max(max_newton, r.iterations);
       }
+    // Which linear solver served (the error checks cover both): Jacobi–
+    // BiCGStab where capacity dominates, the UMFPACK fallback for large Δt.
+    std::printf("   linear solves: %u iterative, %u direct\n", heat.iterative_solves, heat.direct_solves);
     const double kappa = p.diffusivity();
     const auto   exact = [&](double x) { return theta0 + (theta_s - theta0) * std::erfc(x / (2 * std::sqrt(kappa * T_end))); };
     double volume = L;
@@ -271,6 +274,13 @@ namespace
       std::printf(" %.2e", x);
     std::printf("\n");
     check(r.converged && r.iterations <= 7, "   converged, iterations", r.iterations, 7, 0);
+    // Steady (Δt = 1e9 s): conduction dominates, Jacobi–BiCGStab does not
+    // converge in its 50 iterations and every linear solve falls back to
+    // UMFPACK (HeatEquation::solve_linear); the error checks below then
+    // cover that path.
+    std::printf("   linear solves: %u iterative, %u direct\n", heat.iterative_solves, heat.direct_solves);
+    check(heat.direct_solves == r.iterations, "   steady: every linear solve by the direct fallback", heat.direct_solves,
+          r.iterations, 0);
     // Quadratic: r_{k+1} <= C r_k^2 in the asymptotic range (r_k < 1e-3),
     // above round-off (r_{k+1} > 1e-13).
     unsigned int n_pairs = 0;
