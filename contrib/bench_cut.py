@@ -770,7 +770,7 @@ def write_outputs(results, args, steps, started, finished):
     thr = sorted({str(r.get("threads")) for r in results})
     envs = sorted({", ".join("%s=%s" % (k, (r.get("env") or {}).get(k) or "unset") for k in THREAD_ENV)
                    for r in results if r.get("env")})
-    w("* threads: `Solver/Threads` = %s (WorkStream cell assembly; 0 = all cores); environment of the runs: %s." % (
+    w("* threads: `Solver/Threads` = %s (TBB cell assembly; 0 = all cores); environment of the runs: %s." % (
         " / ".join("program default (0)" if t == "None" else t for t in thr),
         "; ".join(envs) if envs else "not recorded (runs of an older harness)"))
     w("* runs are sequential, one `pfem_cut` at a time, without output (%s); the grid runs are quiet, the "

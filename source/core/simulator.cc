@@ -4,6 +4,7 @@
 
 #include <deal.II/base/multithread_info.h>
 #include <deal.II/base/hdf5.h>
+#include <deal.II/base/thread_management.h>
 #include <deal.II/base/timer.h>
 #include <pfem_cut/pfem/transfer.h>
 #include <deal.II/numerics/data_out.h>
@@ -185,14 +186,27 @@ namespace pfem_cut
         return false;
       }
     particle_tags = result.cloud.boundary_tags;
+    const unsigned int n = result.cloud.size();
+    // The heat equation's DoFs, layout and matrix depend on the mesh only:
+    // they are built on the other core while the mechanics' are (both only
+    // read the triangulation; remeshed() touches no data of setup()).
+    Threads::Task<void> heat_setup;
+    if (thermal->enabled())
+      {
+        std::vector<double> T(n);
+        for (unsigned int v = 0; v < n; ++v)
+          T[v] = result.cloud.fields_of(v)[2 * dim + 1];
+        heat_setup = Threads::new_task([this, T = std::move(T)]() mutable { thermal->remeshed(std::move(T)); });
+      }
     mechanics->setup(tria);
     set_interior_contact();
+    if (heat_setup.joinable())
+      heat_setup.join();
     sub_rebuild.stop();
     TimerOutput::Scope sub_transfer(timer, "remeshing: transfer nodes -> Gauss");
     transfer::interpolate_to_quadrature(tria, mechanics->get_quadrature(), result.cloud, mechanics->states());
-    const unsigned int            n = result.cloud.size();
-    std::vector<Tensor<1, dim>>   du(n);
-    std::vector<double>           p(n), T;
+    std::vector<Tensor<1, dim>> du(n);
+    std::vector<double>         p(n);
     displacement.assign(n, Tensor<1, dim>());
     for (unsigned int v = 0; v < n; ++v)
       {
@@ -203,13 +217,9 @@ namespace pfem_cut
             du[v][d]           = f[dim + d];
           }
         p[v] = f[2 * dim];
-        if (thermal->enabled())
-          T.push_back(f[2 * dim + 1]);
       }
     mechanics->set_vertex_fields(du, p);
-    if (thermal->enabled())
-      thermal->remeshed(T);
-    else
+    if (!thermal->enabled())
       mechanics->set_temperature(nullptr, run_parameters.temperature);
     return true;
   }

@@ -52,8 +52,8 @@ namespace pfem_cut
             }
         }
 
-    // Neighbour vertices (self included) of every vertex, sorted by their
-    // first DoF, so that a row's columns come out sorted.
+    // The first DoFs of the neighbour vertices (self included) of every
+    // vertex, sorted, so that a row's columns come out sorted.
     for (unsigned int v = 0; v < n_vertices; ++v)
       count[v + 1] += count[v];
     std::vector<unsigned int> neighbours(count[n_vertices]);
@@ -62,13 +62,13 @@ namespace pfem_cut
       for (unsigned int c = 0; c < n_cells; ++c)
         for (unsigned int a = 0; a < nv; ++a)
           for (unsigned int b = 0; b < nv; ++b)
-            neighbours[fill[cell_vertices[c * nv + a]]++] = cell_vertices[c * nv + b];
+            neighbours[fill[cell_vertices[c * nv + a]]++] = first[cell_vertices[c * nv + b]];
     }
     std::vector<unsigned int> nb_begin(n_vertices), nb_size(n_vertices, 0);
     for (unsigned int v = 0; v < n_vertices; ++v)
       {
         const auto begin = neighbours.begin() + count[v], end = neighbours.begin() + count[v + 1];
-        std::sort(begin, end, [&](unsigned int x, unsigned int y) { return first[x] < first[y]; });
+        std::sort(begin, end);
         nb_begin[v] = count[v];
         nb_size[v]  = std::unique(begin, end) - begin;
       }
@@ -100,11 +100,11 @@ namespace pfem_cut
         unsigned int       p = row_ptr[r];
         for (unsigned int k = 0; k < nb_size[v]; ++k)
           {
-            const unsigned int n = neighbours[nb_begin[v] + k];
-            if (n == v)
+            const unsigned int n_first = neighbours[nb_begin[v] + k];
+            if (n_first == first[v])
               diagonal_position[r] = p + (r - first[v]);
             for (unsigned int e = 0; e < nc; ++e)
-              cols[p++] = first[n] + e;
+              cols[p++] = n_first + e;
           }
       }
 
@@ -119,7 +119,7 @@ namespace pfem_cut
           for (unsigned int b = 0; b < nv; ++b)
             {
               const unsigned int *nb = &neighbours[nb_begin[cv[a]]];
-              block[a][b] = std::find(nb, nb + nb_size[cv[a]], cv[b]) - nb;
+              block[a][b] = std::find(nb, nb + nb_size[cv[a]], first[cv[b]]) - nb;
             }
         unsigned int *pos = &positions[std::size_t(c) * dofs_per_cell * dofs_per_cell];
         for (unsigned int i = 0; i < dofs_per_cell; ++i)

@@ -48,7 +48,7 @@ namespace pfem_cut
     prm.declare_entry("Extrapolate initial guess", "true", Patterns::Bool(),
                       "Start Newton from the last step's increment scaled by Δt_{n+1}/Δt_n.");
     prm.declare_entry("Threads", "0", Patterns::Integer(0),
-                      "Threads of the cell assembly (WorkStream; results do not depend on it). "
+                      "Threads of the cell assembly (TBB; results are bit-identical for any number). "
                       "0: all cores, or DEAL_II_NUM_THREADS if set.");
     prm.leave_subsection();
   }
