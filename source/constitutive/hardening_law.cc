@@ -104,7 +104,7 @@ namespace pfem_cut
   JohnsonCookHardening::flow_stress(double xi, double xi_rate, double temperature) const
   {
     const double xi_p    = std::max(xi, 0.0);
-    const double b_xi_n  = c.B * std::pow(xi_p, c.n);
+    const double b_xi_n  = xi_p > 0.0 || c.n == 0.0 ? c.B * std::pow(xi_p, c.n) : 0.0; // pow(0, n > 0) = 0
     const double strain  = c.A + b_xi_n;
     // ∂(Bξⁿ)/∂ξ = n Bξⁿ/ξ (one pow less) is unbounded at ξ = 0 for n < 1;
     // the return mapping is bracketed and never evaluates it there at
@@ -116,11 +116,12 @@ namespace pfem_cut
     const double rate   = rate_active ? 1.0 + c.C * std::log(xi_rate / c.reference_rate) : 1.0;
     const double d_rate = rate_active ? c.C / xi_rate : 0.0;
     const double theta  = std::clamp((temperature - c.T0) / (c.Tmelt - c.T0), 0.0, 1.0);
-    const double soft   = 1.0 - (c.m == 1.0 ? theta : std::pow(theta, c.m));
-    // ∂soft/∂θ inside (T0, Tmelt); 0 where θ* is clamped.
+    const double theta_m = c.m == 1.0 ? theta : (theta > 0.0 ? std::pow(theta, c.m) : 0.0);
+    const double soft    = 1.0 - theta_m;
+    // ∂soft/∂θ inside (T0, Tmelt), where θ* > 0 (m θ*^(m−1) = m θ*^m / θ*,
+    // one pow less); 0 where θ* is clamped.
     const bool   in_range = temperature > c.T0 && temperature < c.Tmelt;
-    const double d_soft =
-      in_range ? -(c.m == 1.0 ? 1.0 : c.m * std::pow(theta, c.m - 1.0)) / (c.Tmelt - c.T0) : 0.0;
+    const double d_soft   = in_range ? -(c.m == 1.0 ? 1.0 : c.m * theta_m / theta) / (c.Tmelt - c.T0) : 0.0;
     return {strain * rate * soft, d_strain * rate * soft, strain * d_rate * soft, strain * rate * d_soft};
   }
 } // namespace pfem_cut

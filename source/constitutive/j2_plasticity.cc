@@ -260,7 +260,22 @@ namespace pfem_cut
     const double beta2 = (1.0 - 1.0 / beta0) * 2.0 / 3.0 * norm_s_tr / mu_bar * gamma;
     const double beta3 = 1.0 / beta0 - beta1 + beta2;
     const double beta4 = (1.0 / beta0 - beta1) * norm_s_tr / mu_bar;
-    const SymmetricTensor<2, 3> dev_n2 = deviator(symmetrize(static_cast<Tensor<2, 3>>(n) * static_cast<Tensor<2, 3>>(n)));
+    // dev(n²), n symmetric: (n²)_ij = n_ik n_kj on the raw entries (00, 11,
+    // 22, 01, 02, 12).
+    SymmetricTensor<2, 3> dev_n2;
+    {
+      const double n00 = n.access_raw_entry(0), n11 = n.access_raw_entry(1), n22 = n.access_raw_entry(2),
+                   n01 = n.access_raw_entry(3), n02 = n.access_raw_entry(4), n12 = n.access_raw_entry(5);
+      dev_n2.access_raw_entry(0) = n00 * n00 + n01 * n01 + n02 * n02;
+      dev_n2.access_raw_entry(1) = n01 * n01 + n11 * n11 + n12 * n12;
+      dev_n2.access_raw_entry(2) = n02 * n02 + n12 * n12 + n22 * n22;
+      dev_n2.access_raw_entry(3) = n00 * n01 + n01 * n11 + n02 * n12;
+      dev_n2.access_raw_entry(4) = n00 * n02 + n01 * n12 + n02 * n22;
+      dev_n2.access_raw_entry(5) = n01 * n02 + n11 * n12 + n12 * n22;
+      const double tr3 = (dev_n2.access_raw_entry(0) + dev_n2.access_raw_entry(1) + dev_n2.access_raw_entry(2)) / 3.0;
+      for (unsigned int k = 0; k < 3; ++k)
+        dev_n2.access_raw_entry(k) -= tr3;
+    }
     pred.moduli(1.0 - beta1, 2.0 * mu_bar * beta3, n, 2.0 * mu_bar * beta4, dev_n2, response.c_dev);
   }
 } // namespace pfem_cut
