@@ -2,7 +2,8 @@
 # The parallel assembly sums every matrix entry and residual row in cell
 # order (P1CsrLayout::gather_*), so a run must not depend on the number of
 # threads: tests/cut2d_short.prm with Solver/Threads = 1 and 2 must give
-# byte-identical forces.csv (every force, Newton count and temperature).
+# byte-identical forces.csv (every force, Newton count and temperature),
+# and every predicted CSR layout must have matched the DoFs.
 #  usage: assembly_threads.sh PFEM_CUT SOURCE_DIR WORK_DIR
 set -euo pipefail
 exe=$1; src=$2; work=$3
@@ -17,4 +18,12 @@ if ! cmp "$work/threads1/forces.csv" "$work/threads2/forces.csv"; then
   echo "forces.csv differs between Solver/Threads = 1 and 2"
   exit 1
 fi
+# The mechanics' layout is predicted from the cells while deal.II builds
+# the triangulation (MixedMechanics::prepare_layout): every prediction of
+# this run must match the DoFs (else setup() rebuilds, correct but slower).
+for t in 1 2; do
+  grep -q '"layout_predictions_failed": 0,' "$work/threads$t/summary.json" &&
+    ! grep -q '"layout_predictions_used": 0,' "$work/threads$t/summary.json" ||
+    { echo "layout predictions failed or unused:"; grep layout_predictions "$work/threads$t/summary.json"; exit 1; }
+done
 echo "assembly_threads: forces.csv identical for 1 and 2 threads ($(wc -l < "$work/threads1/forces.csv") lines)"

@@ -176,15 +176,23 @@ namespace pfem_cut
 
     // Point 6: rebuild the triangulation and transfer nodes → Gauss.
     TimerOutput::Scope sub_rebuild(timer, "remeshing: rebuild mesh + DoFs + matrix");
+    // The mechanics' CSR layout and matrix follow from the cells alone: they
+    // are built on the other core while deal.II builds the triangulation
+    // (MixedMechanics::prepare_layout; setup() checks the prediction).
+    const std::vector<unsigned int> cell_vertices = triangulation_cell_vertices(result.mesh);
+    Threads::Task<void>             layout_task   = Threads::new_task(
+      [&]() { mechanics->prepare_layout(result.mesh.vertices.size(), cell_vertices); });
     try
       {
         build_triangulation(result.mesh, tria);
       }
     catch (const std::exception &e)
       {
+        layout_task.join();
         message = std::string("remeshing produced an invalid mesh: ") + e.what();
         return false;
       }
+    layout_task.join();
     particle_tags = result.cloud.boundary_tags;
     const unsigned int n = result.cloud.size();
     // The heat equation's DoFs, layout and matrix depend on the mesh only:
@@ -596,6 +604,8 @@ namespace pfem_cut
     s << "  \"steps\": " << steps_done << ",\n  \"newton_iterations_total\": " << newton_total
       << ",\n  \"line_search_cuts_total\": " << line_search_cuts
       << ",\n  \"residual_only_assemblies_repeated\": " << mispredicted_assemblies
+      << ",\n  \"layout_predictions_used\": " << mechanics->layout_predictions_used
+      << ",\n  \"layout_predictions_failed\": " << mechanics->layout_predictions_failed
       << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"n_nodes\": " << tria.n_vertices()
       << ",\n  \"n_cells\": " << tria.n_active_cells() << ",\n  \"n_dofs\": " << mechanics->n_dofs() << "\n}\n";
   }

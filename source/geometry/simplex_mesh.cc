@@ -202,6 +202,19 @@ namespace pfem_cut
   template struct SimplexMesh<3>;
   template std::vector<SimplexMesh<2>::BoundaryFace> boundary_faces_of(const SimplexMesh<2> &);
   template std::vector<SimplexMesh<3>::BoundaryFace> boundary_faces_of(const SimplexMesh<3> &);
+  template <int dim>
+  std::vector<unsigned int>
+  triangulation_cell_vertices(const SimplexMesh<dim> &mesh)
+  {
+    const std::vector<unsigned int> order = morton_order(mesh);
+    std::vector<unsigned int>       cell_vertices(order.size() * (dim + 1));
+    for (unsigned int k = 0; k < order.size(); ++k)
+      std::copy(mesh.cells[order[k]].begin(), mesh.cells[order[k]].end(), cell_vertices.begin() + k * (dim + 1));
+    return cell_vertices;
+  }
+
+  template std::vector<unsigned int> triangulation_cell_vertices(const SimplexMesh<2> &);
+  template std::vector<unsigned int> triangulation_cell_vertices(const SimplexMesh<3> &);
   template void build_triangulation(const SimplexMesh<2> &, Triangulation<2> &, double);
   template void build_triangulation(const SimplexMesh<3> &, Triangulation<3> &, double);
 } // namespace pfem_cut

@@ -21,28 +21,23 @@ namespace pfem_cut
                      const std::vector<unsigned int> &node,
                      bool                             with_gather)
   {
-    const auto        &fe  = dof_handler.get_fe();
-    const unsigned int nc  = fe.n_components();
-    const unsigned int nv  = dim + 1;
-    dofs_per_cell          = fe.n_dofs_per_cell();
-    AssertThrow(fe.n_dofs_per_vertex() == nc && dofs_per_cell == nc * nv,
+    const auto        &fe = dof_handler.get_fe();
+    const unsigned int nc = fe.n_components();
+    const unsigned int nv = dim + 1;
+    AssertThrow(fe.n_dofs_per_vertex() == nc && fe.n_dofs_per_cell() == nc * nv,
                 ExcMessage("P1CsrLayout: not a P1 system with one DoF per component and vertex"));
     const auto        &tria       = dof_handler.get_triangulation();
     const unsigned int n_vertices = tria.n_vertices();
-    const unsigned int n_cells    = tria.n_active_cells();
 
     // First DoF of each vertex; the others follow consecutively.
-    constexpr auto                       invalid = numbers::invalid_dof_index;
-    std::vector<types::global_dof_index> first(n_vertices, invalid);
-    std::vector<unsigned int>            cell_vertices(std::size_t(n_cells) * nv);
-    std::vector<unsigned int>            count(n_vertices + 1, 0);
+    first.assign(n_vertices, numbers::invalid_dof_index);
+    cell_vertices.resize(std::size_t(tria.n_active_cells()) * nv);
     for (const auto &cell : dof_handler.active_cell_iterators())
       for (unsigned int a = 0; a < nv; ++a)
         {
           const unsigned int v = cell->vertex_index(a);
           cell_vertices[std::size_t(cell->active_cell_index()) * nv + a] = v;
-          count[v + 1] += nv;
-          if (first[v] == invalid)
+          if (first[v] == numbers::invalid_dof_index)
             {
               first[v] = cell->vertex_dof_index(a, 0);
               for (unsigned int c = 1; c < nc; ++c)
@@ -51,6 +46,66 @@ namespace pfem_cut
                                        " are not consecutive"));
             }
         }
+    vertices_per_cell = nv;
+    build_from(n_vertices, nc, component, node, with_gather);
+  }
+
+  void
+  P1CsrLayout::predict(unsigned int                     n_vertices,
+                       const std::vector<unsigned int> &cells,
+                       unsigned int                     n_components,
+                       const std::vector<unsigned int> &component,
+                       const std::vector<unsigned int> &node,
+                       bool                             with_gather)
+  {
+    vertices_per_cell = component.size() / n_components;
+    AssertThrow(vertices_per_cell * n_components == component.size() && cells.size() % vertices_per_cell == 0,
+                ExcMessage("P1CsrLayout::predict: inconsistent sizes"));
+    cell_vertices = cells;
+    first.assign(n_vertices, numbers::invalid_dof_index);
+    types::global_dof_index next = 0;
+    for (const unsigned int v : cell_vertices)
+      if (first[v] == numbers::invalid_dof_index)
+        {
+          first[v] = next;
+          next += n_components;
+        }
+    build_from(n_vertices, n_components, component, node, with_gather);
+  }
+
+  template <int dim>
+  bool
+  P1CsrLayout::matches(const DoFHandler<dim> &dof_handler) const
+  {
+    const unsigned int nv = dim + 1;
+    if (vertices_per_cell != nv || dof_handler.get_triangulation().n_active_cells() * nv != cell_vertices.size() ||
+        dof_handler.get_triangulation().n_vertices() != first.size() || dof_handler.n_dofs() != n_rows())
+      return false;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      for (unsigned int a = 0; a < nv; ++a)
+        {
+          const unsigned int v = cell->vertex_index(a);
+          if (cell_vertices[std::size_t(cell->active_cell_index()) * nv + a] != v ||
+              cell->vertex_dof_index(a, 0) != first[v])
+            return false;
+        }
+    return true;
+  }
+
+  void
+  P1CsrLayout::build_from(unsigned int                     n_vertices,
+                          unsigned int                     nc,
+                          const std::vector<unsigned int> &component,
+                          const std::vector<unsigned int> &node,
+                          bool                             with_gather)
+  {
+    constexpr auto     invalid = numbers::invalid_dof_index;
+    const unsigned int nv      = vertices_per_cell;
+    const unsigned int n_cells = cell_vertices.size() / nv;
+    dofs_per_cell              = nc * nv;
+    std::vector<unsigned int> count(n_vertices + 1, 0);
+    for (const unsigned int v : cell_vertices)
+      count[v + 1] += nv;
 
     // The first DoFs of the neighbour vertices (self included) of every
     // vertex, sorted, so that a row's columns come out sorted.
@@ -74,7 +129,10 @@ namespace pfem_cut
       }
 
     // Rows: the DoFs of vertex v all have the columns of v's neighbours.
-    const unsigned int n_dofs = dof_handler.n_dofs();
+    unsigned int n_dofs = 0;
+    for (unsigned int v = 0; v < n_vertices; ++v)
+      if (first[v] != invalid)
+        n_dofs = std::max<unsigned int>(n_dofs, first[v] + nc);
     row_ptr.assign(n_dofs + 1, 0);
     unsigned int n_used = 0;
     for (unsigned int v = 0; v < n_vertices; ++v)
@@ -111,7 +169,7 @@ namespace pfem_cut
     // Local entry (i, j) of a cell: row of (node i, component i), block k of
     // node j among node i's neighbours, column offset = component j.
     positions.resize(std::size_t(n_cells) * dofs_per_cell * dofs_per_cell);
-    unsigned int block[nv][nv];
+    unsigned int block[4][4]; // nv ≤ 4 (tetrahedra)
     for (unsigned int c = 0; c < n_cells; ++c)
       {
         const unsigned int *cv = &cell_vertices[std::size_t(c) * nv];
@@ -230,6 +288,8 @@ namespace pfem_cut
     AssertThrow(same, ExcMessage("P1CsrLayout: the Trilinos matrix does not store the expected CSR layout"));
   }
 
+  template bool P1CsrLayout::matches(const DoFHandler<2> &) const;
+  template bool P1CsrLayout::matches(const DoFHandler<3> &) const;
   template void P1CsrLayout::build<2>(const DoFHandler<2> &, const std::vector<unsigned int> &,
                                       const std::vector<unsigned int> &, bool);
   template void P1CsrLayout::build<3>(const DoFHandler<3> &, const std::vector<unsigned int> &,

@@ -161,8 +161,16 @@ namespace pfem_cut
     umfpack.reset();
     // The tangent goes straight into the CSR arrays of the Trilinos matrix
     // at positions computed once per mesh (values change only in place).
-    layout.build(dof_handler, comp, node, /*with_gather=*/true);
-    layout.reinit_matrix(matrix);
+    if (layout_prepared && layout.matches(dof_handler))
+      ++layout_predictions_used;
+    else
+      {
+        if (layout_prepared)
+          ++layout_predictions_failed;
+        layout.build(dof_handler, comp, node, /*with_gather=*/true);
+        layout.reinit_matrix(matrix);
+      }
+    layout_prepared = false;
     constrained.assign(dof_handler.n_dofs(), 0);
     cells.assign(t.n_active_cells(), {});
     for (const auto &cell : dof_handler.active_cell_iterators())
@@ -181,6 +189,15 @@ namespace pfem_cut
     trial = committed;
     vertex_du.assign(n_vertices, Tensor<1, dim>());
     vertex_p.assign(n_vertices, 0.0);
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::prepare_layout(unsigned int n_vertices, const std::vector<unsigned int> &cell_vertices)
+  {
+    layout.predict(n_vertices, cell_vertices, n_components, comp, node, /*with_gather=*/true);
+    layout.reinit_matrix(matrix);
+    layout_prepared = true;
   }
 
   template <int dim>

@@ -56,4 +56,12 @@ namespace pfem_cut
   void
   build_triangulation(const SimplexMesh<dim> &mesh, Triangulation<dim> &tria,
                       double min_relative_measure = 1e-12);
+
+  /// The vertex lists of the cells in the order in which build_triangulation()
+  /// passes them to deal.II (dim+1 per cell, flattened): active cell c of the
+  /// triangulation it builds has vertices [c·(dim+1), (c+1)·(dim+1)), unless
+  /// deal.II reorders (P1CsrLayout::matches() checks).
+  template <int dim>
+  std::vector<unsigned int>
+  triangulation_cell_vertices(const SimplexMesh<dim> &mesh);
 } // namespace pfem_cut

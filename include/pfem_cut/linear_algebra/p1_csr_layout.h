@@ -41,6 +41,25 @@ namespace pfem_cut
                const std::vector<unsigned int> &node,
                bool                             with_gather);
 
+    /**
+     * The same layout built before the triangulation exists, from the cells'
+     * vertex lists in active-cell order (triangulation_cell_vertices()) and
+     * the DoF numbering deal.II's distribute_dofs gives a P1 system: vertices
+     * numbered in order of first appearance, n_components consecutive DoFs
+     * each. Lets the layout (and reinit_matrix()) run on another core while
+     * deal.II builds the triangulation; matches() must confirm it.
+     */
+    void predict(unsigned int                     n_vertices,
+                 const std::vector<unsigned int> &cell_vertices,
+                 unsigned int                     n_components,
+                 const std::vector<unsigned int> &component,
+                 const std::vector<unsigned int> &node,
+                 bool                             with_gather);
+    /// Whether this layout is the one of `dof_handler`: same cell vertices
+    /// in the same order, same first DoF at every vertex.
+    template <int dim>
+    bool matches(const DoFHandler<dim> &dof_handler) const;
+
     /// Gives `matrix` this layout, and checks that Trilinos stores exactly
     /// these CSR arrays (so that the positions below address its values).
     void reinit_matrix(TrilinosWrappers::SparseMatrix &matrix) const;
@@ -69,7 +88,18 @@ namespace pfem_cut
     std::size_t  n_nonzeros() const { return cols.size(); }
 
   private:
-    unsigned int                         dofs_per_cell = 0;
+    /// The construction shared by build() and predict().
+    void build_from(unsigned int                     n_vertices,
+                    unsigned int                     n_components,
+                    const std::vector<unsigned int> &component,
+                    const std::vector<unsigned int> &node,
+                    bool                             with_gather);
+
+    unsigned int                         dofs_per_cell = 0, vertices_per_cell = 0;
+    /// Vertices of the cells (flattened, active-cell order) and first DoF
+    /// of every vertex (numbers::invalid_dof_index where unused).
+    std::vector<unsigned int>            cell_vertices;
+    std::vector<types::global_dof_index> first;
     std::vector<unsigned int>            row_ptr;
     std::vector<types::global_dof_index> cols;
     std::vector<unsigned int> positions, diagonal_position;

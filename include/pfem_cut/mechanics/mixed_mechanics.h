@@ -116,6 +116,17 @@ namespace pfem_cut
     /// Material states are reset to the virgin state.
     void setup(Triangulation<dim> &tria);
 
+    /**
+     * Optional, before setup() and before `tria` is built: the CSR layout
+     * and matrix predicted from the cells' vertex lists in active-cell order
+     * (triangulation_cell_vertices()). It touches nothing but the layout and
+     * the matrix, so it may run on another core while deal.II builds the
+     * triangulation. setup() uses it if it matches the DoFs, else builds
+     * them again (counted in layout_predictions_failed).
+     */
+    void prepare_layout(unsigned int n_vertices, const std::vector<unsigned int> &cell_vertices);
+    unsigned int layout_predictions_used = 0, layout_predictions_failed = 0;
+
     const ConstitutiveModel &constitutive_model() const { return model; }
 
     /// Number of material (quadrature) points per cell: where the
@@ -241,6 +252,7 @@ namespace pfem_cut
     /// CSR layout of the tangent and the position of every local matrix
     /// entry: assembly writes there directly.
     P1CsrLayout layout;
+    bool        layout_prepared = false; ///< by prepare_layout(), for the next setup()
     /// The cells by active_cell_index(), and the per-cell results of the
     /// parallel assembly in that order: local matrices (row-major), local
     /// residuals and volume scales per local DoF, volumes, failure messages.
