@@ -31,13 +31,7 @@ using test_checks::check;
 
 namespace
 {
-  double
-  rnd()
-  {
-    static std::uint64_t state = 7;
-    state                      = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return double(state >> 11) / double(1ULL << 53) - 0.5;
-  }
+  test_checks::PseudoRandom rnd(7);
 
   template <int dim>
   void

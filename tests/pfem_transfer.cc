@@ -9,6 +9,7 @@
 #include <pfem_cut/pfem/transfer.h>
 
 #include "pfem_test_utils.h"
+#include "test_checks.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,14 +29,7 @@ namespace
       ++failures;
   }
 
-  /// Deterministic pseudo-random numbers in [-0.5, 0.5).
-  double
-  rnd()
-  {
-    static std::uint64_t state = 2026;
-    state                      = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return double(state >> 11) / double(1ULL << 53) - 0.5;
-  }
+  test_checks::PseudoRandom rnd(2026);
 
   template <int dim>
   double

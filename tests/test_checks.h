@@ -3,6 +3,7 @@
 // code is non-zero if any check failed.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -18,6 +19,25 @@ namespace test_checks
     if (!ok)
       ++failures;
   }
+
+  /// Deterministic pseudo-random numbers in [-0.5, 0.5): a 64-bit linear
+  /// congruential generator, the same sequence on every machine.
+  class PseudoRandom
+  {
+  public:
+    explicit PseudoRandom(std::uint64_t seed)
+      : state(seed)
+    {}
+    double
+    operator()()
+    {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return double(state >> 11) / double(1ULL << 53) - 0.5;
+    }
+
+  private:
+    std::uint64_t state;
+  };
 
   /// Prints the verdict; the return value is the test's exit code.
   inline int
