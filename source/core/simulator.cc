@@ -206,8 +206,17 @@ namespace pfem_cut
           T[v] = result.cloud.fields_of(v)[2 * dim + 1];
         heat_setup = Threads::new_task([this, T = std::move(T)]() mutable { thermal->remeshed(std::move(T)); });
       }
-    mechanics->setup(tria);
-    set_interior_contact();
+    try
+      {
+        mechanics->setup(tria);
+        set_interior_contact();
+      }
+    catch (...)
+      {
+        if (heat_setup.joinable())
+          heat_setup.join(); // the task uses this object: never leave it running
+        throw;
+      }
     if (heat_setup.joinable())
       heat_setup.join();
     sub_rebuild.stop();

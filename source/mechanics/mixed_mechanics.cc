@@ -477,6 +477,9 @@ namespace pfem_cut
                                 std::string                             &failure)
   {
     Timer              timer;
+    // A prepared layout belongs to the next mesh: the matrix no longer fits
+    // this one until setup() has run.
+    AssertThrow(!layout_prepared, ExcMessage("MixedMechanics: prepare_layout() was not followed by setup()"));
     const unsigned int dpc = fe.n_dofs_per_cell();
     std::vector<types::global_dof_index> dofs(dpc);
 
