@@ -365,7 +365,17 @@ namespace pfem_cut
           }
         inc.temperature     = theta;
         const unsigned int k = first_state + q;
-        model.update(inc, committed[k], trial[k], resp);
+        try
+          {
+            model.update(inc, committed[k], trial[k], resp);
+          }
+        catch (const std::exception &e)
+          {
+            std::ostringstream s;
+            s << "constitutive update failed in cell " << c << " near x = " << cell->center() << ": " << e.what();
+            failure = s.str();
+            return;
+          }
 
         const double lnJ = std::log(trial[k].J);
         const double w   = JxW / committed[k].J; // dV_0
