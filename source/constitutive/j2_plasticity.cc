@@ -54,9 +54,18 @@ namespace pfem_cut
   }
 
   ElasticPredictor::ElasticPredictor(const Tensor<2, 3> &f, const MaterialState &committed, double mu)
+    : ElasticPredictor(f, determinant(f), 0.0, committed, mu)
+  {}
+
+  ElasticPredictor::ElasticPredictor(const StrainIncrement &inc, const MaterialState &committed, double mu)
+    : ElasticPredictor(inc.f, inc.det_f > 0 ? inc.det_f : determinant(inc.f), inc.det_f > 0 ? inc.det_f_m23 : 0.0,
+                       committed, mu)
+  {}
+
+  ElasticPredictor::ElasticPredictor(const Tensor<2, 3> &f, double j, double j_m23, const MaterialState &committed,
+                                     double mu)
   {
-    const double j = determinant(f);
-    J              = committed.J * j;
+    J = committed.J * j;
     // b̄_trial = f̄ b̄_n f̄ᵀ = j^{-2/3} f b̄_n fᵀ, written out: this runs at
     // every material point of every assembly, and the generic tensor
     // contractions cost several times more.
@@ -69,7 +78,7 @@ namespace pfem_cut
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int k = 0; k < 3; ++k)
         fb[i][k] = f[i][0] * b[0][k] + f[i][1] * b[1][k] + f[i][2] * b[2][k];
-    const double c     = 1.0 / std::cbrt(j * j);
+    const double c     = j_m23 > 0 ? j_m23 : 1.0 / std::cbrt(j * j);
     auto         entry = [&](unsigned int i, unsigned int k) {
       return c * (fb[i][0] * f[k][0] + fb[i][1] * f[k][1] + fb[i][2] * f[k][2]);
     };
@@ -144,13 +153,14 @@ namespace pfem_cut
   NeoHooke::update(const StrainIncrement &inc, const MaterialState &committed,
                    MaterialState &trial, StressResponse &response) const
   {
-    const ElasticPredictor pred(inc.f, committed, elastic.mu());
+    const ElasticPredictor pred(inc, committed, elastic.mu());
     trial           = committed;
     trial.be_bar    = pred.be_bar;
     trial.J         = pred.J;
     trial.xi_rate   = 0.0;
     response.tau_dev = pred.s;
-    pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev);
+    if (inc.need_tangent)
+      pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev);
   }
 
   // ----------------------------------------------------------- J2 plasticity
@@ -192,7 +202,7 @@ namespace pfem_cut
   {
     const double mu = elastic.mu();
     // Table 2, step 2: elastic predictor.
-    const ElasticPredictor pred(inc.f, committed, mu);
+    const ElasticPredictor pred(inc, committed, mu);
     trial        = committed;
     trial.J      = pred.J;
     trial.be_bar = pred.be_bar;
@@ -206,7 +216,8 @@ namespace pfem_cut
     if (norm_s_tr - sqrt_2_3 * y0.value <= 0.0)
       {
         response.tau_dev = pred.s;
-        pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev);
+        if (inc.need_tangent)
+          pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev);
         return;
       }
 
@@ -227,8 +238,8 @@ namespace pfem_cut
     //    slope makes every step short: the former test accepted γ ≈ 1e-23 at
     //    the first yield of a virgin point, leaving its stress off the
     //    yield surface for that step).
-    // In cut2d this takes 5.4 evaluations per plastic point, against 9 of
-    // the former Newton-in-γ iteration from γ = 0.
+    // In cut2d this takes 5.9 flow-stress evaluations per plastic point,
+    // against 9.1 of the former Newton-in-γ iteration from γ = 0.
     const double mu_bar = pred.mu_bar;
     double       lo = 0.0, hi = norm_s_tr / (2.0 * mu_bar);
     double       gamma = std::min((norm_s_tr - sqrt_2_3 * y0.value) / (2.0 * mu_bar), hi);
@@ -272,6 +283,8 @@ namespace pfem_cut
     trial.yield_stress            = y.value;
     trial.be_bar = isochoric_elastic_strain(response.tau_dev, mu, mu_bar / mu);
 
+    if (!inc.need_tangent)
+      return;
     // Table 3: consistent deviatoric moduli.
     const double beta0 = 1.0 + dsy_dxi / (3.0 * mu_bar);
     const double beta1 = 2.0 * mu_bar * gamma / norm_s_tr;

@@ -328,6 +328,10 @@ namespace pfem_cut
     for (unsigned int d = 0; d < dim; ++d)
       for (unsigned int e = 0; e < dim; ++e)
         inc.f[d][e] = f_d[d][e];
+    // det f (f_33 = 1 in plane strain) and its −⅔ power, once per cell.
+    inc.det_f        = j;
+    inc.det_f_m23    = 1.0 / std::cbrt(j * j);
+    inc.need_tangent = with_matrix;
 
     std::array<double, dim + 1> nodal_p, nodal_theta;
     for (unsigned int a = 0; a < nv; ++a)
@@ -541,20 +545,21 @@ namespace pfem_cut
     // Neumann: dead traction on the configuration x_n (Eq. 4, F_ext).
     if (!bc.traction.empty())
       {
-        FEFaceValues<dim> fe_face(mapping, fe, face_quadrature, update_values | update_JxW_values);
+        std::vector<std::array<double, dim + 1>> N_face(face_quadrature.size());
+        std::vector<double>                      JxW_face(face_quadrature.size());
         for (const auto &cell : dof_handler.active_cell_iterators())
           for (const unsigned int f : cell->face_indices())
             if (cell->face(f)->at_boundary() && bc.traction.count(cell->face(f)->boundary_id()))
               {
                 const Tensor<1, dim> t =
                   bc.traction_factor(t_n + dt) * bc.traction.at(cell->face(f)->boundary_id());
-                fe_face.reinit(cell, f);
+                p1_face_values<dim>(cell, f, face_quadrature, N_face, JxW_face);
                 cell->get_dof_indices(dofs);
                 for (unsigned int q = 0; q < face_quadrature.size(); ++q)
                   for (unsigned int i = 0; i < dpc; ++i)
                     if (comp[i] < dim)
                       {
-                        const double fi = fe_face.shape_value(i, q) * t[comp[i]] * fe_face.JxW(q);
+                        const double fi = N_face[q][node[i]] * t[comp[i]] * JxW_face[q];
                         internal_force(dofs[i]) -= fi;
                         external_norm2 += fi * fi;
                       }

@@ -480,6 +480,7 @@ namespace pfem_cut
       std::array<std::array<double, max_ring>, max_ring>     Q;
       std::array<std::array<unsigned int, max_ring>, max_ring> K;
       std::vector<std::array<unsigned int, 4>>               plan, best_plan;
+      std::vector<std::pair<unsigned int, unsigned int>>     stack; // reused: no allocation per candidate edge
       std::vector<int>                                       best_cells;
 
       for (unsigned int c = 0; c < nc; ++c)
@@ -575,7 +576,7 @@ namespace pfem_cut
               if (!(q > best_q) || !(q > old_q))
                 continue;
               plan.clear();
-              std::vector<std::pair<unsigned int, unsigned int>> stack = {{0u, m - 1}};
+              stack.assign(1, {0u, m - 1});
               while (!stack.empty())
                 {
                   const auto [i, j] = stack.back();

@@ -241,7 +241,8 @@ namespace pfem_cut
     // q·n = h(θ − T∞). Everything else is adiabatic (no term at all).
     if (!parameters.prescribed_flux.empty() || !parameters.convection.empty())
       {
-        FEFaceValues<dim> fe_face(mapping, fe, face_quadrature, update_values | update_JxW_values);
+        std::vector<std::array<double, dim + 1>> N_face(face_quadrature.size());
+        std::vector<double>                      JxW_face(face_quadrature.size());
         for (const auto &cell : dof_handler.active_cell_iterators())
           for (const unsigned int f : cell->face_indices())
             {
@@ -254,7 +255,7 @@ namespace pfem_cut
               const bool has_h = hc != parameters.convection.end();
               if (!has_q && !has_h)
                 continue;
-              fe_face.reinit(cell, f);
+              p1_face_values<dim>(cell, f, face_quadrature, N_face, JxW_face);
               cell->get_dof_indices(dofs);
               cell_matrix = 0;
               cell_rhs    = 0;
@@ -264,10 +265,10 @@ namespace pfem_cut
                   double t = 0;
                   for (unsigned int i = 0; i < dpc; ++i)
                     {
-                      N[i] = fe_face.shape_value(i, q);
+                      N[i] = N_face[q][i]; // FE_SimplexP(1): DoF i sits at vertex i
                       t += N[i] * theta(dofs[i]);
                     }
-                  const double w     = fe_face.JxW(q);
+                  const double w     = JxW_face[q];
                   const double q_out = (has_q ? qf->second : 0.0) + (has_h ? hc->second.h * (t - hc->second.T_inf) : 0.0);
                   heat_lost += q_out * w * dt;
                   for (unsigned int i = 0; i < dpc; ++i)

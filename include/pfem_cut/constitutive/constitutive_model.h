@@ -24,6 +24,13 @@ namespace pfem_cut
     /// Temperature θ at the point (staggered: frozen during the mechanical
     /// step, Section 2.3).
     double temperature = 293.15;
+    /// Does the caller need the tangent c_dev? False in a residual-only
+    /// assembly: a model may then leave StressResponse::c_dev unset.
+    bool need_tangent = true;
+    /// Optional, for speed: det f and (det f)^{-2/3} where the caller knows
+    /// them (det_f > 0), e.g. once per cell of a linear simplex, where f is
+    /// constant; 0: ElasticPredictor computes them from f. Set both with f.
+    double det_f = 0.0, det_f_m23 = 0.0;
   };
 
   /**

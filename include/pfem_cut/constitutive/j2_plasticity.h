@@ -30,6 +30,9 @@ namespace pfem_cut
     double                J;
 
     ElasticPredictor(const Tensor<2, 3> &f, const MaterialState &committed, double mu);
+    /// The same, with det f and (det f)^{-2/3} from the increment where the
+    /// caller has set them (StrainIncrement::det_f).
+    ElasticPredictor(const StrainIncrement &increment, const MaterialState &committed, double mu);
     SymmetricTensor<4, 3> tangent() const;
 
     /**
@@ -41,6 +44,10 @@ namespace pfem_cut
      */
     void moduli(double a, double b, const SymmetricTensor<2, 3> &n, double d, const SymmetricTensor<2, 3> &m,
                 SymmetricTensor<4, 3> &c) const;
+
+  private:
+    /// j = det f; j_m23 = j^{-2/3}, or 0: computed here.
+    ElasticPredictor(const Tensor<2, 3> &f, double j, double j_m23, const MaterialState &committed, double mu);
   };
 
   /// Compressible Neo-Hooke (Table 1, energies U and W̄, no plasticity).

@@ -55,4 +55,50 @@ namespace pfem_cut
       }
     return determinant(jacobian);
   }
+
+  /**
+   * P1 values on face `f` of an affine simplex cell (a deal.II cell
+   * iterator) at the points of `rule`, a rule on the reference
+   * (dim−1)-simplex such as QGaussSimplex<dim−1>(2): N[q][a] for the cell's
+   * vertex a (0 at the vertex opposite the face) and JxW[q] = w_q |F| / Σw.
+   * N and JxW must hold rule.size() entries. Replaces FEFaceValues, whose
+   * reinit() allocates on every face (MappingFE's support points, deal.II
+   * 9.4; tests/hot_loop_allocations.cc).
+   */
+  template <int dim, class CellIterator>
+  void
+  p1_face_values(const CellIterator                       &cell,
+                 const unsigned int                        f,
+                 const Quadrature<dim - 1>                &rule,
+                 std::vector<std::array<double, dim + 1>> &N,
+                 std::vector<double>                      &JxW)
+  {
+    const auto face = cell->face(f);
+    // Cell vertex of each face vertex.
+    std::array<unsigned int, dim> vertex_of{};
+    for (unsigned int k = 0; k < dim; ++k)
+      for (unsigned int a = 0; a <= dim; ++a)
+        if (cell->vertex_index(a) == face->vertex_index(k))
+          vertex_of[k] = a;
+    double measure = 0;
+    if constexpr (dim == 2)
+      measure = (face->vertex(1) - face->vertex(0)).norm();
+    else if constexpr (dim == 3)
+      measure = 0.5 * cross_product_3d(face->vertex(1) - face->vertex(0), face->vertex(2) - face->vertex(0)).norm();
+    double weight_sum = 0;
+    for (unsigned int q = 0; q < rule.size(); ++q)
+      weight_sum += rule.weight(q);
+    for (unsigned int q = 0; q < rule.size(); ++q)
+      {
+        N[q].fill(0.0);
+        double sum = 0;
+        for (unsigned int d = 0; d + 1 < dim; ++d)
+          {
+            N[q][vertex_of[d + 1]] = rule.point(q)[d];
+            sum += rule.point(q)[d];
+          }
+        N[q][vertex_of[0]] = 1.0 - sum;
+        JxW[q]             = rule.weight(q) * measure / weight_sum;
+      }
+  }
 } // namespace pfem_cut
