@@ -8,6 +8,11 @@ One command runs prm/cut2d.prm over a grid
   * an N-scaling series: a few steps of the same scene at particle counts
     N = (nx+1)(ny+1) of about 1e3 ... 1e5 (time per step, linear solve and
     assembly per Newton iteration, remeshing per remesh, power-law fits),
+  * a solvers series: does a parallel direct solver help?  UMFPACK with the
+    system (serial) OpenBLAS and with the pthread OpenBLAS at 1/2 threads,
+    Amesos MUMPS at OMP_NUM_THREADS = 1/2 and with the pthread OpenBLAS, on a
+    small and a large 2D system and a 3D one (linear solve per Newton
+    iteration, wall, cutting force; each variant twice, alternating),
 records per run wall/CPU time, peak memory, particles/DoFs, Newton
 iterations, the per-phase times of summary.json (deal.II TimerOutput
 sections and the program's sub-phase accumulators), the steady
@@ -22,6 +27,7 @@ Every number in the markdown is computed here from the run outputs.
     /usr/bin/python3 contrib/bench_cut.py --quick --reuse --full-dir /tmp/bench_cut_full  # + completed full runs
     /usr/bin/python3 contrib/bench_cut.py --list           # the full grid with every command line
     /usr/bin/python3 contrib/bench_cut.py --quick --series scaling --threads 1  # only the N series, 1 thread
+    /usr/bin/python3 contrib/bench_cut.py --solvers --doc /tmp/perf.md  # only the solvers series, its own page
 
 Runs are sequential (one pfem_cut at a time); per-run CPU time and peak
 memory come from os.wait4 on the child (its own rusage), cross-checked with
@@ -76,8 +82,43 @@ VARIANTS = {
                  dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=1.0,
                  scaling_n=[1e3, 3e3, 1e4, 3e4, 1e5], scaling_steps=5),
 }
-SERIES = ("uniform", "tol", "dt", "scaling")
+SERIES = ("uniform", "tol", "dt", "scaling", "solvers")
 GRID_SERIES = ("uniform", "tol", "dt")
+
+# ---- the "solvers" series: does a parallel direct solver help?  The same
+# scene solved with each variant of the linear solve, everything else equal
+# (same binary, scene, Solver/Threads).  The program runs on one MPI rank
+# (MPI_COMM_SELF), so "parallel" can only mean threads inside one rank:
+# a multithreaded BLAS under UMFPACK/MUMPS, or OpenMP inside MUMPS.
+# The pthread OpenBLAS is selected per run via LD_LIBRARY_PATH (Debian's
+# libopenblas0-pthread; the system alternative for libblas.so.3 stays as it
+# is); the loaded library is checked per variant (LD_DEBUG=libs).
+OPENBLAS_PTHREAD_DIR = "/usr/lib/x86_64-linux-gnu/openblas-pthread"
+SOLVER_VARIANTS = [
+    # key, Solver/Linear solver, BLAS ("system" = what the loader picks by default, i.e. the libblas.so.3
+    # alternative; "pthread" = OPENBLAS_PTHREAD_DIR first in LD_LIBRARY_PATH), OPENBLAS_NUM_THREADS,
+    # OMP_NUM_THREADS, label
+    ("umfpack", "umfpack", "system", 1, 1, "UMFPACK, system BLAS (the default)"),
+    ("umfpack-pthread1", "umfpack", "pthread", 1, 1, "UMFPACK, pthread OpenBLAS, 1 thread (control)"),
+    ("umfpack-pthread2", "umfpack", "pthread", 2, 1, "UMFPACK, pthread OpenBLAS, 2 threads"),
+    ("mumps-omp1", "direct", "system", 1, 1, "MUMPS (Amesos), system BLAS, OMP_NUM_THREADS=1"),
+    ("mumps-omp2", "direct", "system", 1, 2, "MUMPS (Amesos), system BLAS, OMP_NUM_THREADS=2"),
+    ("mumps-pthread2", "direct", "pthread", 2, 1, "MUMPS (Amesos), pthread OpenBLAS, 2 threads"),
+]
+SOLVER_BASELINE = "umfpack"
+# Scenes of the series: tag, scene file (next to the 2D one), Subdivisions
+# (None: the file's own; a number: subdivisions_for_n of that particle count),
+# steps (None: the grid's steps of the variant), label.
+SOLVER_SCENES = {
+    "quick": [("2d_prm", "cut2d.prm", None, None, "2D, the scene file's particles"),
+              ("2d_N1e4", "cut2d.prm", 1e4, 5, "2D, N ≈ 1e4 particles"),
+              ("3d_prm", "cut3d.prm", None, 5, "3D, the scene file's particles")],
+    "full": [("2d_prm", "cut2d.prm", None, None, "2D, the scene file's particles"),
+             ("2d_N3e4", "cut2d.prm", 3e4, 5, "2D, N ≈ 3e4 particles"),
+             ("3d_h0.075", "cut3d.prm", "49,24,4", 5, "3D, h = 0.075 mm")],
+}
+SOLVER_REPEATS = 2  # runs per variant and scene, alternating the variants
+NOISE = 0.15  # run-to-run spread of wall times on this shared machine (±15%)
 
 # Settings of every run (no field output, no progress lines on the terminal).
 COMMON_SETS = {"Output/Output interval": "0", "Output/Write CSV snapshots": "false",
@@ -111,10 +152,20 @@ def n_tag(n):
     return ("%ge%d" % (round(m, 1), e)).replace(".", "p")
 
 
-def make_runs(variant, tol, min_size_factor, max_size_factor, series=SERIES, steps_override=None):
+def solver_variant_env(blas, blas_threads, omp_threads):
+    """Environment of a variant of the solvers series (added to the harness's own)."""
+    env = {"OPENBLAS_NUM_THREADS": str(blas_threads), "OMP_NUM_THREADS": str(omp_threads)}
+    if blas == "pthread":
+        old = os.environ.get("LD_LIBRARY_PATH")
+        env["LD_LIBRARY_PATH"] = OPENBLAS_PTHREAD_DIR + (":" + old if old else "")
+    return env
+
+
+def make_runs(variant, tol, min_size_factor, max_size_factor, series=SERIES, steps_override=None,
+              solver_repeats=SOLVER_REPEATS):
     """The grid of a variant.  series: which series to include; steps_override
     (testing only): this many steps for the uniform/TOL/Δt series (the Δt
-    series keeps its travel) and for the scaling series."""
+    series keeps its travel), for the scaling and the solvers series."""
     v = VARIANTS[variant]
     steps = max(1, round(STEPS_NOMINAL * v["step_fraction"]))
     scaling_steps = v["scaling_steps"]
@@ -163,6 +214,28 @@ def make_runs(variant, tol, min_size_factor, max_size_factor, series=SERIES, ste
                              h=0.5 * (BLOCK_X / nx + BLOCK_Y / ny), nx=nx, ny=ny, refine=False, dt_factor=1.0,
                              dt=DT_NOMINAL, steps=scaling_steps, sets=sets, n_target=n_target,
                              timestamps=True))
+    if "solvers" in series:
+        # rep 1 of every variant, then rep 2, ...: the variants alternate, so a
+        # slow phase of the shared machine does not hit one variant only.
+        for tag, prm_name, subdiv, n_steps, label in SOLVER_SCENES[variant]:
+            n_steps = steps_override or n_steps or steps
+            sets = {"Time/Number of steps": str(n_steps)}
+            if isinstance(subdiv, float):
+                nx, ny = subdivisions_for_n(subdiv)
+                sets["Geometry/Subdivisions"] = "%d,%d" % (nx, ny)
+                label += " (`Geometry/Subdivisions` = %d,%d)" % (nx, ny)
+            elif subdiv:
+                sets["Geometry/Subdivisions"] = subdiv
+                label += " (`Geometry/Subdivisions` = %s)" % subdiv
+            for rep in range(1, solver_repeats + 1):
+                for key, solver, blas, nb, nomp, vlabel in SOLVER_VARIANTS:
+                    rs = dict(sets)
+                    rs["Solver/Linear solver"] = solver
+                    runs.append(dict(name="solv_%s_s%d_%s_r%d" % (tag, n_steps, key, rep), series=["solvers"],
+                                     h=float("nan"), nx=0, ny=0, refine=False, dt_factor=1.0, dt=DT_NOMINAL,
+                                     steps=n_steps, sets=rs, prm_name=prm_name, scene=tag, scene_label=label,
+                                     solver_variant=key, variant_label=vlabel, blas=blas, rep=rep,
+                                     env=solver_variant_env(blas, nb, nomp)))
     return runs, steps
 
 # ----------------------------------------------------------------- running
@@ -213,6 +286,8 @@ def build_cmd(binary, prm, run, d, threads=None):
     if threads is not None:
         sets["Solver/Threads"] = str(threads)
     sets["Output/Output directory"] = d
+    if run.get("prm_name"):  # a scene file next to the 2D one (solvers series)
+        prm = os.path.join(os.path.dirname(prm), run["prm_name"])
     cmd = [binary, prm]
     for k, v in sets.items():
         cmd += ["--set", "%s=%s" % (k, v)]
@@ -230,10 +305,13 @@ def run_one(binary, prm, run, outdir, reuse, threads=None):
     d = os.path.join(outdir, run["name"])
     meta_path = os.path.join(d, "bench_meta.json")
     cmd = build_cmd(binary, prm, run, d, threads)
+    run_env = run.get("env") or {}  # variables this run sets on top of the harness's environment
+    child_env = dict(os.environ)
+    child_env.update(run_env)
     if reuse and os.path.exists(meta_path) and os.path.exists(os.path.join(d, "summary.json")):
         with open(meta_path) as f:
             meta = json.load(f)
-        same = same_cmd(meta.get("cmd", []), cmd)
+        same = same_cmd(meta.get("cmd", []), cmd) and (meta.get("run_env") or {}) == run_env
         print("  reuse %s%s" % (run["name"], "" if same else " (its command line differs from the current grid's)"),
               flush=True)
     else:
@@ -247,14 +325,14 @@ def run_one(binary, prm, run, outdir, reuse, threads=None):
         with open(os.path.join(d, "bench_stdout.txt"), "w") as out:
             if run.get("timestamps"):
                 p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, bufsize=1,
-                                     text=True, errors="replace")
+                                     text=True, errors="replace", env=child_env)
                 for line in p.stdout:
                     t = time.perf_counter() - t0
                     out.write("%.6f\t%s" % (t, line))
                     line_times.append([t, line.rstrip("\n")])
                 p.stdout.close()
             else:
-                p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
+                p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=child_env)
             _, status, ru = os.wait4(p.pid, 0)
             p.returncode = os.waitstatus_to_exitcode(status)
         wall = time.perf_counter() - t0
@@ -271,7 +349,8 @@ def run_one(binary, prm, run, outdir, reuse, threads=None):
                     cpu_user=ru.ru_utime, cpu_sys=ru.ru_stime, maxrss_kb=ru.ru_maxrss,
                     cpu_children_delta=(ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime),
                     maxrss_children_kb=ru1.ru_maxrss, load_before=la0, load_after=la1,
-                    env={k: os.environ.get(k) for k in THREAD_ENV}, threads=threads,
+                    env={k: child_env.get(k) for k in THREAD_ENV + ("LD_LIBRARY_PATH",)}, run_env=run_env,
+                    threads=threads,
                     step_times=step_times if run.get("timestamps") else None, header_time=header_time,
                     git=git_info(binary, None))
         with open(meta_path, "w") as f:
@@ -296,10 +375,82 @@ def run_one(binary, prm, run, outdir, reuse, threads=None):
     res["mean_nodes"] = sum(r["n_nodes"] for r in fr) / len(fr) if fr else s.get("n_nodes", float("nan"))
     res["steps_done"] = s.get("steps", len(fr))
     res["time_per_step"] = meta["wall"] / res["steps_done"] if res["steps_done"] else float("nan")
-    res["cmd_differs"] = not same_cmd(meta.get("cmd", []), cmd)
+    res["cmd_differs"] = not (same_cmd(meta.get("cmd", []), cmd) and (meta.get("run_env") or {}) == run_env)
     if "scaling" in run["series"]:
         scaling_metrics(res)
+    if "solvers" in run["series"]:
+        solver_metrics(res)
     return res
+
+
+def solver_metrics(r):
+    """Linear solve per Newton iteration, the program's wall time, CPU/wall of a run of the solvers series."""
+    nan = float("nan")
+    s = r["summary"]
+    its = s.get("newton_iterations_total") or nan
+    r["solve_per_it"] = phase(r, "linear solve") / its
+    r["prog_wall"] = s.get("wall_seconds", nan)
+    r["cpu_over_wall"] = r["cpu"] / r["wall"] if r["wall"] > 0 else nan
+
+
+def loaded_libraries(binary, env):
+    """{basename: path} of the shared libraries the dynamic loader initialises
+    for `binary --help` with env added to this environment (LD_DEBUG=libs):
+    the libraries a run with that environment really gets.  None if the probe
+    could not run."""
+    e = dict(os.environ)
+    e.update(env)
+    e["LD_DEBUG"] = "libs"
+    e.pop("LD_DEBUG_OUTPUT", None)
+    try:
+        p = subprocess.run([binary, "--help"], env=e, capture_output=True, text=True, errors="replace",
+                           timeout=120)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    libs = {}
+    for m in re.finditer(r"calling init: (\S+)", p.stderr):
+        libs[os.path.basename(m.group(1))] = m.group(1)
+    return libs or None
+
+
+def openmp_usage(path):
+    """Whether a shared library uses OpenMP: libgomp/libomp among its NEEDED
+    entries (readelf -d) and the OpenMP runtime symbols it imports (nm -D)."""
+    if not path or not shutil.which("readelf") or not shutil.which("nm"):
+        return None
+    needed = re.findall(r"\(NEEDED\)\s+Shared library: \[(.*?)\]", sh(["readelf", "-d", path]))
+    und = sh(["nm", "-D", "--undefined-only", path]).split()
+    syms = sorted({x for x in und if x.startswith(("GOMP_", "omp_", "__kmpc_"))})
+    return dict(path=path, needed_omp=[n for n in needed if "gomp" in n or "libomp" in n or "iomp" in n],
+                symbols=syms, n_needed=len(needed))
+
+
+def probe_solver_variants(binary):
+    """Per variant of the solvers series: its environment, the BLAS the loader
+    really picks with it, and whether the variant can run here."""
+    info = {}
+    for key, solver, blas, nb, nomp, label in SOLVER_VARIANTS:
+        env = solver_variant_env(blas, nb, nomp)
+        libs = loaded_libraries(binary, env) or {}
+        blas_path = libs.get("libblas.so.3")
+        d = dict(key=key, solver=solver, blas=blas, label=label, env=env, libs=libs,
+                 blas_loaded=os.path.realpath(blas_path) if blas_path else None,
+                 openblas_loaded=os.path.realpath(libs["libopenblas.so.0"]) if "libopenblas.so.0" in libs else None,
+                 available=True, reason="")
+        if blas == "pthread":
+            if not os.path.exists(os.path.join(OPENBLAS_PTHREAD_DIR, "libblas.so.3")):
+                d.update(available=False, reason="no %s/libblas.so.3 (Debian package libopenblas0-pthread not "
+                         "installed)" % OPENBLAS_PTHREAD_DIR)
+            elif not libs:
+                d.update(available=False, reason="the loader probe (LD_DEBUG=libs) did not run")
+            elif not (d["blas_loaded"] or "").startswith(OPENBLAS_PTHREAD_DIR + "/"):
+                d.update(available=False, reason="with LD_LIBRARY_PATH=%s the loader picks %s, not the pthread "
+                         "OpenBLAS" % (env["LD_LIBRARY_PATH"], d["blas_loaded"]))
+        info[key] = d
+    libs = next((d["libs"] for d in info.values() if d["libs"]), {})
+    info["_mumps_openmp"] = [openmp_usage(path) for name, path in sorted(libs.items())
+                             if name.startswith(("libdmumps", "libmumps_common"))]
+    return info
 
 
 def scaling_metrics(r):
@@ -541,9 +692,287 @@ def legend(ax):
         ax.legend(fontsize=7)
 
 
+def header_lines(results, args, started, finished, raw):
+    """Title, machine and code, rerun line of the page (results: all runs,
+    raw: the CSV files written under doc/figures)."""
+    mi = machine_info()
+    # The source state recorded when each run was made (older run directories
+    # lack it: then the tree's state now, which may differ from the binary's).
+    recorded = [r.get("git") for r in results if r.get("git")]
+    commits = sorted({(g["commit"], g["dirty"]) for g in recorded})
+    gi = recorded[0] if len(commits) == 1 and len(recorded) == len(results) else git_info(args.binary, args.source)
+    if len(commits) > 1:
+        gi = dict(gi, subject=gi["subject"] + "; NOTE: the runs were made at %d different source states: %s" % (
+            len(commits), ", ".join(c[:10] + ("+dirty" if d else "") for c, d in commits)))
+    L = []
+    w = L.append
+    rerun = ["/usr/bin/python3", "contrib/bench_cut.py"] + (["--quick"] if args.quick else []) + \
+        ["--binary", args.binary]
+    if args.threads is not None:
+        rerun += ["--threads", str(args.threads)]
+    if set(args.series_list) != set(SERIES):
+        rerun += ["--series", ",".join(args.series_list)]
+    if "solvers" in args.series_list and args.solver_repeats != SOLVER_REPEATS:
+        rerun += ["--solver-repeats", str(args.solver_repeats)]
+    if args.full_dir:
+        rerun += ["--full-dir", args.full_dir]
+    if args.outdir != "/tmp/bench_cut_" + ("quick" if args.quick else "full"):
+        rerun += ["--outdir", args.outdir]
+    w("# Performance: speed against error (2D cut)\n")
+    w("Generated by `%s`; every number on this page is computed by that script from "
+      "the run outputs (`summary.json`, `forces.csv`, the timestamped progress lines, the child's rusage); "
+      "none is typed in by hand. Raw data: %s.\n" % (
+          " ".join(rerun[1:]), ", ".join("`doc/figures/%s`" % f for f in raw)))
+    w("## Machine and code\n")
+    w("* machine: %s, `nproc` = %s, %s RAM, Linux %s" % (mi["model"], mi["nproc"], mi["mem"], mi["kernel"]))
+    w("* binary: `%s`, built from commit `%s`%s (\"%s\")" %
+      (args.binary, gi["commit"], " **with uncommitted changes**" if gi["dirty"] else "", gi["subject"]))
+    w("* date (UTC): %s – %s, %.1f min from the start of the first run to the end of the last" %
+      (started.strftime("%Y-%m-%d %H:%M"), finished.strftime("%H:%M"), (finished - started).total_seconds() / 60))
+    las = [r["load_before"][0] for r in results] + [r["load_after"][0] for r in results]
+    las = [x for x in las if math.isfinite(x)]
+    if las:
+        w("* %sthe 1-min load average before/after each run was %.1f–%.1f on %s cores (the benchmarked run "
+          "itself accounts for about 1; more means other processes competed for the cores).%s" % (
+              "**shared machine**: " if max(las) > 1.5 else "", min(las), max(las), mi["nproc"],
+              " Wall times are therefore pessimistic and noisy; CPU times are the better measure of cost."
+              if max(las) > 1.5 else ""))
+    thr = sorted({str(r.get("threads")) for r in results})
+    # the environment of the runs outside the solvers series (that one states its own per variant)
+    envs = sorted({", ".join("%s=%s" % (k, (r.get("env") or {}).get(k) or "unset") for k in THREAD_ENV)
+                   for r in results if r.get("env") and "solvers" not in r["series"]})
+    w("* threads: `Solver/Threads` = %s (TBB cell assembly; 0 = all cores); environment of the runs: %s%s." % (
+        " / ".join("program default (0)" if t == "None" else t for t in thr),
+        "; ".join(envs) if envs else ("–" if all("solvers" in r["series"] for r in results)
+                                      else "not recorded (runs of an older harness)"),
+        "; the runs of the solvers series set their own (see its section)"
+        if any("solvers" in r["series"] for r in results) else ""))
+    w("* runs are sequential, one `pfem_cut` at a time, without output (%s); the grid runs are quiet, the "
+      "N-scaling runs print their progress lines into a pipe that the harness timestamps (one line per step)."
+      % ", ".join("`%s = %s`" % kv for kv in COMMON_SETS.items() if kv[0] != "Output/Quiet"))
+    reused_diff = [r["name"] for r in results if r.get("cmd_differs")]
+    if reused_diff:
+        w("* reused runs whose command line differs from the current grid's (run by an older harness; see "
+          "`bench_meta.json` in their directories): %s." % ", ".join("`%s`" % n for n in reused_diff))
+    w("")
+    w("Rerun: `%s` (`--reuse` re-renders this page from existing run directories in `%s`; `--list` prints "
+      "every run with its command line; without `--quick` the full grid runs).\n" % (" ".join(rerun), args.outdir))
+    return L
+
+
+def solver_csv(runs, path):
+    cols = ["name", "scene", "variant", "rep", "status", "linear_solver", "blas", "LD_LIBRARY_PATH",
+            "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "n_dofs", "steps", "newton_total", "linear_solve_s",
+            "linear_solve_per_it_s", "wall_program_s", "wall_s", "cpu_s", "cpu_over_wall", "maxrss_MB", "Fc_N",
+            "Ff_N", "load_before", "load_after"]
+    with open(path, "w") as f:
+        f.write(",".join(cols) + "\n")
+        for r in runs:
+            s = r["summary"]
+            e = r.get("run_env") or {}
+            vals = [r["name"], r["scene"], r["solver_variant"], r["rep"], r["status"].replace(",", ";"),
+                    r["sets"]["Solver/Linear solver"], r["blas"], e.get("LD_LIBRARY_PATH", ""),
+                    e.get("OPENBLAS_NUM_THREADS", ""), e.get("OMP_NUM_THREADS", ""), s.get("n_dofs"),
+                    r["steps_done"], s.get("newton_iterations_total"), phase(r, "linear solve"),
+                    r.get("solve_per_it"), r.get("prog_wall"), r["wall"], r["cpu"], r.get("cpu_over_wall"),
+                    r["maxrss_kb"] / 1024, s.get("steady_cutting_force_mean"), s.get("steady_feed_force_mean"),
+                    r["load_before"][0], r["load_after"][0]]
+            f.write(",".join("" if v is None else (("%.6g" % v) if isinstance(v, float) else str(v))
+                             for v in vals) + "\n")
+
+
+def solver_section(runs, args):
+    """The markdown section of the solvers series: does a parallel direct solver help?"""
+    L = []
+    w = L.append
+    probe = getattr(args, "solver_probe", None) or {}
+    nan = float("nan")
+    variant = "quick" if args.quick else "full"
+    labels = {k: lab for k, _, _, _, _, lab in SOLVER_VARIANTS}
+    scenes = [sc for sc in SOLVER_SCENES[variant] if any(r["scene"] == sc[0] for r in runs)]
+
+    def mean(xs):
+        xs = [x for x in xs if math.isfinite(x)]
+        return sum(xs) / len(xs) if xs else nan
+
+    def mini(xs):
+        xs = [x for x in xs if math.isfinite(x)]
+        return min(xs) if xs else nan
+
+    def short(p_):
+        return p_.replace("/usr/lib/x86_64-linux-gnu/", "…/") if p_ else "–"
+
+    threads = "program default (0 = all cores)" if args.threads is None else str(args.threads)
+    w("## Parallel direct solver\n")
+    w("Issue 6 asks whether a parallel direct solver helps. `pfem_cut` runs on **one MPI rank** (the matrix and "
+      "vectors live on `MPI_COMM_SELF`), so on this machine \"parallel\" can only mean threads inside that rank: "
+      "a multithreaded BLAS under the sparse direct solver's dense frontal kernels, or OpenMP inside MUMPS. "
+      "Each scene below is run with every variant of the linear solve, everything else equal (same binary, "
+      "scene and `Solver/Threads` = %s for the TBB cell assembly); the variants alternate (all variants once, "
+      "then all again: %d runs per variant and scene), so that a slow phase of the shared machine does not hit "
+      "one variant only. Metric: summary.json `linear solve` / `newton_iterations_total` (the mechanics' "
+      "u–p solves; the heat equation's solver is not varied), min and mean over the runs; wall = the "
+      "program's time loop (`wall_seconds`); CPU/wall from the child's rusage (1 = one core busy, 2 = both); "
+      "Fc = steady cutting force, which must not change with the solver.\n" % (
+          threads, max((r["rep"] for r in runs), default=0)))
+    w("`umfpack` factorizes the Trilinos CSR arrays with UMFPACK and reuses the symbolic factorization while the "
+      "mesh stays (within a step); `direct` is Trilinos `Amesos_Mumps` (a new `SolverDirect` per solve: "
+      "analysis, factorization and solve in every Newton iteration) on the one rank.\n")
+    w("Variants and their environment (set by the harness on top of its own; `LD_LIBRARY_PATH` selects the "
+      "pthread OpenBLAS of Debian's `libopenblas0-pthread` for that run only, the system's `libblas.so.3` "
+      "alternative is left as it is). The BLAS column is what the dynamic loader really initialises with that "
+      "environment (`LD_DEBUG=libs pfem_cut --help`):\n")
+    w("| variant | `Solver/Linear solver` | `LD_LIBRARY_PATH` | `OPENBLAS_NUM_THREADS` | `OMP_NUM_THREADS` | "
+      "libblas.so.3 loaded | libopenblas.so.0 loaded | status |")
+    w("|---|---|---|---|---|---|---|---|")
+    for key, solver, blas, nb, nomp, lab in SOLVER_VARIANTS:
+        d = probe.get(key) or {}
+        env = d.get("env") or solver_variant_env(blas, nb, nomp)
+        ran = any(r["solver_variant"] == key for r in runs)
+        status = ("**not available**: " + d["reason"]) if d and not d["available"] else \
+            ("run" if ran else "not run")
+        w("| %s | `%s` | %s | %s | %s | %s | %s | %s |" % (
+            lab, solver, "`%s`" % env["LD_LIBRARY_PATH"] if "LD_LIBRARY_PATH" in env else "unchanged (%s)" % (
+                "`%s`" % os.environ["LD_LIBRARY_PATH"] if os.environ.get("LD_LIBRARY_PATH") else "unset"),
+            env["OPENBLAS_NUM_THREADS"], env["OMP_NUM_THREADS"], short(d.get("blas_loaded")) if d else "not probed",
+            short(d.get("openblas_loaded")) if d else "not probed", status))
+    mo = [x for x in probe.get("_mumps_openmp") or [] if x]
+    if mo:
+        w("\nMUMPS and OpenMP: %s. %s\n" % (
+            "; ".join("`%s`: OpenMP runtime among its %d NEEDED libraries: %s; OpenMP symbols imported: %s" % (
+                x["path"], x["n_needed"], ", ".join(x["needed_omp"]) or "none",
+                ", ".join("`%s`" % y for y in x["symbols"][:6]) or "none") for x in mo),
+            "So this MUMPS is **built without OpenMP**: `OMP_NUM_THREADS` cannot change it, and its only route to a "
+            "second core is the BLAS (variant \"pthread OpenBLAS, 2 threads\")." if not any(
+                x["needed_omp"] or x["symbols"] for x in mo) else
+            "So this MUMPS uses OpenMP: `OMP_NUM_THREADS` sets its threads."))
+    else:
+        w("\nMUMPS and OpenMP: not checked (no MUMPS library found by the loader probe, or `readelf`/`nm` "
+          "missing).\n")
+    w("MUMPS on 2 MPI ranks (its own parallelism) is **not measured and not possible** without making the program "
+      "MPI-parallel: `Amesos_Mumps` distributes over the communicator of the matrix, and `pfem_cut` builds its "
+      "triangulation, DoFs, matrix and vectors on one rank (`MPI_COMM_SELF`). Starting it under `mpirun -np 2` "
+      "would only run two independent copies.\n")
+
+    verdicts = []
+    for tag, prm_name, subdiv, n_steps, slabel in scenes:
+        rs = [r for r in runs if r["scene"] == tag]
+        by = {}
+        for r in rs:
+            by.setdefault(r["solver_variant"], []).append(r)
+        base = [r for r in by.get(SOLVER_BASELINE, []) if r["ok"]]
+        b_mean, b_min = mean([r["solve_per_it"] for r in base]), mini([r["solve_per_it"] for r in base])
+        bw_mean = mean([r["prog_wall"] for r in base])
+        b_fc = mean([r["summary"].get("steady_cutting_force_mean", nan) for r in base])
+        dofs = sorted({r["summary"].get("n_dofs") for r in rs if r["summary"].get("n_dofs")})
+        las = [x for r in rs for x in (r["load_before"][0], r["load_after"][0]) if math.isfinite(x)]
+        prm_path = rs[0]["cmd"][1] if len(rs[0].get("cmd", [])) > 1 else prm_name
+        if "Geometry/Subdivisions" not in rs[0]["sets"]:
+            try:
+                with open(prm_path) as f:
+                    m = re.search(r"set\s+Subdivisions\s*=\s*([\d ,]+)", f.read())
+                if m:
+                    slabel += " (`Geometry/Subdivisions` = %s)" % ",".join(x.strip() for x in m.group(1).split(","))
+            except OSError:
+                pass
+        w("### %s, %d steps\n" % (slabel, rs[0]["steps"]))
+        w("Scene `%s`, %s u–p DoFs at the end; 1-min load average %s during these runs. Ratios: mean (and min) "
+          "linear solve per iteration over that of the default variant (%s); < 1 is faster.\n" % (
+              prm_path, "/".join(str(x) for x in dofs) or "–",
+              ("%.1f–%.1f" % (min(las), max(las))) if las else "–", labels[SOLVER_BASELINE]))
+        w("| variant | runs ok | Newton its | linear solve / it, min [s] | mean [s] | vs default, mean (min) | "
+          "wall, min [s] | mean [s] | wall vs default, mean | CPU / wall | Fc [N] | ΔFc vs default |")
+        w("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        stats = {}
+        for key, solver, blas, nb, nomp, lab in SOLVER_VARIANTS:
+            d = probe.get(key) or {}
+            vr = by.get(key, [])
+            if not vr:
+                w("| %s | %s | | | | | | | | | | |" % (
+                    lab, "**not available**" if d and not d["available"] else "not run"))
+                continue
+            ok_ = [r for r in vr if r["ok"]]
+            st = stats[key] = dict(
+                mean=mean([r["solve_per_it"] for r in ok_]), min=mini([r["solve_per_it"] for r in ok_]),
+                wmean=mean([r["prog_wall"] for r in ok_]), wmin=mini([r["prog_wall"] for r in ok_]),
+                cw=mean([r["cpu_over_wall"] for r in ok_]),
+                fc=mean([r["summary"].get("steady_cutting_force_mean", nan) for r in ok_]),
+                its=sorted({r["summary"].get("newton_iterations_total") for r in ok_}))
+            fcs = [r["summary"].get("steady_cutting_force_mean", nan) for r in ok_]
+            dfc = max((abs(x - b_fc) / abs(b_fc) for x in fcs if math.isfinite(x)), default=nan) \
+                if b_fc and math.isfinite(b_fc) else nan
+            failed = [r for r in vr if not r["ok"]]
+            w("| %s | %d/%d%s | %s | %s | %s | %s (%s) | %s | %s | %s | %s | %s | %s |" % (
+                lab, len(ok_), len(vr), (" (" + "; ".join(r["status"][:80] for r in failed) + ")") if failed else "",
+                "/".join(str(x) for x in st["its"]) or "–", fmt(st["min"], "%.4g"), fmt(st["mean"], "%.4g"),
+                fmt(st["mean"] / b_mean if b_mean else nan, "%.2f"), fmt(st["min"] / b_min if b_min else nan, "%.2f"),
+                fmt(st["wmin"], "%.3g"), fmt(st["wmean"], "%.3g"),
+                fmt(st["wmean"] / bw_mean if bw_mean else nan, "%.2f"), fmt(st["cw"], "%.2f"),
+                fmt(st["fc"], "%.3f"), fmt(100 * dfc, "%.1e%%") if math.isfinite(dfc) and dfc > 0 else
+                ("0" if dfc == 0 else "–")))
+        # verdict: a two-thread variant helps if its mean and min are both more
+        # than the machine's noise below those of its one-thread control and
+        # of the default.
+        pairs = [("umfpack-pthread2", "umfpack-pthread1"), ("mumps-pthread2", "mumps-omp1"),
+                 ("mumps-omp2", "mumps-omp1")]
+        parts = []
+        helps = []
+        for par, ctl in pairs:
+            if par not in stats or ctl not in stats:
+                continue
+            rp, rc = stats[par], stats[ctl]
+            q_mean, q_min = rp["mean"] / rc["mean"], rp["min"] / rc["min"]
+            parts.append("%s against %s: %s (min %s)" % (labels[par], labels[ctl].split(", ", 1)[-1],
+                                                         fmt(q_mean, "%.2f"), fmt(q_min, "%.2f")))
+            if SOLVER_BASELINE in stats:
+                qb = rp["mean"] / stats[SOLVER_BASELINE]["mean"]
+                qbm = rp["min"] / stats[SOLVER_BASELINE]["min"]
+                if max(q_mean, q_min, qb, qbm) < 1 - NOISE:
+                    helps.append(labels[par])
+        fastest = min((k for k in stats if math.isfinite(stats[k]["mean"])), key=lambda k: stats[k]["mean"],
+                      default=None)
+        w("")
+        if parts:
+            w("Two threads against one (linear solve per iteration, mean ratio): %s." % "; ".join(parts))
+        if fastest:
+            w("Fastest mean linear solve: %s (%s of the default)%s. %s\n" % (
+                labels[fastest], fmt(stats[fastest]["mean"] / stats[SOLVER_BASELINE]["mean"], "%.2f")
+                if SOLVER_BASELINE in stats else "–",
+                "" if fastest == SOLVER_BASELINE else "; its wall time is %s of the default's" % fmt(
+                    stats[fastest]["wmean"] / stats[SOLVER_BASELINE]["wmean"], "%.2f")
+                if SOLVER_BASELINE in stats else "",
+                ("**A second thread helps here** (mean and min more than %d%% below both its one-thread control "
+                 "and the default): %s." % (100 * NOISE, ", ".join(helps))) if helps else
+                ("**No two-thread variant is more than %d%% (the run-to-run noise) faster** than both its "
+                 "one-thread control and the default in mean and min." % (100 * NOISE))))
+        verdicts.append((slabel, helps, fastest, stats))
+    if verdicts:
+        w("Summary: %s.\n" % "; ".join(
+            "%s: %s" % (sl, ("threads help (%s)" % ", ".join(h)) if h else "no measurable gain from a second "
+                        "thread%s" % ("" if f in (None, SOLVER_BASELINE) else
+                                      "; fastest: %s" % labels[f]))
+            for sl, h, f, st in verdicts))
+    w("Per-run data: `doc/figures/perf_solvers.csv` (every run with its environment and load).\n")
+    return L
+
+
 def write_outputs(results, args, steps, started, finished):
     figdir = args.figdir
     os.makedirs(figdir, exist_ok=True)
+    # the solvers series has its own section and CSV; the rest of the page is
+    # about the other series
+    solver_res = [r for r in results if "solvers" in r["series"]]
+    results = [r for r in results if "solvers" not in r["series"]]
+    if solver_res:
+        solver_csv(solver_res, os.path.join(figdir, "perf_solvers.csv"))
+    if solver_res and not results:
+        # --series solvers alone: a page with that section only (the figures
+        # and CSV files of the other series are left as they are)
+        L = header_lines(solver_res, args, started, finished, ["perf_solvers.csv"]) + solver_section(solver_res, args)
+        with open(args.doc, "w") as f:
+            f.write("\n".join(L) + "\n")
+        print("wrote %s and %s/perf_solvers.csv" % (args.doc, figdir))
+        return
     ok = [r for r in results if r["ok"]]
     grid = [r for r in results if "scaling" not in r["series"]]  # the speed-against-error grid
     gok = [r for r in grid if r["ok"]]
@@ -724,65 +1153,13 @@ def write_outputs(results, args, steps, started, finished):
         plt.close(fig)
 
     # ---- markdown
-    mi = machine_info()
-    # The source state recorded when each run was made (older run directories
-    # lack it: then the tree's state now, which may differ from the binary's).
-    recorded = [r.get("git") for r in results if r.get("git")]
-    commits = sorted({(g["commit"], g["dirty"]) for g in recorded})
-    gi = recorded[0] if len(commits) == 1 and len(recorded) == len(results) else git_info(args.binary, args.source)
-    if len(commits) > 1:
-        gi = dict(gi, subject=gi["subject"] + "; NOTE: the runs were made at %d different source states: %s" % (
-            len(commits), ", ".join(c[:10] + ("+dirty" if d else "") for c, d in commits)))
-    L = []
+    L = header_lines(results + solver_res, args, started, finished,
+                     ["perf_runs.csv"] + (["perf_scaling.csv"] if scaling_all else []) +
+                     (["perf_solvers.csv"] if solver_res else []))
     w = L.append
     variant = "quick" if args.quick else "full"
     v = VARIANTS[variant]
     travel = steps * DT_NOMINAL * 3.3333e3
-    rerun = ["/usr/bin/python3", "contrib/bench_cut.py"] + (["--quick"] if args.quick else []) + \
-        ["--binary", args.binary]
-    if args.threads is not None:
-        rerun += ["--threads", str(args.threads)]
-    if set(args.series_list) != set(SERIES):
-        rerun += ["--series", ",".join(args.series_list)]
-    if args.full_dir:
-        rerun += ["--full-dir", args.full_dir]
-    if args.outdir != "/tmp/bench_cut_" + ("quick" if args.quick else "full"):
-        rerun += ["--outdir", args.outdir]
-    w("# Performance: speed against error (2D cut)\n")
-    w("Generated by `%s`; every number on this page is computed by that script from "
-      "the run outputs (`summary.json`, `forces.csv`, the timestamped progress lines, the child's rusage); "
-      "none is typed in by hand. Raw data: `doc/figures/perf_runs.csv`%s.\n" % (
-          " ".join(rerun[1:]), ", `doc/figures/perf_scaling.csv`" if scaling_all else ""))
-    w("## Machine and code\n")
-    w("* machine: %s, `nproc` = %s, %s RAM, Linux %s" % (mi["model"], mi["nproc"], mi["mem"], mi["kernel"]))
-    w("* binary: `%s`, built from commit `%s`%s (\"%s\")" %
-      (args.binary, gi["commit"], " **with uncommitted changes**" if gi["dirty"] else "", gi["subject"]))
-    w("* date (UTC): %s – %s, %.1f min from the start of the first run to the end of the last" %
-      (started.strftime("%Y-%m-%d %H:%M"), finished.strftime("%H:%M"), (finished - started).total_seconds() / 60))
-    las = [r["load_before"][0] for r in results] + [r["load_after"][0] for r in results]
-    las = [x for x in las if math.isfinite(x)]
-    if las:
-        w("* %sthe 1-min load average before/after each run was %.1f–%.1f on %s cores (the benchmarked run "
-          "itself accounts for about 1; more means other processes competed for the cores).%s" % (
-              "**shared machine**: " if max(las) > 1.5 else "", min(las), max(las), mi["nproc"],
-              " Wall times are therefore pessimistic and noisy; CPU times are the better measure of cost."
-              if max(las) > 1.5 else ""))
-    thr = sorted({str(r.get("threads")) for r in results})
-    envs = sorted({", ".join("%s=%s" % (k, (r.get("env") or {}).get(k) or "unset") for k in THREAD_ENV)
-                   for r in results if r.get("env")})
-    w("* threads: `Solver/Threads` = %s (TBB cell assembly; 0 = all cores); environment of the runs: %s." % (
-        " / ".join("program default (0)" if t == "None" else t for t in thr),
-        "; ".join(envs) if envs else "not recorded (runs of an older harness)"))
-    w("* runs are sequential, one `pfem_cut` at a time, without output (%s); the grid runs are quiet, the "
-      "N-scaling runs print their progress lines into a pipe that the harness timestamps (one line per step)."
-      % ", ".join("`%s = %s`" % kv for kv in COMMON_SETS.items() if kv[0] != "Output/Quiet"))
-    reused_diff = [r["name"] for r in results if r.get("cmd_differs")]
-    if reused_diff:
-        w("* reused runs whose command line differs from the current grid's (run by an older harness; see "
-          "`bench_meta.json` in their directories): %s." % ", ".join("`%s`" % n for n in reused_diff))
-    w("")
-    w("Rerun: `%s` (`--reuse` re-renders this page from existing run directories in `%s`; `--list` prints "
-      "every run with its command line; without `--quick` the full grid runs).\n" % (" ".join(rerun), args.outdir))
 
     w("## The grid (%s variant)\n" % variant)
     w("* scene: `%s` with %d steps of Δt = %.3g s (%.0f%% of the 500 nominal steps): %.3f mm of tool "
@@ -1058,6 +1435,8 @@ def write_outputs(results, args, steps, started, finished):
                   ", the reference itself: no coarser run qualifies" if dflt is fref else
                   ", error %.2f%%" % (100 * dflt["err_full"]["steady_cutting_force_mean"]),
                   dflt["wall"], dflt["cpu"], "met" if dflt["wall"] <= 60 else "not met"))
+    if solver_res:
+        L.extend(solver_section(solver_res, args))
     w("## Targets of issue 6 (from the %s grid above)\n" % variant)
     w("Items 2–5 are over the grid runs (not the few-step N-scaling runs, whose values are in their own "
       "rows of the phase table).\n")
@@ -1122,9 +1501,11 @@ def write_outputs(results, args, steps, started, finished):
     nps = [(r["summary"].get("newton_iterations_total") or 0) / r["steps_done"] for r in gok if r["steps_done"]]
     if nps:
         w("5. Newton: %.2f–%.2f iterations per step (mean over each run)." % (min(nps), max(nps)))
-    w("\nNot measured by this harness: whether a parallel direct solver helps (`Solver/Linear solver = "
-      "direct` is Trilinos Amesos with MUMPS on one MPI rank; the program runs on one rank) and allocations "
-      "in hot loops.\n")
+    if solver_res:
+        w("6. Whether a parallel direct solver helps: section \"Parallel direct solver\" above.")
+    else:
+        w("6. Whether a parallel direct solver helps: not run this time (`--series solvers`).")
+    w("\nNot measured by this harness: allocations in hot loops.\n")
 
     with open(args.doc, "w") as f:
         f.write("\n".join(L) + "\n")
@@ -1154,11 +1535,19 @@ def main():
                     help="also tabulate the completed runs of the full variant found in this directory")
     ap.add_argument("--series", default=",".join(SERIES),
                     help="comma-separated series to run and render (default: all of %s)" % ",".join(SERIES))
+    ap.add_argument("--solvers", action="store_true",
+                    help="only the solvers series (same as --series solvers): every variant of the linear "
+                         "solve (UMFPACK/MUMPS, serial/pthread OpenBLAS, threads) on the series' scenes")
+    ap.add_argument("--solver-repeats", type=int, default=SOLVER_REPEATS,
+                    help="runs per variant and scene in the solvers series, variants alternating (default %d)" %
+                         SOLVER_REPEATS)
     ap.add_argument("--threads", type=int, default=None,
                     help="Solver/Threads of every run (default: not set, i.e. the program's 0 = all cores)")
     ap.add_argument("--steps-override", type=int, default=None, help=argparse.SUPPRESS)  # testing only
     ap.add_argument("--list", action="store_true", help="print every run of the grid with its command line and exit")
     args = ap.parse_args()
+    if args.solvers:
+        args.series = "solvers"
     args.series_list = [x.strip() for x in args.series.split(",") if x.strip()]
     bad = [x for x in args.series_list if x not in SERIES]
     if bad:
@@ -1173,16 +1562,30 @@ def main():
         if not os.path.exists(args.prm):
             args.prm = os.path.join(REPO, "prm", "cut2d.prm")
     runs, steps = make_runs(variant, args.tol, args.min_size_factor, args.max_size_factor,
-                            series=args.series_list, steps_override=args.steps_override)
+                            series=args.series_list, steps_override=args.steps_override,
+                            solver_repeats=args.solver_repeats)
+    args.solver_probe = None
+    if "solvers" in args.series_list and os.access(args.binary, os.X_OK):
+        # which BLAS each variant really loads; variants that cannot run here
+        # (no pthread OpenBLAS) are left out and reported as not available
+        args.solver_probe = probe_solver_variants(args.binary)
+        for key, d in args.solver_probe.items():
+            if not key.startswith("_"):
+                print("  solver variant %-17s libblas.so.3 -> %s%s" % (
+                    key, d["blas_loaded"], "" if d["available"] else "  NOT AVAILABLE: " + d["reason"]), flush=True)
+        runs = [r for r in runs if "solvers" not in r["series"] or args.solver_probe[r["solver_variant"]]["available"]]
     if args.list:
         print("%s variant: %d runs, binary %s, scene %s, run directories under %s" % (
             variant, len(runs), args.binary, args.prm, args.outdir))
         for r in runs:
             extra = (", N = %d particles (target %s)" % ((r["nx"] + 1) * (r["ny"] + 1), n_tag(r["n_target"]))
                      if "scaling" in r["series"] else ", h = %g mm" % r["h"])
+            if "solvers" in r["series"]:
+                extra = ", %s; %s" % (r["scene_label"], r["variant_label"])
             print("%s  [%s]  %d steps, Δt = %.3g s%s" % (r["name"], "+".join(r["series"]), r["steps"], r["dt"],
                                                         extra))
-            print("    " + " ".join(("'%s'" % a) if " " in a else a for a in
+            print("    " + " ".join("%s=%s" % kv for kv in (r.get("env") or {}).items()) +
+                  (" " if r.get("env") else "") + " ".join(("'%s'" % a) if " " in a else a for a in
                                    build_cmd(args.binary, args.prm, r, os.path.join(args.outdir, r["name"]),
                                              args.threads)))
         return 0
