@@ -929,29 +929,44 @@ def solver_section(runs, args):
                 qbm = rp["min"] / stats[SOLVER_BASELINE]["min"]
                 if max(q_mean, q_min, qb, qbm) < 1 - NOISE:
                     helps.append(labels[par])
-        fastest = min((k for k in stats if math.isfinite(stats[k]["mean"])), key=lambda k: stats[k]["mean"],
-                      default=None)
+        one_thread = {k for k, _, _, nb, nomp, _ in SOLVER_VARIANTS if nb == 1 and nomp == 1}
+
+        def best(keys):
+            return min((k for k in keys if k in stats and math.isfinite(stats[k]["mean"])),
+                       key=lambda k: stats[k]["mean"], default=None)
+
+        def rel(k, q="mean"):
+            return stats[k][q] / stats[SOLVER_BASELINE][q] if SOLVER_BASELINE in stats else nan
+        fastest, fastest1 = best(stats), best(one_thread)
         w("")
         if parts:
             w("Two threads against one (linear solve per iteration, mean ratio): %s." % "; ".join(parts))
         if fastest:
-            w("Fastest mean linear solve: %s (%s of the default)%s. %s\n" % (
-                labels[fastest], fmt(stats[fastest]["mean"] / stats[SOLVER_BASELINE]["mean"], "%.2f")
-                if SOLVER_BASELINE in stats else "–",
-                "" if fastest == SOLVER_BASELINE else "; its wall time is %s of the default's" % fmt(
-                    stats[fastest]["wmean"] / stats[SOLVER_BASELINE]["wmean"], "%.2f")
-                if SOLVER_BASELINE in stats else "",
+            w("Fastest mean linear solve: %s (%s of the default; wall %s)%s. %s\n" % (
+                labels[fastest], fmt(rel(fastest), "%.2f"), fmt(rel(fastest, "wmean"), "%.2f"),
+                "" if fastest == fastest1 or fastest1 is None else
+                "; fastest with one thread: %s (%s of the default; wall %s)" % (
+                    labels[fastest1], fmt(rel(fastest1), "%.2f"), fmt(rel(fastest1, "wmean"), "%.2f")),
                 ("**A second thread helps here** (mean and min more than %d%% below both its one-thread control "
                  "and the default): %s." % (100 * NOISE, ", ".join(helps))) if helps else
                 ("**No two-thread variant is more than %d%% (the run-to-run noise) faster** than both its "
                  "one-thread control and the default in mean and min." % (100 * NOISE))))
-        verdicts.append((slabel, helps, fastest, stats))
+        verdicts.append((slabel, helps, fastest1, rel(fastest1) if fastest1 else nan))
     if verdicts:
         w("Summary: %s.\n" % "; ".join(
-            "%s: %s" % (sl, ("threads help (%s)" % ", ".join(h)) if h else "no measurable gain from a second "
-                        "thread%s" % ("" if f in (None, SOLVER_BASELINE) else
-                                      "; fastest: %s" % labels[f]))
-            for sl, h, f, st in verdicts))
+            "%s: %s%s" % (sl, ("a second thread helps (%s)" % ", ".join(h)) if h else
+                          "no measurable gain from a second thread",
+                          "" if f in (None, SOLVER_BASELINE) or not q < 1 - NOISE else
+                          "; with one thread, %s takes %s of the default's linear solve per iteration" % (
+                              labels[f], fmt(q, "%.2f")))
+            for sl, h, f, q in verdicts))
+    las = [x for r in runs for x in (r["load_before"][0], r["load_after"][0]) if math.isfinite(x)]
+    ncpu = os.cpu_count() or 1
+    if las and sum(las) / len(las) > ncpu + 0.5:  # the run itself accounts for up to ncpu
+        w("Caution: the 1-min load average was %.1f–%.1f (mean %.1f) during this series on %d cores, i.e. other "
+          "processes kept the cores busy; a second solver thread then often has no free core, and a variant that "
+          "uses two threads is measured as it would run on such a shared machine, not on an idle one.\n" % (
+              min(las), max(las), sum(las) / len(las), ncpu))
     w("Per-run data: `doc/figures/perf_solvers.csv` (every run with its environment and load).\n")
     return L
 
