@@ -556,6 +556,42 @@ def window_value(run, key, length):
     return sum(sel) / len(sel) if sel else float("nan")
 
 
+def steady_standard_error(run, key, batches=5):
+    """Standard error of a steady force mean (summary.json's window: the last
+    third of the travel, forces.csv) by batch means: the window cut into
+    `batches` consecutive pieces of equal length, SE = std(piece means)/√B.
+    The force fluctuates with the chip on a time scale of tens of steps, so
+    successive steps are not independent and the plain σ/√n would be far too
+    small. NaN for the temperature (a maximum, not a mean) and for runs that
+    did not complete."""
+    if key == "max_temperature" or not run["ok"] or not run["forces"]:
+        return float("nan")
+    col = FORCE_COLUMN[key]
+    length = travel_m(run)
+    sel = [x[col] for x in run["forces"] if x["tool_displacement"] >= 2.0 / 3.0 * length]
+    if len(sel) < 2 * batches:
+        return float("nan")
+    size = len(sel) // batches
+    means = [sum(sel[i * size:(i + 1) * size]) / size for i in range(batches)]
+    m = sum(means) / batches
+    var = sum((x - m) ** 2 for x in means) / (batches - 1)
+    return math.sqrt(var / batches)
+
+
+def error_uncertainty(run, reference, key):
+    """1σ of the relative error |f − f_ref|/|f_ref| from the two runs'
+    standard errors (independent runs): √(SE² + SE_ref²)/|f_ref|."""
+    if reference is None:
+        return float("nan")
+    b = reference["summary"].get(key)
+    if not b:
+        return float("nan")
+    se, se_ref = steady_standard_error(run, key), steady_standard_error(reference, key)
+    if run is reference:
+        return float("nan")
+    return math.sqrt(se * se + se_ref * se_ref) / abs(b)
+
+
 def relative_error(run, reference, key):
     """|f − f_ref| / |f_ref| of a summary.json quantity; NaN if either is
     missing, the reference is 0, or there is no reference run."""
@@ -1011,6 +1047,10 @@ def write_outputs(results, args, steps, started, finished):
         base = ref_dt if ("dt" in r["series"] and "uniform" not in r["series"] and ref_dt) else ref
         return relative_error(r, base, key)
 
+    def err_sigma(r, key):
+        base = ref_dt if ("dt" in r["series"] and "uniform" not in r["series"] and ref_dt) else ref
+        return error_uncertainty(r, base, key)
+
     def err_rich(r, key):
         if rich.get(key) is None:
             return float("nan")
@@ -1021,6 +1061,7 @@ def write_outputs(results, args, steps, started, finished):
     for r in results:
         use = (r["ok"] or r.get("partial")) and "scaling" not in r["series"]  # scaling: a few steps of transient
         r["err"] = {k: (err(r, k) if use else float("nan")) for k, _, _ in QUANTITIES}
+        r["err_sigma"] = {k: (err_sigma(r, k) if use else float("nan")) for k, _, _ in QUANTITIES}
         r["err_rich"] = {k: (err_rich(r, k) if use else float("nan")) for k, _, _ in QUANTITIES}
 
     # ---- CSV of everything
@@ -1228,6 +1269,12 @@ def write_outputs(results, args, steps, started, finished):
         w("* failed runs (not in the plots): " + "; ".join("`%s`: %s" % (r["name"], r["status"]) for r in failed))
     w("")
 
+    def pm(r, key):
+        e, sg = r["err"][key], r.get("err_sigma", {}).get(key, float("nan"))
+        if not math.isfinite(sg):
+            return fmt(100 * e, "%.2f%%")
+        return "%s ± %.1f%%" % (fmt(100 * e, "%.2f%%"), 100 * sg)
+
     w("## Results\n")
     w("| run | h [mm] | TOL | Δt [s] | steps | N mean (final) | DoFs final | Newton/step | cut-backs | wall [s] | "
       "CPU [s] | s/step | peak RSS [MB] | Fc [N] | Ff [N] | Tmax [K] | err Fc | err Ff | err Tmax |")
@@ -1243,9 +1290,13 @@ def write_outputs(results, args, steps, started, finished):
             fmt(r["maxrss_kb"] / 1024, "%.0f"),
             fmt(s.get("steady_cutting_force_mean"), "%.1f"), fmt(s.get("steady_feed_force_mean"), "%.1f"),
             fmt(s.get("max_temperature"), "%.0f"),
-            fmt(100 * r["err"]["steady_cutting_force_mean"], "%.2f%%"),
-            fmt(100 * r["err"]["steady_feed_force_mean"], "%.2f%%"),
+            pm(r, "steady_cutting_force_mean"), pm(r, "steady_feed_force_mean"),
             fmt(100 * r["err"]["max_temperature"], "%.2f%%")))
+    w("\nerr Fc and err Ff: the relative error ± its 1σ uncertainty, from the batch-means standard errors "
+      "of the two steady means (the last third of the travel cut into 5 consecutive pieces; "
+      "SE = std(piece means)/√5; σ = √(SE² + SE_ref²)/|f_ref|). The chip makes the forces fluctuate on a "
+      "time scale of tens of steps, so a steady mean carries an uncertainty of a few per cent, and errors "
+      "below about 2σ are not resolved by these runs.\n")
     # temporal errors of the Δt series (against its smallest Δt)
     if ref_dt is not None and len(dts) > 1:
         w("\nΔt series at h = %g mm, errors against the smallest Δt (`%s`):\n" % (ref_dt["h"], ref_dt["name"]))
@@ -1476,6 +1527,11 @@ def write_outputs(results, args, steps, started, finished):
               ref["h"], default["h"], default["name"], 100 * default["err"]["steady_cutting_force_mean"],
               100 * default["err"]["steady_feed_force_mean"],
               " — that is the reference itself, so no coarser run qualifies" if default is ref else "", how))
+        # The errors against their uncertainty (batch means, Results table).
+        w("   Cutting-force errors of the coarser uniform runs, ± 1σ: %s." % ", ".join(
+            "h = %g mm: %.2f%% ± %.1f%%" % (r["h"], 100 * r["err"]["steady_cutting_force_mean"],
+                                            100 * r["err_sigma"]["steady_cutting_force_mean"])
+            for r in sorted(uni, key=lambda r: -r["h"]) if r is not ref and r["ok"]))
         # The spacing of the scene file itself (Geometry/Subdivisions).
         h_prm = None
         try:
