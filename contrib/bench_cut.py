@@ -1532,6 +1532,16 @@ def write_outputs(results, args, steps, started, finished):
             "h = %g mm: %.2f%% ± %.1f%%" % (r["h"], 100 * r["err"]["steady_cutting_force_mean"],
                                             100 * r["err_sigma"]["steady_cutting_force_mean"])
             for r in sorted(uni, key=lambda r: -r["h"]) if r is not ref and r["ok"]))
+        # The same rule within the resolution of the runs: an error that is
+        # not larger than 2σ is not distinguishable from 0 here.
+        within = [r for r in uni if r is not ref and r["ok"] and
+                  r["err"]["steady_cutting_force_mean"] <= max(0.02, 2 * r["err_sigma"]["steady_cutting_force_mean"])]
+        if within and default is ref:
+            c = max(within, key=lambda r: r["h"])
+            w("   Within the uncertainty of the runs (error ≤ 2%% or ≤ 2σ), the coarsest qualifying spacing is "
+              "h = %g mm (`%s`, %.2f%% ± %.1f%%), which took %.1f s wall for %d steps." % (
+                  c["h"], c["name"], 100 * c["err"]["steady_cutting_force_mean"],
+                  100 * c["err_sigma"]["steady_cutting_force_mean"], c["wall"], c["steps_done"]))
         # The spacing of the scene file itself (Geometry/Subdivisions).
         h_prm = None
         try:
@@ -1576,7 +1586,8 @@ def write_outputs(results, args, steps, started, finished):
         w("6. Whether a parallel direct solver helps: section \"Parallel direct solver\" above.")
     else:
         w("6. Whether a parallel direct solver helps: not run this time (`--series solvers`).")
-    w("\nNot measured by this harness: allocations in hot loops.\n")
+    w("\nAllocations in hot loops are not measured by this harness: the ctest `hot_loop_allocations` "
+      "asserts them (per-call counts independent of the number of cells and quadrature points).\n")
 
     with open(args.doc, "w") as f:
         f.write("\n".join(L) + "\n")
