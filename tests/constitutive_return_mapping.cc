@@ -19,6 +19,7 @@
 #include <pfem_cut/constitutive/hardening_law.h>
 #include <pfem_cut/constitutive/j2_plasticity.h>
 
+#include "tangent_fd.h"
 #include "test_checks.h"
 
 #include <cmath>
@@ -131,23 +132,11 @@ main(int argc, char **argv)
                     df[0][0] = 0.2;
                     df[2][2] = -0.05;
                     df[1][2] = 0.15;
-                    const double    eps  = 1e-7 * std::max(g, 0.01);
-                    StrainIncrement incp = inc, incm = inc;
-                    incp.f += eps * df;
-                    incm.f -= eps * df;
-                    MaterialState  tp, tm;
-                    StressResponse rp, rm;
-                    j2.update(incp, committed, tp, rp);
-                    j2.update(incm, committed, tm, rm);
-                    const SymmetricTensor<2, 3> ds_fd = (rp.tau_dev - rm.tau_dev) / (2 * eps);
-                    const Tensor<2, 3>          l     = df * invert(inc.f);
-                    const Tensor<2, 3>          s     = resp.tau_dev;
-                    const SymmetricTensor<2, 3> ds =
-                      resp.c_dev * symmetrize(l) + symmetrize(l * s + s * transpose(l));
-                    const double err     = (ds - ds_fd).norm() / ds_fd.norm();
+                    const double err =
+                      test_checks::tangent_fd_error(j2, inc, committed, resp, df * invert(inc.f), 1e-7 * std::max(g, 0.01));
                     worst_virgin_tangent = std::max(worst_virgin_tangent, err);
                     if (err > 1e-5)
-                      check(false, std::string("virgin tangent vs FD: ") + where, ds.norm(), ds_fd.norm(), 1e-5);
+                      check(false, std::string("virgin tangent vs FD: ") + where, err, 0.0, 1e-5);
                   }
               }
     }

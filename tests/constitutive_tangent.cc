@@ -6,6 +6,8 @@
 // derivative gives δs = c_dev : sym(G) + G s + s Gᵀ (l = δf f⁻¹ = G).
 #include <pfem_cut/constitutive/j2_plasticity.h>
 
+#include "tangent_fd.h"
+
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -40,21 +42,7 @@ namespace
                                matrix(-0.1, 0.7, 0.0, 0.2, 0.4, -0.3, 0.1, 0.0, -0.6)};
     double             worst = 0;
     for (const auto &g : G)
-      {
-        const double          eps = 1e-7;
-        StressResponse        rp, rm;
-        MaterialState         tp, tm;
-        StrainIncrement       ip = inc, im = inc;
-        ip.f = (unit_symmetric_tensor<3>() + eps * g) * f;
-        im.f = (unit_symmetric_tensor<3>() - eps * g) * f;
-        model.update(ip, committed, tp, rp);
-        model.update(im, committed, tm, rm);
-        const SymmetricTensor<2, 3> fd = (rp.tau_dev - rm.tau_dev) / (2 * eps);
-        const Tensor<2, 3> s = r0.tau_dev;
-        const SymmetricTensor<2, 3> analytic =
-          r0.c_dev * symmetrize(g) + symmetrize(g * s + s * transpose(g));
-        worst = std::max(worst, (fd - analytic).norm() / analytic.norm());
-      }
+      worst = std::max(worst, test_checks::tangent_fd_error(model, inc, committed, r0, g));
     const bool ok = worst < 1e-6 && plastic == expect_plastic;
     std::cout << (ok ? "PASS " : "FAIL ") << label << ": " << (plastic ? "plastic" : "elastic")
               << ", relative FD error " << worst << " (tolerance 1e-6)" << std::endl;

@@ -448,14 +448,7 @@ namespace
     std::vector<double> temperature(tria.n_vertices(), 400.0);
     mech.set_temperature(&temperature, 400.0);
 
-    MechanicalBoundaryConditions<dim> bc;
-    std::array<bool, dim>             all, y_only{};
-    all.fill(true);
-    y_only[1] = true;
-    bc.fixed[2] = all;
-    Tensor<1, dim> v;
-    v[1]           = -top_speed;
-    bc.velocity[3] = {y_only, v};
+    MechanicalBoundaryConditions<dim> bc = pfem_test::clamped_compression<dim>(top_speed);
 
     // Step 1 committed, step 2 converged and not committed: the trial state
     // (and every assemble() below) continues the plastic flow of step 1.

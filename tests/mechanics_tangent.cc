@@ -10,6 +10,8 @@
 
 #include <iostream>
 
+#include "pfem_test_utils.h"
+
 using namespace pfem_cut;
 
 template <int dim>
@@ -29,14 +31,7 @@ check(const ConstitutiveModel &model, const std::string &label)
   mech.setup(tria);
 
   // Compression with a clamped (not frictionless) base: inhomogeneous.
-  MechanicalBoundaryConditions<dim> bc;
-  std::array<bool, dim> all, y_only{};
-  all.fill(true);
-  y_only[1] = true;
-  bc.fixed[2] = all;
-  Tensor<1, dim> v;
-  v[1]           = -1.0;
-  bc.velocity[3] = {y_only, v};
+  MechanicalBoundaryConditions<dim> bc = pfem_test::clamped_compression<dim>(1.0);
   const double dt = 2e-5;
   double       t  = 0;
   for (unsigned int s = 0; s < 3; ++s, t += dt)

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <pfem_cut/geometry/simplex_mesh.h>
+#include <pfem_cut/mechanics/boundary_conditions.h>
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -86,4 +88,21 @@ namespace pfem_test
     return mesh;
   }
 
+  /// Compression of a block of `block()`: the base (id 2) clamped in every
+  /// direction (not frictionless: an inhomogeneous field), the top (id 3)
+  /// moved down at `speed` in y, free in the other directions.
+  template <int dim>
+  pfem_cut::MechanicalBoundaryConditions<dim>
+  clamped_compression(double speed)
+  {
+    pfem_cut::MechanicalBoundaryConditions<dim> bc;
+    std::array<bool, dim>                       all, y_only{};
+    all.fill(true);
+    y_only[1]   = true;
+    bc.fixed[2] = all;
+    Tensor<1, dim> v;
+    v[1]           = -speed;
+    bc.velocity[3] = {y_only, v};
+    return bc;
+  }
 } // namespace pfem_test

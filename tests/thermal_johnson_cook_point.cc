@@ -15,6 +15,8 @@
 #include <pfem_cut/constitutive/hardening_law.h>
 #include <pfem_cut/constitutive/j2_plasticity.h>
 
+#include "tangent_fd.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -201,23 +203,10 @@ main(int argc, char **argv)
         df[0][0] = 0.2;
         df[2][2] = -0.05;
         df[1][2] = 0.15;
-        const double eps = 1e-7;
-        StrainIncrement incp = inc, incm = inc;
-        incp.f += eps * df;
-        incm.f -= eps * df;
-        MaterialState  tp, tm;
-        StressResponse rp, rm;
-        j2.update(incp, committed, tp, rp);
-        j2.update(incm, committed, tm, rm);
-        const SymmetricTensor<2, 3> ds_fd = (rp.tau_dev - rm.tau_dev) / (2 * eps);
-        const Tensor<2, 3>          l     = df * invert(inc.f);
-        const Tensor<2, 3>          s     = resp.tau_dev;
-        const SymmetricTensor<2, 3> ds =
-          resp.c_dev * symmetrize(l) + symmetrize(l * s + s * transpose(l));
-        const double err = (ds - ds_fd).norm() / ds_fd.norm();
+        const double err = test_checks::tangent_fd_error(j2, inc, committed, resp, df * invert(inc.f));
         char         what[128];
-        std::snprintf(what, sizeof what, "theta=%6.1f K: |ds - ds_fd| / |ds_fd|", theta);
-        check(err <= 1e-5, what, ds.norm(), ds_fd.norm(), err, 1e-5);
+        std::snprintf(what, sizeof what, "theta=%6.1f K: |ds_fd - ds| / |ds|", theta);
+        check(err <= 1e-5, what, err, 0.0, err, 1e-5);
       }
   }
 
