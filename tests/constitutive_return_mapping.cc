@@ -126,12 +126,7 @@ main(int argc, char **argv)
                 // 3. Tangent at virgin points, plastic cases.
                 if (xi_n == 0.0 && norm_tr > sqrt23 * y_n && dt == 1.33e-6)
                   {
-                    Tensor<2, 3> df;
-                    df[0][1] = 0.3;
-                    df[1][0] = -0.1;
-                    df[0][0] = 0.2;
-                    df[2][2] = -0.05;
-                    df[1][2] = 0.15;
+                    const Tensor<2, 3> df = test_checks::sample_deformation_perturbation();
                     const double err =
                       test_checks::tangent_fd_error(j2, inc, committed, resp, df * invert(inc.f), 1e-7 * std::max(g, 0.01));
                     worst_virgin_tangent = std::max(worst_virgin_tangent, err);

@@ -11,6 +11,20 @@ namespace test_checks
 {
   using namespace dealii;
 
+  /// A perturbation δf of f with shear, normal and out-of-plane parts, for
+  /// tests that perturb f itself: pass G = δf f⁻¹.
+  inline Tensor<2, 3>
+  sample_deformation_perturbation()
+  {
+    Tensor<2, 3> df;
+    df[0][1] = 0.3;
+    df[1][0] = -0.1;
+    df[0][0] = 0.2;
+    df[2][2] = -0.05;
+    df[1][2] = 0.15;
+    return df;
+  }
+
   /// |δs_FD − δs| / |δs| of `model` at (increment, committed) along G;
   /// `response` is the update's response at the increment itself.
   inline double

@@ -197,12 +197,7 @@ main(int argc, char **argv)
         MaterialState  trial;
         StressResponse resp;
         j2.update(inc, committed, trial, resp);
-        Tensor<2, 3> df;
-        df[0][1] = 0.3;
-        df[1][0] = -0.1;
-        df[0][0] = 0.2;
-        df[2][2] = -0.05;
-        df[1][2] = 0.15;
+        const Tensor<2, 3> df = test_checks::sample_deformation_perturbation();
         const double err = test_checks::tangent_fd_error(j2, inc, committed, resp, df * invert(inc.f));
         char         what[128];
         std::snprintf(what, sizeof what, "theta=%6.1f K: |ds_fd - ds| / |ds|", theta);
