@@ -77,12 +77,16 @@ main(int argc, char **argv)
   elastic.nu = 0.3;
   const double sqrt23 = std::sqrt(2.0 / 3.0);
 
-  unsigned int n_plastic = 0, n_elastic = 0;
+  unsigned int n_plastic = 0, n_elastic = 0, n_memo_hits = 0, n_memo_mismatches = 0;
   double       worst_surface = 0, worst_virgin_tangent = 0;
   for (const Law &law : laws)
     {
       const J2Plasticity  j2(elastic, law.make());
       const HardeningLaw &h = j2.hardening_law();
+      // One memo for the whole grid, as one material point would see it:
+      // consecutive calls share ξ_n and θ (a hit) until either changes (the
+      // key must then invalidate it).
+      StaticYieldMemo memo;
       for (const double xi_n : {0.0, 1e-8, 1e-3, 0.1, 1.5})
         for (const double theta : {293.15, 900.0, 1500.0})
           for (const double dt : {1.33e-6, 1e-3})
@@ -97,6 +101,28 @@ main(int argc, char **argv)
                 MaterialState  trial;
                 StressResponse resp;
                 j2.update(inc, committed, trial, resp);
+                {
+                  // The assembly's fast path: memoized σ_y(ξ_n, 0, θ) and the
+                  // in-plane tangent only. Same state and stress to the bit,
+                  // same in-plane moduli.
+                  StrainIncrement fast = inc;
+                  fast.memo            = &memo;
+                  fast.plane_tangent   = true;
+                  n_memo_hits += memo.xi == xi_n && memo.temperature == theta;
+                  MaterialState  trial_fast;
+                  StressResponse resp_fast;
+                  j2.update(fast, committed, trial_fast, resp_fast);
+                  bool same = trial_fast.xi == trial.xi && trial_fast.xi_rate == trial.xi_rate &&
+                              trial_fast.yield_stress == trial.yield_stress && trial_fast.be_bar == trial.be_bar &&
+                              resp_fast.tau_dev == resp.tau_dev;
+                  for (unsigned int i = 0; i < 2; ++i)
+                    for (unsigned int j = 0; j < 2; ++j)
+                      for (unsigned int k = 0; k < 2; ++k)
+                        for (unsigned int l = 0; l < 2; ++l)
+                          same = same && resp_fast.c_dev[i][j][k][l] == resp.c_dev[i][j][k][l];
+                  if (!same)
+                    ++n_memo_mismatches;
+                }
                 const ElasticPredictor pred(inc.f, committed, elastic.mu());
                 const double           norm_tr = pred.s.norm();
                 const double           y_n     = h.flow_stress(xi_n, 0.0, theta).value;
@@ -141,6 +167,10 @@ main(int argc, char **argv)
         0.0, 1e-13);
   check(worst_virgin_tangent <= 1e-5, "worst tangent error at virgin points (central differences)",
         worst_virgin_tangent, 0.0, 1e-5);
+  check(n_memo_mismatches == 0, "memoized yield stress + in-plane tangent: bit-identical to the plain update",
+        n_memo_mismatches, 0, 0);
+  check(n_memo_hits > 500, "... of which memo hits (the others invalidated by a new xi_n or theta)", n_memo_hits,
+        500, 0);
 
   // The regression of the rewrite, named: a virgin Johnson–Cook point 1%
   // over its initial yield stress at the time step of cut2d.

@@ -105,7 +105,7 @@ namespace pfem_cut
 
   void
   ElasticPredictor::moduli(double a, double b, const SymmetricTensor<2, 3> &n, double d,
-                           const SymmetricTensor<2, 3> &m, SymmetricTensor<4, 3> &c) const
+                           const SymmetricTensor<2, 3> &m, SymmetricTensor<4, 3> &c, bool plane_only) const
   {
     // Raw (unrolled) entries: pairs (00, 11, 22, 01, 02, 12); entry P·6 + Q
     // of a rank-4 symmetric tensor is C_{ij kl} with ij = pair P, kl = pair Q.
@@ -122,11 +122,19 @@ namespace pfem_cut
                                          {-1.0 / 3, -1.0 / 3, 2.0 / 3, 0, 0, 0}, {0, 0, 0, 0.5, 0, 0},
                                          {0, 0, 0, 0, 0.5, 0},                   {0, 0, 0, 0, 0, 0.5}};
     static constexpr double one[6]    = {1, 1, 1, 0, 0, 0};
-    const double            two_mu_bar = 2.0 * mu_bar;
-    for (unsigned int P = 0; P < 6; ++P)
-      for (unsigned int Q = 0; Q < 6; ++Q)
-        c.access_raw_entry(P * 6 + Q) = a * (two_mu_bar * dev[P][Q] - 2.0 / 3.0 * (sr[P] * one[Q] + one[P] * sr[Q])) -
-                                        b * nr[P] * nr[Q] - d * nr[P] * mr[Q];
+    static constexpr unsigned int all_pairs[6]   = {0, 1, 2, 3, 4, 5};
+    static constexpr unsigned int plane_pairs[3] = {0, 1, 3}; // 00, 11, 01
+    const unsigned int           *pairs   = plane_only ? plane_pairs : all_pairs;
+    const unsigned int            n_pairs = plane_only ? 3 : 6;
+    const double                  two_mu_bar = 2.0 * mu_bar;
+    for (unsigned int i = 0; i < n_pairs; ++i)
+      for (unsigned int j = 0; j < n_pairs; ++j)
+        {
+          const unsigned int P = pairs[i], Q = pairs[j];
+          c.access_raw_entry(P * 6 + Q) =
+            a * (two_mu_bar * dev[P][Q] - 2.0 / 3.0 * (sr[P] * one[Q] + one[P] * sr[Q])) - b * nr[P] * nr[Q] -
+            d * nr[P] * mr[Q];
+        }
   }
 
   // ---------------------------------------------------------------- Neo-Hooke
@@ -160,7 +168,7 @@ namespace pfem_cut
     trial.xi_rate   = 0.0;
     response.tau_dev = pred.s;
     if (inc.need_tangent)
-      pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev);
+      pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev, inc.plane_tangent);
   }
 
   // ----------------------------------------------------------- J2 plasticity
@@ -209,15 +217,27 @@ namespace pfem_cut
     trial.xi_rate = 0.0;
 
     const double norm_s_tr = pred.s.norm();
-    const FlowStress y0    = hardening->flow_stress(committed.xi, 0.0, inc.temperature);
-    trial.yield_stress     = y0.value;
+    // σ_y(ξ_n, 0, θ) is the same at every Newton iterate of a step: taken
+    // from the memo when it was computed for this ξ_n and θ. This halves
+    // the flow-stress evaluations of a cut2d assembly (most points are
+    // elastic, where it is the only one).
+    double y0;
+    if (inc.memo && inc.memo->xi == committed.xi && inc.memo->temperature == inc.temperature)
+      y0 = inc.memo->value;
+    else
+      {
+        y0 = hardening->flow_stress(committed.xi, 0.0, inc.temperature).value;
+        if (inc.memo)
+          *inc.memo = {committed.xi, inc.temperature, y0};
+      }
+    trial.yield_stress = y0;
 
     // Table 2, step 3: elastic if the trial state is admissible.
-    if (norm_s_tr - sqrt_2_3 * y0.value <= 0.0)
+    if (norm_s_tr - sqrt_2_3 * y0 <= 0.0)
       {
         response.tau_dev = pred.s;
         if (inc.need_tangent)
-          pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev);
+          pred.moduli(1.0, 0.0, pred.s, 0.0, pred.s, response.c_dev, inc.plane_tangent);
         return;
       }
 
@@ -242,7 +262,7 @@ namespace pfem_cut
     // against 9.1 of the former Newton-in-γ iteration from γ = 0.
     const double mu_bar = pred.mu_bar;
     double       lo = 0.0, hi = norm_s_tr / (2.0 * mu_bar);
-    double       gamma = std::min((norm_s_tr - sqrt_2_3 * y0.value) / (2.0 * mu_bar), hi);
+    double       gamma = std::min((norm_s_tr - sqrt_2_3 * y0) / (2.0 * mu_bar), hi);
     FlowStress   y;
     const double tol       = 1e-14 * norm_s_tr;
     bool         converged = false;
@@ -307,7 +327,8 @@ namespace pfem_cut
       for (unsigned int k = 0; k < 3; ++k)
         dev_n2.access_raw_entry(k) -= tr3;
     }
-    pred.moduli(1.0 - beta1, 2.0 * mu_bar * beta3, n, 2.0 * mu_bar * beta4, dev_n2, response.c_dev);
+    pred.moduli(1.0 - beta1, 2.0 * mu_bar * beta3, n, 2.0 * mu_bar * beta4, dev_n2, response.c_dev,
+                inc.plane_tangent);
   }
 } // namespace pfem_cut
 

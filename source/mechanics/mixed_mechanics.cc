@@ -184,6 +184,7 @@ namespace pfem_cut
     internal_force.reinit(dof_handler.n_dofs());
     committed.assign(t.n_active_cells() * quadrature.size(), MaterialState());
     trial = committed;
+    yield_memo.assign(committed.size(), StaticYieldMemo());
     vertex_du.assign(n_vertices, Tensor<1, dim>());
     vertex_p.assign(n_vertices, 0.0);
   }
@@ -332,6 +333,7 @@ namespace pfem_cut
     inc.det_f        = j;
     inc.det_f_m23    = 1.0 / std::cbrt(j * j);
     inc.need_tangent = with_matrix;
+    inc.plane_tangent = dim == 2; // c_sum reads the in-plane block only
 
     std::array<double, dim + 1> nodal_p, nodal_theta;
     for (unsigned int a = 0; a < nv; ++a)
@@ -369,6 +371,7 @@ namespace pfem_cut
           }
         inc.temperature     = theta;
         const unsigned int k = first_state + q;
+        inc.memo             = &yield_memo[k];
         try
           {
             model.update(inc, committed[k], trial[k], resp);
@@ -514,6 +517,9 @@ namespace pfem_cut
     // contributions in cell order (P1CsrLayout::gather_*), also in
     // parallel. The result is bit-identical for any number of threads, and
     // no serial scatter limits the speed-up (a WorkStream copier did).
+    // states() may have been replaced wholesale (a remesh undone).
+    if (yield_memo.size() != committed.size())
+      yield_memo.assign(committed.size(), StaticYieldMemo());
     const Tensor<1, dim> body_force = bc.body_force;
     const unsigned int   n_cells    = cells.size();
     parallel::apply_to_subranges(

@@ -31,6 +31,13 @@ namespace pfem_cut
     /// them (det_f > 0), e.g. once per cell of a linear simplex, where f is
     /// constant; 0: ElasticPredictor computes them from f. Set both with f.
     double det_f = 0.0, det_f_m23 = 0.0;
+    /// Does the caller read only the in-plane entries c_ijkl, i, j, k, l ∈
+    /// {0, 1}, of c_dev (plane strain)? A model may then leave the others
+    /// unset (9 of the 36 independent entries are needed).
+    bool plane_tangent = false;
+    /// Optional: this point's memo, which persists between calls within the
+    /// caller's step (see StaticYieldMemo); null: nothing is memoized.
+    StaticYieldMemo *memo = nullptr;
   };
 
   /**

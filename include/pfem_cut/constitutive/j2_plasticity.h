@@ -42,8 +42,10 @@ namespace pfem_cut
      * outer products go through index accessors and cost several times more
      * in the assembly loop; the FD test of Table 3 covers this path.
      */
+    /// plane_only: only the in-plane entries (pairs 00, 11, 01), see
+    /// StrainIncrement::plane_tangent.
     void moduli(double a, double b, const SymmetricTensor<2, 3> &n, double d, const SymmetricTensor<2, 3> &m,
-                SymmetricTensor<4, 3> &c) const;
+                SymmetricTensor<4, 3> &c, bool plane_only = false) const;
 
   private:
     /// j = det f; j_m23 = j^{-2/3}, or 0: computed here.

@@ -261,6 +261,8 @@ namespace pfem_cut
     std::vector<std::string> cell_failures;
 
     std::vector<MaterialState> committed, trial;
+    /// Per material point, see StaticYieldMemo (keyed, so never stale).
+    std::vector<StaticYieldMemo> yield_memo;
     std::vector<std::array<types::global_dof_index, n_components>> vertex_to_dof;
     std::vector<std::vector<unsigned int>>                       boundary_vertices_by_id;
     std::vector<double>                                          boundary_measure;
