@@ -102,9 +102,12 @@ main(int argc, char **argv)
                 StressResponse resp;
                 j2.update(inc, committed, trial, resp);
                 {
-                  // The assembly's fast path: memoized σ_y(ξ_n, 0, θ) and the
-                  // in-plane tangent only. Same state and stress to the bit,
-                  // same in-plane moduli.
+                  // The assembly's fast path: memoized σ_y(ξ_n, 0, θ), the
+                  // return started at the memo's γ of the previous call (here
+                  // another shear g: a harder start than the previous Newton
+                  // iterate of the assembly), and the in-plane tangent only.
+                  // Same state, stress and in-plane moduli to round-off of the
+                  // return's tolerance (1e-14 ‖s_tr‖).
                   StrainIncrement fast = inc;
                   fast.memo            = &memo;
                   fast.plane_tangent   = true;
@@ -112,14 +115,22 @@ main(int argc, char **argv)
                   MaterialState  trial_fast;
                   StressResponse resp_fast;
                   j2.update(fast, committed, trial_fast, resp_fast);
-                  bool same = trial_fast.xi == trial.xi && trial_fast.xi_rate == trial.xi_rate &&
-                              trial_fast.yield_stress == trial.yield_stress && trial_fast.be_bar == trial.be_bar &&
-                              resp_fast.tau_dev == resp.tau_dev;
+                  // The return converges to 1e-14 ‖s_tr‖ (‖s_tr‖ up to 300 σ_y).
+                  const double s_scale = ElasticPredictor(inc.f, committed, elastic.mu()).s.norm();
+                  double       c_scale = 0, c_diff = 0;
                   for (unsigned int i = 0; i < 2; ++i)
                     for (unsigned int j = 0; j < 2; ++j)
                       for (unsigned int k = 0; k < 2; ++k)
                         for (unsigned int l = 0; l < 2; ++l)
-                          same = same && resp_fast.c_dev[i][j][k][l] == resp.c_dev[i][j][k][l];
+                          {
+                            c_scale = std::max(c_scale, std::abs(resp.c_dev[i][j][k][l]));
+                            c_diff  = std::max(c_diff, std::abs(resp_fast.c_dev[i][j][k][l] - resp.c_dev[i][j][k][l]));
+                          }
+                  const bool same = std::abs(trial_fast.xi - trial.xi) <= 1e-10 * (trial.xi - xi_n) + 1e-18 &&
+                                    std::abs(trial_fast.yield_stress - trial.yield_stress) <= 1e-12 * trial.yield_stress &&
+                                    (trial_fast.be_bar - trial.be_bar).norm() <= 1e-12 &&
+                                    (resp_fast.tau_dev - resp.tau_dev).norm() <= 1e-12 * s_scale &&
+                                    c_diff <= 1e-8 * c_scale;
                   if (!same)
                     ++n_memo_mismatches;
                 }
@@ -167,7 +178,7 @@ main(int argc, char **argv)
         0.0, 1e-13);
   check(worst_virgin_tangent <= 1e-5, "worst tangent error at virgin points (central differences)",
         worst_virgin_tangent, 0.0, 1e-5);
-  check(n_memo_mismatches == 0, "memoized yield stress + in-plane tangent: bit-identical to the plain update",
+  check(n_memo_mismatches == 0, "memo (yield stress, start gamma) + in-plane tangent = plain update",
         n_memo_mismatches, 0, 0);
   check(n_memo_hits > 500, "... of which memo hits (the others invalidated by a new xi_n or theta)", n_memo_hits,
         500, 0);

@@ -228,7 +228,7 @@ namespace pfem_cut
       {
         y0 = hardening->flow_stress(committed.xi, 0.0, inc.temperature).value;
         if (inc.memo)
-          *inc.memo = {committed.xi, inc.temperature, y0};
+          *inc.memo = {committed.xi, inc.temperature, y0, 0.0};
       }
     trial.yield_stress = y0;
 
@@ -244,10 +244,12 @@ namespace pfem_cut
     // Table 2, step 4: solve g(γ) = ‖s_tr‖ − 2μ̄γ − √⅔ σ_y(ξ_n + √⅔γ, √⅔γ/Δt) = 0.
     // g is strictly decreasing, g(0) > 0 and g(‖s_tr‖/2μ̄) ≤ 0, so the root
     // is bracketed and every iterate below stays inside the bracket.
-    //  * Start at γ₀ = (‖s_tr‖ − √⅔σ_y(ξ_n, 0, θ))/2μ̄, the return at the flow
-    //    stress of the start of the step: for a law that does not soften in
-    //    ξ or ξ̇ it is an upper bound, and its evaluation shrinks the bracket
-    //    to [0, γ₀].
+    //  * Start at the γ of the last return at this point in this step (the
+    //    memo: the previous Newton iterate, which differs little), else at
+    //    γ₀ = (‖s_tr‖ − √⅔σ_y(ξ_n, 0, θ))/2μ̄, the return at the flow stress
+    //    of the start of the step: for a law that does not soften in ξ or ξ̇
+    //    it is an upper bound, and its evaluation shrinks the bracket to
+    //    [0, γ₀].
     //  * Newton in ln γ: the rate term C ln(ξ̇/ξ̇₀) of Johnson–Cook is linear
     //    there, while in γ its slope is unbounded at small γ, and so is
     //    ∂(Bξⁿ)/∂ξ at ξ = 0 for n < 1. Where the step leaves the bracket,
@@ -258,11 +260,12 @@ namespace pfem_cut
     //    slope makes every step short: the former test accepted γ ≈ 1e-23 at
     //    the first yield of a virgin point, leaving its stress off the
     //    yield surface for that step).
-    // In cut2d this takes 5.9 flow-stress evaluations per plastic point,
-    // against 9.1 of the former Newton-in-γ iteration from γ = 0.
+    // In cut2d this takes 5.9 flow-stress evaluations per plastic point from
+    // γ₀, against 9.1 of the former Newton-in-γ iteration from γ = 0.
     const double mu_bar = pred.mu_bar;
     double       lo = 0.0, hi = norm_s_tr / (2.0 * mu_bar);
-    double       gamma = std::min((norm_s_tr - sqrt_2_3 * y0) / (2.0 * mu_bar), hi);
+    const double gamma0 = std::min((norm_s_tr - sqrt_2_3 * y0) / (2.0 * mu_bar), hi);
+    double       gamma  = inc.memo && inc.memo->gamma > 0 && inc.memo->gamma < gamma0 ? inc.memo->gamma : gamma0;
     FlowStress   y;
     const double tol       = 1e-14 * norm_s_tr;
     bool         converged = false;
@@ -291,6 +294,8 @@ namespace pfem_cut
       throw std::runtime_error("J2 plasticity: the return mapping did not converge (|s_tr| = " +
                                std::to_string(norm_s_tr) + " Pa, xi_n = " + std::to_string(committed.xi) +
                                ", temperature = " + std::to_string(inc.temperature) + " K)");
+    if (inc.memo)
+      inc.memo->gamma = gamma;
     const double xi   = committed.xi + sqrt_2_3 * gamma;
     const double rate = sqrt_2_3 * gamma / inc.dt;
     // Total derivative of σ_y along the return (rate term included, issue 5).

@@ -31,20 +31,23 @@ namespace pfem_cut
   };
 
   /**
-   * A value a model may memoize per material point between the assemblies
-   * of one step: the static flow stress σ_y(ξ_n, 0, θ) of the start of the
+   * What a model may memoize per material point between the assemblies of
+   * one step: the static flow stress σ_y(ξ_n, 0, θ) of the start of the
    * step, which J2 plasticity needs at every update (elastic check, Table 2
-   * step 3) and which changes only when ξ_n or θ do. It is keyed on the
-   * values it was computed from, so that a new committed state (commit,
-   * remeshing transfer) or temperature (staggered heat step) invalidates it
-   * without anyone having to say so. Not part of the history: never
-   * transferred, never committed.
+   * step 3) and which changes only when ξ_n or θ do, and the plastic
+   * multiplier γ of the last return at this point, where the return mapping
+   * of the next Newton iterate starts. Both are keyed on the values they
+   * were computed from, so that a new committed state (commit, remeshing
+   * transfer) or temperature (staggered heat step) invalidates them without
+   * anyone having to say so. Not part of the history: never transferred,
+   * never committed.
    */
   struct StaticYieldMemo
   {
     double xi          = -1.0; ///< ξ_n it was computed for (ξ ≥ 0: none yet)
     double temperature = -1.0; ///< θ it was computed for
     double value       = 0.0;  ///< σ_y(ξ_n, 0, θ) [Pa]
+    double gamma       = 0.0;  ///< γ of the last plastic return (0: none)
   };
 
   /**
