@@ -736,10 +736,25 @@ def header_lines(results, args, started, finished, raw):
     # lack it: then the tree's state now, which may differ from the binary's).
     recorded = [r.get("git") for r in results if r.get("git")]
     commits = sorted({(g["commit"], g["dirty"]) for g in recorded})
-    gi = recorded[0] if len(commits) == 1 and len(recorded) == len(results) else git_info(args.binary, args.source)
     if len(commits) > 1:
+        # The state of the grid heads the page; the note says which series
+        # were run at which state (e.g. a solvers series reused with --reuse).
+        def state(g):
+            return (g["commit"], g["dirty"])
+        by_state = {c: [r for r in results if r.get("git") and state(r["git"]) == c] for c in commits}
+        # (the grid's runs count first: the page is about them)
+        main_state = max(commits, key=lambda c: (sum("solvers" not in r["series"] for r in by_state[c]),
+                                                 len(by_state[c])))
+        gi = next(g for g in recorded if state(g) == main_state)
+        parts = []
+        for c in commits:
+            series = sorted({s_ for r in by_state[c] for s_ in r["series"]})
+            parts.append("%s%s: %d runs (%s)" % (c[0][:10], "+dirty" if c[1] else "", len(by_state[c]),
+                                                 ", ".join(series)))
         gi = dict(gi, subject=gi["subject"] + "; NOTE: the runs were made at %d different source states: %s" % (
-            len(commits), ", ".join(c[:10] + ("+dirty" if d else "") for c, d in commits)))
+            len(commits), "; ".join(parts)))
+    else:
+        gi = recorded[0] if len(recorded) == len(results) else git_info(args.binary, args.source)
     L = []
     w = L.append
     rerun = ["/usr/bin/python3", "contrib/bench_cut.py"] + (["--quick"] if args.quick else []) + \
