@@ -521,10 +521,27 @@ namespace
     const auto r1    = Remesher<2>(RemeshParameters()).remesh(cloud, 1.5 * mesh.total_measure(), 1);
     std::printf("[fail: volume] %s\n", r1.report.summary().c_str());
     check(!r1.report.success && !r1.report.message.empty(), "measure loss beyond the limit is reported as failure", 0, 0);
+    // One body where two were: no particle dropped, so the two merged (a
+    // fragment that touched its body again), which is not a failure.
     const auto r2 = Remesher<2>(RemeshParameters()).remesh(cloud, mesh.total_measure(), 2);
-    std::printf("[fail: body] %s\n", r2.report.summary().c_str());
-    check(!r2.report.success && r2.report.message.find("body") != std::string::npos, "a lost body is reported as failure",
-          0, 0);
+    std::printf("[merge] %s\n", r2.report.summary().c_str());
+    check(r2.report.success && r2.report.bodies == 1 && r2.report.bodies_merged == 1,
+          "2 bodies before, 1 after, no particle dropped: a merge, reported, not a failure", r2.report.bodies_merged, 1);
+    // A body that really goes: the 0.2 x 1 strip of two blobs 1.2 apart is
+    // below Minimum cells per body (its particles are dropped).
+    {
+      const double d = 0.1;
+      const auto   blobs =
+        grid_cloud<2>([&](const Point<2> &x) { return x[0] < 1 + 1e-9 || x[0] > 2.2 - 1e-9; }, {24, 10}, d);
+      RemeshParameters p;
+      p.min_cells_per_body = 100;  // the strip has 2 x 10 x 2 = 40 cells
+      p.max_measure_change = 0.5;  // let the lost strip's area (1/6) through to the body check
+      const auto r3 = Remesher<2>(p).remesh(blobs, 1.2, 2);
+      std::printf("[fail: body] %s\n", r3.report.summary().c_str());
+      check(!r3.report.success && r3.report.message.find("a body was lost") != std::string::npos &&
+              r3.report.removed_small_body > 0,
+            "a body dropped with its particles is reported as failure", r3.report.removed_small_body, 1);
+    }
 
     auto expect_error = [](const std::string &param, const std::function<void(RemeshParameters &)> &set) {
       ParameterHandler prm;

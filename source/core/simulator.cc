@@ -170,6 +170,7 @@ namespace pfem_cut
       }
     ++remeshes;
     particles_inserted += result.report.inserted;
+    bodies_merged += result.report.bodies_merged;
     particles_removed += result.report.particles_in + result.report.inserted - result.report.particles_out;
     max_remesh_measure_change = std::max(max_remesh_measure_change, std::abs(result.report.relative_change));
     n_bodies = result.report.bodies;
@@ -565,7 +566,8 @@ namespace pfem_cut
     if (remesher)
       s << "  \"remeshes\": " << remeshes << ",\n  \"remeshes_undone\": " << remeshes_undone
         << ",\n  \"particles_inserted\": " << particles_inserted
-        << ",\n  \"particles_removed\": " << particles_removed << ",\n  \"max_remesh_measure_change\": "
+        << ",\n  \"particles_removed\": " << particles_removed << ",\n  \"bodies_merged\": " << bodies_merged
+        << ",\n  \"max_remesh_measure_change\": "
         << max_remesh_measure_change << ",\n  \"bodies\": " << n_bodies << ",\n";
     if (thermal->enabled())
       s << "  \"max_temperature\": " << thermal->max_temperature() << ",\n"

@@ -145,7 +145,8 @@ namespace pfem_cut
       << ", small body " << removed_small_body << "; inserted " << inserted << "), cells " << cells
       << " (alpha removed " << alpha_removed_cells
       << (flipped_sliver ? ", slivers flipped " + std::to_string(flipped_sliver) : std::string()) << "), bodies "
-      << bodies << ", measure " << measure_before
+      << bodies << (bodies_merged ? " (" + std::to_string(bodies_merged) + " merged)" : std::string())
+      << ", measure " << measure_before
       << " -> " << measure_after << " (rel. change " << relative_change << "), " << seconds_total << " s";
     if (!success)
       o << ": " << message;
@@ -1371,8 +1372,21 @@ namespace pfem_cut
               << rep.measure_after << "), more than Remeshing/Maximum volume loss fraction = "
               << P.max_measure_change << "; Remeshing/Alpha (" << P.alpha << ") may be too small";
       }
+    // Fewer bodies: lost, if particles were dropped with their cells (the
+    // α-shape or the small-body rule removed a body), else merged (a
+    // separated fragment touched its body again and the Delaunay joined
+    // them, PFEM's contact between bodies; the measure check above bounds
+    // the gap filled). cut2d with TOL refinement at 0.1 mm: a 3-cell
+    // fragment of the entry corner rejoined the workpiece at step 120.
     if (why.str().empty() && bodies_before > 0 && n_bodies < bodies_before)
-      why << "a body was lost: " << bodies_before << " before, " << n_bodies << " after";
+      {
+        if (rep.removed_isolated + rep.removed_small_body > 0)
+          why << "a body was lost: " << bodies_before << " before, " << n_bodies << " after ("
+              << rep.removed_isolated << " particles isolated by the alpha-shape, " << rep.removed_small_body
+              << " in bodies below Remeshing/Minimum cells per body)";
+        else
+          rep.bodies_merged = bodies_before - n_bodies;
+      }
     rep.success = why.str().empty();
     rep.message = why.str();
     rep.seconds_total = seconds_since(t_start);

@@ -99,6 +99,9 @@ namespace pfem_cut
     unsigned int alpha_removed_cells = 0; ///< removed by the α-shape (incl. boundary slivers)
     unsigned int obstacle_removed_cells = 0; ///< of those, reaching into the obstacle
     unsigned int cells = 0, boundary_faces = 0, bodies = 0;
+    /// Bodies that joined another one (fewer bodies than before, with no
+    /// particle dropped: a separated fragment that touched the body again).
+    unsigned int bodies_merged = 0;
     unsigned int quality_iterations = 0;
     double       measure_before = 0, measure_after = 0, relative_change = 0;
     double       min_cell_measure = 0;  ///< smallest cell measure emitted
