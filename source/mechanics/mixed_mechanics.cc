@@ -182,6 +182,7 @@ namespace pfem_cut
     solution.reinit(dof_handler.n_dofs());
     residual.reinit(dof_handler.n_dofs());
     internal_force.reinit(dof_handler.n_dofs());
+    cell_geometry_current = false;
     committed.assign(t.n_active_cells() * quadrature.size(), MaterialState());
     trial = committed;
     yield_memo.assign(committed.size(), StaticYieldMemo());
@@ -293,21 +294,23 @@ namespace pfem_cut
     double            *cell_rhs = &cell_residuals[std::size_t(c) * dpc];
     std::string       &failure  = cell_failures[c];
     failure.clear();
+    const CellGeometry &geometry = cell_geometry[c];
     std::array<types::global_dof_index, (dim + 1) * (dim + 1)> dofs;
     for (unsigned int i = 0; i < dpc; ++i)
-      dofs[i] = vertex_to_dof[cell->vertex_index(node[i])][comp[i]];
+      dofs[i] = vertex_to_dof[geometry.vertices[node[i]]][comp[i]];
     if (with_matrix)
       std::fill(K, K + dpc * dpc, 0.0);
     std::fill(cell_rhs, cell_rhs + dpc, 0.0);
     std::array<double, dim + 1> vscale{}; // per cell vertex
 
-    // Geometry of the cell: the constant ∇_X N and det J_K.
-    const double det_jacobian = p1_shape_gradients<dim>(cell, gX);
+    // Geometry of the cell on x_n: the constant ∇_X N and det J_K.
+    const double det_jacobian = geometry.det_jacobian;
+    gX                        = geometry.grad_X;
     // Linear simplex: ∇Δu and hence f = 1 + ∇Δu are constant on the cell.
     Tensor<2, dim> grad_du;
     for (unsigned int a = 0; a < nv; ++a)
       {
-        const auto &vd = vertex_to_dof[cell->vertex_index(a)];
+        const auto &vd = vertex_to_dof[geometry.vertices[a]];
         for (unsigned int d = 0; d < dim; ++d)
           for (unsigned int e = 0; e < dim; ++e)
             grad_du[d][e] += solution(vd[d]) * gX[a][e];
@@ -338,11 +341,11 @@ namespace pfem_cut
     std::array<double, dim + 1> nodal_p, nodal_theta;
     for (unsigned int a = 0; a < nv; ++a)
       {
-        const unsigned int v = cell->vertex_index(a);
+        const unsigned int v = geometry.vertices[a];
         nodal_p[a]           = solution(vertex_to_dof[v][dim]);
         nodal_theta[a]       = temperature ? (*temperature)[v] : uniform_temperature;
       }
-    const unsigned int first_state = cell->active_cell_index() * nq;
+    const unsigned int first_state = c * nq;
 
     // Quadrature: the constitutive update at each point. ∇N and f are
     // constant on the cell, so the displacement rows and the u–u and u–p
@@ -520,6 +523,18 @@ namespace pfem_cut
     // states() may have been replaced wholesale (a remesh undone).
     if (yield_memo.size() != committed.size())
       yield_memo.assign(committed.size(), StaticYieldMemo());
+    if (!cell_geometry_current)
+      {
+        cell_geometry.resize(cells.size());
+        for (unsigned int c = 0; c < cells.size(); ++c)
+          {
+            CellGeometry &g = cell_geometry[c];
+            g.det_jacobian  = p1_shape_gradients<dim>(cells[c], g.grad_X);
+            for (unsigned int a = 0; a <= dim; ++a)
+              g.vertices[a] = cells[c]->vertex_index(a);
+          }
+        cell_geometry_current = true;
+      }
     const Tensor<1, dim> body_force = bc.body_force;
     const unsigned int   n_cells    = cells.size();
     parallel::apply_to_subranges(
@@ -913,6 +928,7 @@ namespace pfem_cut
           vertex_du[v][d] = solution(vertex_to_dof[v][d]);
         vertex_p[v] = solution(vertex_to_dof[v][dim]);
       }
+    cell_geometry_current = false; // the mesh moves to x_{n+1}
     std::vector<bool> moved(tria->n_vertices(), false);
     for (const auto &cell : tria->active_cell_iterators())
       for (const unsigned int v : cell->vertex_indices())

@@ -260,6 +260,19 @@ namespace pfem_cut
     std::vector<double>      cell_matrices, cell_residuals, cell_volume_scales, cell_volumes;
     std::vector<std::string> cell_failures;
 
+    /// Per cell, what depends on the configuration x_n only and so is the
+    /// same in every assembly of a step: ∇_X N, det J_K and the vertices.
+    /// Recomputed at the first assembly after setup() or commit() (the only
+    /// places where the mesh moves; the vertices of the triangulation must
+    /// not be moved behind this class's back).
+    struct CellGeometry
+    {
+      std::array<Tensor<1, dim>, dim + 1> grad_X;
+      double                              det_jacobian = 0;
+      std::array<unsigned int, dim + 1>   vertices{};
+    };
+    std::vector<CellGeometry> cell_geometry;
+    bool                      cell_geometry_current = false;
     std::vector<MaterialState> committed, trial;
     /// Per material point, see StaticYieldMemo (keyed, so never stale).
     std::vector<StaticYieldMemo> yield_memo;
