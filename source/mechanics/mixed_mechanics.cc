@@ -515,14 +515,10 @@ namespace pfem_cut
     double                 external_norm2 = 0;
     const double           mu             = model.shear_modulus();
 
-    // Cells in parallel (TBB): each writes its own slots of the per-cell
-    // results; then every matrix entry and residual row sums its cells'
-    // contributions in cell order (P1CsrLayout::gather_*), also in
-    // parallel. The result is bit-identical for any number of threads, and
-    // no serial scatter limits the speed-up (a WorkStream copier did).
     // states() may have been replaced wholesale (a remesh undone).
     if (yield_memo.size() != committed.size())
       yield_memo.assign(committed.size(), StaticYieldMemo());
+    // The geometry on x_n, once per step (CellGeometry).
     if (!cell_geometry_current)
       {
         cell_geometry.resize(cells.size());
@@ -535,6 +531,12 @@ namespace pfem_cut
           }
         cell_geometry_current = true;
       }
+
+    // Cells in parallel (TBB): each writes its own slots of the per-cell
+    // results; then every matrix entry and residual row sums its cells'
+    // contributions in cell order (P1CsrLayout::gather_*), also in
+    // parallel. The result is bit-identical for any number of threads, and
+    // no serial scatter limits the speed-up (a WorkStream copier did).
     const Tensor<1, dim> body_force = bc.body_force;
     const unsigned int   n_cells    = cells.size();
     parallel::apply_to_subranges(
