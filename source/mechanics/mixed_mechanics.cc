@@ -257,7 +257,7 @@ namespace pfem_cut
   struct MixedMechanics<dim>::CellScratch
   {
     std::array<double, dim + 1>                N{}, Nw_sum{};
-    std::array<Tensor<1, dim>, dim + 1>        gX, gx;
+    std::array<Tensor<1, dim>, dim + 1>        gx;
     std::array<double, dim * dim * dim * dim>  c_local{};
     std::array<std::array<double, dim + 1>, dim + 1> mass{}; ///< ∫N_a N_b dV_0
 
@@ -278,7 +278,6 @@ namespace pfem_cut
     const unsigned int nv  = dim + 1;
     auto &N      = scratch.N;
     auto &Nw_sum = scratch.Nw_sum;
-    auto &gX     = scratch.gX;
     auto &gx     = scratch.gx;
     auto &inc    = scratch.inc;
     auto &resp   = scratch.resp;
@@ -305,7 +304,7 @@ namespace pfem_cut
 
     // Geometry of the cell on x_n: the constant ∇_X N and det J_K.
     const double det_jacobian = geometry.det_jacobian;
-    gX                        = geometry.grad_X;
+    const auto  &gX           = geometry.grad_X;
     // Linear simplex: ∇Δu and hence f = 1 + ∇Δu are constant on the cell.
     Tensor<2, dim> grad_du;
     for (unsigned int a = 0; a < nv; ++a)
