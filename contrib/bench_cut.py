@@ -77,12 +77,22 @@ REPO = os.path.dirname(HERE)
 VARIANTS = {
     "quick": dict(spacings=[0.2, 0.15, 0.1, 0.075], tol_spacings=[0.2, 0.15, 0.1, 0.075],
                   dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=0.16,
-                  scaling_n=[1e3, 3e3, 1e4, 3e4], scaling_steps=5),
+                  scaling_n=[1e3, 3e3, 1e4, 3e4], scaling_steps=5,
+                  replica_spacings=[0.2, 0.15, 0.1], replica_seeds=[1, 2, 3]),
     "full": dict(spacings=[0.2, 0.15, 0.1, 0.075, 0.05], tol_spacings=[0.2, 0.15, 0.1],
                  dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=1.0,
-                 scaling_n=[1e3, 3e3, 1e4, 3e4, 1e5], scaling_steps=5),
+                 scaling_n=[1e3, 3e3, 1e4, 3e4, 1e5], scaling_steps=5,
+                 replica_spacings=[0.2, 0.15, 0.1, 0.075, 0.05], replica_seeds=[1, 2, 3, 4]),
 }
-SERIES = ("uniform", "tol", "dt", "scaling", "solvers")
+SERIES = ("uniform", "tol", "dt", "scaling", "solvers", "replicas")
+# ---- the "replicas" series: the steady forces fluctuate with the chip, and
+# where the particles happen to sit decides the phase of those fluctuations
+# (and which particles the remesher removes).  Each spacing is run on
+# several jittered lattices (Geometry/Jitter = REPLICA_JITTER, one
+# Geometry/Jitter seed each): statistically equivalent particle placements.
+# The ensemble mean and its standard error over the seeds measure the error
+# of a spacing without the luck of one placement.
+REPLICA_JITTER = 0.1
 GRID_SERIES = ("uniform", "tol", "dt")
 
 # ---- the "solvers" series: does a parallel direct solver help?  The same
@@ -214,6 +224,18 @@ def make_runs(variant, tol, min_size_factor, max_size_factor, series=SERIES, ste
                              h=0.5 * (BLOCK_X / nx + BLOCK_Y / ny), nx=nx, ny=ny, refine=False, dt_factor=1.0,
                              dt=DT_NOMINAL, steps=scaling_steps, sets=sets, n_target=n_target,
                              timestamps=True))
+    if "replicas" in series:
+        for h in v["replica_spacings"]:
+            nx, ny = subdivisions(h)
+            for seed in v["replica_seeds"]:
+                sets = {"Geometry/Subdivisions": "%d,%d" % (nx, ny),
+                        "Geometry/Jitter": "%g" % REPLICA_JITTER,
+                        "Geometry/Jitter seed": str(seed),
+                        "Time/Time step": "%.6g" % DT_NOMINAL,
+                        "Time/Number of steps": str(steps),
+                        "Remeshing/Adaptive refinement": "false"}
+                runs.append(dict(name="h%.3f_jit_s%d" % (h, seed), series=["replicas"], h=h, nx=nx, ny=ny,
+                                 refine=False, dt_factor=1.0, dt=DT_NOMINAL, steps=steps, sets=sets, seed=seed))
     if "solvers" in series:
         # rep 1 of every variant, then rep 2, ...: the variants alternate, so a
         # slow phase of the shared machine does not hit one variant only.

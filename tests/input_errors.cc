@@ -62,6 +62,7 @@ main(int argc, char **argv)
   expect_error("Tmelt below T0", good, {"Constitutive model/J2 plasticity/Johnson-Cook/Tmelt=200"}, "Tmelt");
   expect_error("malformed boundary condition", good, {"Boundary conditions/Fixed=0 xy"}, "Boundary conditions/Fixed");
   expect_error("bad component", good, {"Boundary conditions/Fixed=0: xq"}, "Boundary conditions/Fixed");
+  expect_error("jitter seed without jitter", good, {"Geometry/Jitter seed=3"}, "Geometry/Jitter seed");
   std::cout << (failures ? "FAILED" : "all passed") << std::endl;
   return failures ? 1 : 0;
 }

@@ -41,6 +41,11 @@ namespace pfem_cut
                       "nodes on a box face move only within the face, edges along the edge, corners "
                       "stay. 0 = the regular lattice. In 3D a regular lattice is degenerate for "
                       "Delaunay (eight co-spherical nodes per cell), see doc/cutting3d.md.");
+    prm.declare_entry("Jitter seed", "0", Patterns::Integer(0, 1000000),
+                      "Box only: selects the pseudo-random sequence of 'Jitter' (0 = the default "
+                      "sequence). Different seeds give statistically equivalent lattices: "
+                      "an ensemble of them measures how much a result depends on where the "
+                      "particles happen to sit (contrib/bench_cut.py, doc/performance.md).");
     prm.leave_subsection();
   }
 
@@ -54,6 +59,7 @@ namespace pfem_cut
     grading          = Utilities::string_to_double(Utilities::split_string_list(prm.get("Grading")));
     boundary_regions = prm.get("Boundary regions");
     jitter           = prm.get_double("Jitter");
+    jitter_seed      = prm.get_integer("Jitter seed");
     cluster_point    = Utilities::string_to_double(Utilities::split_string_list(prm.get("Cluster point")));
     for (const int s : Utilities::string_to_int(Utilities::split_string_list(prm.get("Subdivisions"))))
       subdivisions.push_back(s);
@@ -61,6 +67,7 @@ namespace pfem_cut
 
     const unsigned int n_axes = (shape == "cook membrane") ? 2 : dim;
     require_input(jitter == 0 || shape == "box", "Geometry/Jitter", "only for Shape = box");
+    require_input(jitter_seed == 0 || jitter > 0, "Geometry/Jitter seed", "has no effect unless Jitter > 0");
     require_input(shape != "cook membrane" || dim == 2, "Geometry/Shape",
                   "'cook membrane' is a 2D scene; set Dimension = 2");
     require_input(subdivisions.size() == n_axes, "Geometry/Subdivisions",
@@ -184,10 +191,11 @@ namespace pfem_cut
     /// Moves the nodes of a structured lattice (numbered as in
     /// structured_simplices) by up to ±jitter of the smaller adjacent
     /// spacing per axis; nodes on the first/last plane of an axis keep that
-    /// coordinate, so the box faces stay plane.
+    /// coordinate, so the box faces stay plane. The seed goes into the high
+    /// 32 bits of the hash's argument: seed 0 is the original sequence.
     template <int dim>
     void
-    jitter_lattice(SimplexMesh<dim> &mesh, const std::vector<unsigned int> &n, double jitter)
+    jitter_lattice(SimplexMesh<dim> &mesh, const std::vector<unsigned int> &n, double jitter, unsigned int seed)
     {
       const unsigned int nx = n[0], ny = n[1], nz = dim == 3 ? n[2] : 0;
       const std::vector<Point<dim>> x0 = mesh.vertices;
@@ -204,7 +212,7 @@ namespace pfem_cut
                   if (ijk[d] == 0 || ijk[d] == count[d])
                     continue;
                   const double h = std::min(x0[v + stride[d]][d] - x0[v][d], x0[v][d] - x0[v - stride[d]][d]);
-                  mesh.vertices[v][d] = x0[v][d] + jitter * h * hash_unit(std::uint64_t(v) * 4 + d);
+                  mesh.vertices[v][d] = x0[v][d] + jitter * h * hash_unit((std::uint64_t(seed) << 32) + std::uint64_t(v) * 4 + d);
                 }
             }
     }
@@ -255,7 +263,7 @@ namespace pfem_cut
           uniform);
         if (p.jitter > 0)
           {
-            jitter_lattice<dim>(mesh, p.subdivisions, p.jitter);
+            jitter_lattice<dim>(mesh, p.subdivisions, p.jitter, p.jitter_seed);
             mesh.orient_positively();
           }
       }

@@ -33,6 +33,8 @@ namespace pfem_cut
     /// fraction in (−jitter, jitter) of the smaller adjacent spacing; nodes on
     /// a box face move only within it (0 = the regular lattice).
     double                    jitter = 0;
+    /// Which pseudo-random sequence the jitter follows (0 = the original).
+    unsigned int              jitter_seed = 0;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm, unsigned int dim);
