@@ -13,6 +13,10 @@ One command runs prm/cut2d.prm over a grid
     Amesos MUMPS at OMP_NUM_THREADS = 1/2 and with the pthread OpenBLAS, on a
     small and a large 2D system and a 3D one (linear solve per Newton
     iteration, wall, cutting force; each variant twice, alternating),
+  * a replicas series: every spacing on several jittered lattices
+    (Geometry/Jitter = 0.1, Geometry/Jitter seed = 1, 2, ...), whose
+    ensemble means and standard errors give the error of a spacing without
+    the luck of one particle placement,
 records per run wall/CPU time, peak memory, particles/DoFs, Newton
 iterations, the per-phase times of summary.json (deal.II TimerOutput
 sections and the program's sub-phase accumulators), the steady
@@ -1044,13 +1048,170 @@ def solver_section(runs, args):
     return L
 
 
+# ----------------------------------------------------------------- replicas
+
+ENSEMBLE_KEYS = [("steady_cutting_force_mean", "Fc", "N"), ("steady_feed_force_mean", "Ff", "N"),
+                 ("max_temperature", "Tmax", "K")]
+
+
+def replica_ensembles(replica_res):
+    """Per spacing: the members (all seeds), the completed ones, and per
+    quantity the ensemble mean, its standard error std/√K over the completed
+    members (NaN for K < 2) and the members' values."""
+    out = []
+    for h in sorted({r["h"] for r in replica_res}, reverse=True):
+        members = sorted([r for r in replica_res if r["h"] == h], key=lambda r: r["seed"])
+        done = [r for r in members if r["ok"]]
+        e = dict(h=h, members=members, done=done, wall=[r["wall"] for r in done], cpu=[r["cpu"] for r in done])
+        for key, _, _ in ENSEMBLE_KEYS:
+            vals = [r["summary"][key] for r in done if r["summary"].get(key) is not None]
+            k = len(vals)
+            mean = sum(vals) / k if k else float("nan")
+            sd = math.sqrt(sum((x - mean) ** 2 for x in vals) / (k - 1)) if k > 1 else float("nan")
+            e[key] = dict(values=vals, mean=mean, sd=sd, se=sd / math.sqrt(k) if k > 1 else float("nan"))
+        out.append(e)
+    finest = min(out, key=lambda e: e["h"]) if out else None
+    while finest is not None and len(finest["done"]) < 2:  # a reference needs a standard error
+        rest = [e for e in out if e["h"] > finest["h"]]
+        finest = min(rest, key=lambda e: e["h"]) if rest else None
+    for e in out:
+        e["ref"] = finest
+        for key, _, _ in ENSEMBLE_KEYS:
+            q, qr = e[key], finest[key] if finest else None
+            if finest is None or e is finest or not math.isfinite(q["mean"]) or not qr["mean"]:
+                q["err"] = q["err_sigma"] = float("nan")
+                continue
+            q["err"] = abs(q["mean"] - qr["mean"]) / abs(qr["mean"])
+            q["err_sigma"] = math.sqrt(q["se"] ** 2 + qr["se"] ** 2) / abs(qr["mean"])
+    return out
+
+
+def replica_outputs(ensembles, uni, figdir):
+    """perf_replicas.csv (one row per member) and perf_replicas.png (steady
+    cutting and feed force against h: members, ensemble means ± 2 SE, and
+    the regular-lattice runs of the uniform series)."""
+    with open(os.path.join(figdir, "perf_replicas.csv"), "w") as f:
+        f.write("name,h_mm,seed,status,steps,cut_backs,wall_s,cpu_s,Fc_N,Ff_N,Tmax_K\n")
+        for e in ensembles:
+            for r in e["members"]:
+                sm = r["summary"]
+                f.write(",".join(str(x) for x in [
+                    r["name"], r["h"], r["seed"], r["status"].replace(",", ";"), r["steps_done"],
+                    sm.get("time_step_cut_backs", ""), "%.3f" % r["wall"], "%.3f" % r["cpu"],
+                    fmt(sm.get("steady_cutting_force_mean"), "%.3f"), fmt(sm.get("steady_feed_force_mean"), "%.3f"),
+                    fmt(sm.get("max_temperature"), "%.2f")]) + "\n")
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
+    for ax, (key, label, unit) in zip(axes, ENSEMBLE_KEYS[:2]):
+        for e in ensembles:
+            ax.plot([e["h"]] * len(e[key]["values"]), e[key]["values"], ".", color="C0", alpha=0.5, ms=5)
+        es = [e for e in ensembles if math.isfinite(e[key]["se"])]
+        ax.errorbar([e["h"] for e in es], [e[key]["mean"] for e in es], yerr=[2 * e[key]["se"] for e in es],
+                    fmt="o-", color="C0", capsize=3, label="jittered lattices: mean ± 2 SE (dots: members)")
+        ru = [r for r in uni if r["summary"].get(key) is not None]
+        ax.plot([r["h"] for r in ru], [r["summary"][key] for r in ru], "s--", color="C3", mfc="none",
+                label="regular lattice (uniform series)")
+        ax.set_xlabel("initial particle spacing h [mm]")
+        ax.set_ylabel("steady %s [%s]" % ("cutting force" if label == "Fc" else "feed force", unit))
+        ax.invert_xaxis()
+        ax.grid(True, lw=0.3)
+        legend(ax)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figdir, "perf_replicas.png"), dpi=110)
+    plt.close(fig)
+
+
+def replica_section(ensembles, uni, ref):
+    L = []
+    w = L.append
+    seeds = sorted({r["seed"] for e in ensembles for r in e["members"]})
+    fin = ensembles[0]["ref"] if ensembles else None
+    w("## Particle placement: ensembles of jittered lattices\n")
+    w("One run measures one placement of the particles. The chip's fluctuations, the remesher's removals and "
+      "where the tool edge meets the lattice all depend on it, so two placements at the same spacing give "
+      "different steady forces. Here every spacing runs on %d jittered lattices (`Geometry/Jitter` = %g, "
+      "`Geometry/Jitter seed` = %s; each interior lattice node moved by a pseudo-random fraction in "
+      "(−%g, %g) of the spacing per axis, face nodes within their faces), TOL off, Δt = %.3g s, the steps of "
+      "the grid. The ensemble mean over the seeds that completed, with its standard error SE = sd/√K, "
+      "is the result of a spacing without the luck of one placement; errors are against the finest ensemble "
+      "with K ≥ 2 (%s), σ = √(SE² + SE_ref²)/|ref|. Members that failed are listed and not averaged." % (
+          len(seeds), REPLICA_JITTER, ", ".join(map(str, seeds)), REPLICA_JITTER, REPLICA_JITTER, DT_NOMINAL,
+          "h = %g mm" % fin["h"] if fin else "none"))
+    w("")
+    w("| h [mm] | completed | failed members | Fc members [N] | Fc mean ± SE [N] | err Fc ± σ | Ff mean ± SE [N] | "
+      "err Ff ± σ | Tmax mean ± SE [K] | err Tmax ± σ | regular lattice Fc [N] | wall mean [s] | CPU mean [s] |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for e in ensembles:
+        failed = [r for r in e["members"] if not r["ok"]]
+        reg = [r for r in uni if abs(r["h"] - e["h"]) < 1e-9]
+
+        def ms(key, spec):
+            q = e[key]
+            return "%s ± %s" % (fmt(q["mean"], spec), fmt(q["se"], spec))
+
+        def er(key):
+            q = e[key]
+            if e is fin:
+                return "(reference)"
+            return "%s ± %s" % (fmt(100 * q["err"], "%.2f%%"), fmt(100 * q["err_sigma"], "%.1f%%"))
+        w("| %g | %d/%d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            e["h"], len(e["done"]), len(e["members"]),
+            "; ".join("seed %d: %s" % (r["seed"], r["status"][:160]) for r in failed) or "–",
+            ", ".join("%.0f" % x for x in e["steady_cutting_force_mean"]["values"]) or "–",
+            ms("steady_cutting_force_mean", "%.1f"), er("steady_cutting_force_mean"),
+            ms("steady_feed_force_mean", "%.1f"), er("steady_feed_force_mean"),
+            ms("max_temperature", "%.0f"), er("max_temperature"),
+            fmt(reg[0]["summary"].get("steady_cutting_force_mean"), "%.1f") if reg else "–",
+            fmt(sum(e["wall"]) / len(e["wall"]) if e["wall"] else float("nan"), "%.1f"),
+            fmt(sum(e["cpu"]) / len(e["cpu"]) if e["cpu"] else float("nan"), "%.1f")))
+    w("")
+    # The regular lattice against the ensemble of its spacing: is it a typical placement?
+    rows = []
+    for e in ensembles:
+        reg = [r for r in uni if abs(r["h"] - e["h"]) < 1e-9 and r["summary"].get("steady_cutting_force_mean")]
+        q = e["steady_cutting_force_mean"]
+        if reg and math.isfinite(q["sd"]):
+            d = reg[0]["summary"]["steady_cutting_force_mean"] - q["mean"]
+            rows.append("h = %g mm: %+.1f%% (%.1f member standard deviations)" % (
+                e["h"], 100 * d / q["mean"], d / q["sd"] if q["sd"] > 0 else float("nan")))
+    if rows:
+        w("Steady cutting force of the regular lattice against the ensemble mean of its spacing: %s." %
+          "; ".join(rows))
+    # Richardson through the three finest ensemble means (less noisy than single runs).
+    for key, label, unit in ENSEMBLE_KEYS:
+        pts = [(e["h"], e[key]["mean"]) for e in ensembles if len(e["done"]) >= 2 and math.isfinite(e[key]["mean"])]
+        rr = richardson([p_[0] for p_ in pts], [p_[1] for p_ in pts])
+        if rr is None:
+            w("* %s: Richardson extrapolation through the three finest ensemble means not applicable (not "
+              "monotone, or observed order outside [%g, %g])." % (label, P_RANGE[0], P_RANGE[1]))
+        else:
+            f0 = rr[0]
+            w("* %s: Richardson extrapolation through the three finest ensemble means: f0 = %.4g %s, observed "
+              "order p = %.2f; ensemble errors against f0: %s." % (
+                  label, f0, unit, rr[1], ", ".join("h = %g mm: %.2f%%" % (e["h"], 100 * abs(e[key]["mean"] - f0) / abs(f0))
+                                                    for e in ensembles if math.isfinite(e[key]["mean"]))))
+    w("")
+    ok = [e for e in ensembles if e is not fin and math.isfinite(e["steady_cutting_force_mean"]["err"])]
+    if fin is not None:
+        strict = [e for e in ok if e["steady_cutting_force_mean"]["err"] <= 0.02]
+        within = [e for e in ok if e["steady_cutting_force_mean"]["err"] <=
+                  max(0.02, 2 * e["steady_cutting_force_mean"]["err_sigma"])]
+        w("Coarsest spacing whose ensemble cutting-force error is ≤ 2%% against the h = %g mm ensemble: %s. "
+          "Within 2σ of 2%% or of 0: %s.\n" % (
+              fin["h"],
+              ("h = %g mm" % max(e["h"] for e in strict)) if strict else "none",
+              ("h = %g mm" % max(e["h"] for e in within)) if within else "none"))
+    w("![steady forces against h: jittered ensembles and regular lattice](figures/perf_replicas.png)\n")
+    return L
+
+
 def write_outputs(results, args, steps, started, finished):
     figdir = args.figdir
     os.makedirs(figdir, exist_ok=True)
     # the solvers series has its own section and CSV; the rest of the page is
     # about the other series
     solver_res = [r for r in results if "solvers" in r["series"]]
-    results = [r for r in results if "solvers" not in r["series"]]
+    replica_res = [r for r in results if "replicas" in r["series"]]
+    results = [r for r in results if "solvers" not in r["series"] and "replicas" not in r["series"]]
     if solver_res:
         solver_csv(solver_res, os.path.join(figdir, "perf_solvers.csv"))
     if solver_res and not results:
@@ -1246,9 +1407,12 @@ def write_outputs(results, args, steps, started, finished):
         plt.close(fig)
 
     # ---- markdown
-    L = header_lines(results + solver_res, args, started, finished,
+    ensembles = replica_ensembles(replica_res)
+    if replica_res:
+        replica_outputs(ensembles, uni, figdir)
+    L = header_lines(results + solver_res + replica_res, args, started, finished,
                      ["perf_runs.csv"] + (["perf_scaling.csv"] if scaling_all else []) +
-                     (["perf_solvers.csv"] if solver_res else []))
+                     (["perf_solvers.csv"] if solver_res else []) + (["perf_replicas.csv"] if replica_res else []))
     w = L.append
     variant = "quick" if args.quick else "full"
     v = VARIANTS[variant]
@@ -1538,6 +1702,8 @@ def write_outputs(results, args, steps, started, finished):
                   ", the reference itself: no coarser run qualifies" if dflt is fref else
                   ", error %.2f%%" % (100 * dflt["err_full"]["steady_cutting_force_mean"]),
                   dflt["wall"], dflt["cpu"], "met" if dflt["wall"] <= 60 else "not met"))
+    if replica_res:
+        L.extend(replica_section(ensembles, uni, ref))
     if solver_res:
         L.extend(solver_section(solver_res, args))
     w("## Targets of issue 6 (from the %s grid above)\n" % variant)

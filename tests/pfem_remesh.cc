@@ -265,6 +265,63 @@ namespace
                    2 * 0.125, 2 * 6 * 0.25, 2, 0.0);
   }
 
+  // -------------------------------------------------------------- material that grew
+  /// Remeshing/Preserve material. (a) A pocket of grown cells under the
+  /// surface of a block: the particles within 0.27 of (1, 0.78) in a grid of
+  /// [0,2]x[0,1] (spacing 0.1) are gone, the surface row stays. Every
+  /// Delaunay simplex of the pocket has a particle that was interior to the
+  /// block, so it is material: the plain α-shape carves the pocket out of
+  /// the surface (some 10% of the area), the rule fills it with particles
+  /// and keeps the whole block. (b) Two blocks 4h apart with their own
+  /// interior flags: the simplices across the gap have surface particles
+  /// only, so the gap still opens.
+  void
+  test_preserve_material()
+  {
+    const double d = 0.1;
+    auto on_edge = [](double a, double lo, double hi) { return std::abs(a - lo) < 1e-9 || std::abs(a - hi) < 1e-9; };
+    ParticleCloud<2> pocket = grid_cloud<2>(
+      [&](const Point<2> &x) { return on_edge(x[1], 0, 1) || x.distance(Point<2>(1.0, 0.78)) > 0.27; }, {20, 10}, d);
+    pocket.interior.resize(pocket.size());
+    for (unsigned int p = 0; p < pocket.size(); ++p)
+      pocket.interior[p] = !(on_edge(pocket.positions[p][0], 0, 2) || on_edge(pocket.positions[p][1], 0, 1));
+
+    RemeshParameters plain;
+    plain.preserve_material = false;
+    const auto r0           = Remesher<2>(plain).remesh(pocket, 2.0, 1);
+    std::printf("[pocket, plain alpha-shape] %s\n", r0.report.summary().c_str());
+    check(!r0.report.success && r0.report.relative_change < -0.05,
+          "pocket, plain alpha-shape: carves the surface (relative change < -5%, fails)", r0.report.relative_change,
+          -0.05);
+
+    const auto r1 = Remesher<2>(RemeshParameters()).remesh(pocket, 2.0, 1);
+    std::printf("[pocket, preserve material] %s\n", r1.report.summary().c_str());
+    check(r1.report.success, "pocket, preserve material: remesh succeeds", r1.report.success, 1);
+    check(std::abs(r1.report.relative_change) < 1e-12, "pocket, preserve material: measure change",
+          std::abs(r1.report.relative_change), 1e-12);
+    check(r1.report.inserted_preserving > 0, "pocket, preserve material: particles inserted",
+          r1.report.inserted_preserving, 1);
+    check_equal(r1.cloud.size(), pocket.size() + r1.report.inserted - r1.report.removed_short_edge -
+                                   r1.report.removed_sliver - r1.report.removed_duplicate,
+                "pocket, preserve material: particles out = in + inserted - quality removals");
+    check_equal(r1.report.removed_isolated, 0, "pocket, preserve material: no particle isolated");
+
+    ParticleCloud<2> blobs = grid_cloud<2>([&](const Point<2> &x) { return !(x[0] > 1 + 1e-9 && x[0] < 1.4 - 1e-9); },
+                                           {24, 10}, d);
+    blobs.interior.resize(blobs.size());
+    for (unsigned int p = 0; p < blobs.size(); ++p)
+      {
+        const Point<2> &x = blobs.positions[p];
+        blobs.interior[p] = !(on_edge(x[0], 0, 1) || on_edge(x[0], 1.4, 2.4) || on_edge(x[1], 0, 1));
+      }
+    const auto r2 = Remesher<2>(RemeshParameters()).remesh(blobs, 2.0, 2);
+    std::printf("[two blobs, preserve material] %s\n", r2.report.summary().c_str());
+    check_equal(r2.report.bodies, 2, "two blobs, preserve material: the gap opens (bodies)");
+    check_equal(r2.report.inserted_preserving, 0, "two blobs, preserve material: nothing inserted");
+    check(std::abs(r2.report.measure_after - 2.0) < 1e-12, "two blobs, preserve material: measure",
+          std::abs(r2.report.measure_after - 2.0), 1e-12);
+  }
+
   // -------------------------------------------------------------- quality
   template <int dim>
   void
@@ -594,6 +651,7 @@ main()
       test_undeformed<2>();
       test_undeformed<3>();
       test_alpha_shapes();
+      test_preserve_material();
       test_quality<2>();
       test_quality<3>();
       test_refinement<2>();

@@ -132,6 +132,14 @@ namespace pfem_cut
     cloud.resize(tria.n_vertices());
     cloud.positions     = tria.get_vertices();
     cloud.boundary_tags = particle_tags;
+    // Which particles are interior to the current mesh: the remesher keeps
+    // material that grew (Remeshing/Preserve material).
+    cloud.interior.assign(cloud.size(), 1);
+    for (const auto &cell : tria.active_cell_iterators())
+      for (const unsigned int f : cell->face_indices())
+        if (cell->face(f)->at_boundary())
+          for (const unsigned int v : cell->face(f)->vertex_indices())
+            cloud.interior[cell->face(f)->vertex_index(v)] = 0;
     for (unsigned int v = 0; v < cloud.size(); ++v)
       {
         double *f = cloud.fields_of(v);
@@ -170,6 +178,7 @@ namespace pfem_cut
       }
     ++remeshes;
     particles_inserted += result.report.inserted;
+    particles_inserted_preserving += result.report.inserted_preserving;
     bodies_merged += result.report.bodies_merged;
     particles_removed += result.report.particles_in + result.report.inserted - result.report.particles_out;
     max_remesh_measure_change = std::max(max_remesh_measure_change, std::abs(result.report.relative_change));
@@ -566,6 +575,7 @@ namespace pfem_cut
     if (remesher)
       s << "  \"remeshes\": " << remeshes << ",\n  \"remeshes_undone\": " << remeshes_undone
         << ",\n  \"particles_inserted\": " << particles_inserted
+        << ",\n  \"particles_inserted_preserving_material\": " << particles_inserted_preserving
         << ",\n  \"particles_removed\": " << particles_removed << ",\n  \"bodies_merged\": " << bodies_merged
         << ",\n  \"max_remesh_measure_change\": "
         << max_remesh_measure_change << ",\n  \"bodies\": " << n_bodies << ",\n";

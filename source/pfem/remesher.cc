@@ -79,6 +79,11 @@ namespace pfem_cut
                       "Boundary id of new boundary faces whose vertices share no initial boundary id.");
     prm.declare_entry("Maximum volume loss fraction", "0.01", Patterns::Double(),
                       "The remesh (and the step) fails if the area/volume changes by more than this.");
+    prm.declare_entry("Preserve material", "true", Patterns::Bool(),
+                      "A simplex that fails the alpha test but has a particle that was interior to the "
+                      "previous mesh is material that grew (e.g. the stretched back of the chip), not a gap: "
+                      "it gets a particle at its centroid instead of being removed. false = the plain "
+                      "alpha-shape, which carves such simplices out of the surface (doc/pfem.md).");
     prm.declare_entry("Minimum cells per body", "1", Patterns::Integer(1),
                       "Bodies with fewer cells are dropped (counted as volume loss).");
     prm.leave_subsection();
@@ -107,6 +112,7 @@ namespace pfem_cut
                                                       InsertionRule::centroid;
     free_surface_id        = prm.get_integer("Free surface id");
     max_measure_change     = prm.get_double("Maximum volume loss fraction");
+    preserve_material      = prm.get_bool("Preserve material");
     min_cells_per_body     = prm.get_integer("Minimum cells per body");
     prm.leave_subsection();
     check();
@@ -142,7 +148,9 @@ namespace pfem_cut
     o << (success ? "remesh ok" : "remesh FAILED") << ": particles " << particles_in << " -> " << particles_out
       << " (removed: short edge " << removed_short_edge << ", sliver " << removed_sliver << ", duplicate "
       << removed_duplicate << ", isolated " << removed_isolated << ", coarsening " << removed_coarsening
-      << ", small body " << removed_small_body << "; inserted " << inserted << "), cells " << cells
+      << ", small body " << removed_small_body << "; inserted " << inserted
+      << (inserted_preserving ? " (" + std::to_string(inserted_preserving) + " preserving material)" : std::string())
+      << "), cells " << cells
       << " (alpha removed " << alpha_removed_cells
       << (flipped_sliver ? ", slivers flipped " + std::to_string(flipped_sliver) : std::string()) << "), bodies "
       << bodies << (bodies_merged ? " (" + std::to_string(bodies_merged) + " merged)" : std::string())
@@ -795,7 +803,7 @@ namespace pfem_cut
     std::vector<Cell>                    cells;
     std::vector<std::array<int, dim + 1>> nbr;
     std::vector<double> measure, mean_edge, radius, cell_h, hp, obstacle_distance;
-    std::vector<char>   keep, on_boundary, removed_now;
+    std::vector<char>   keep, on_boundary, removed_now, in_obstacle;
     std::vector<int>    queue;
 
     const double inf = std::numeric_limits<double>::infinity();
@@ -915,6 +923,7 @@ namespace pfem_cut
       // size and seed the flood fill. Only simplices with a vertex within
       // two mean edges of the obstacle are tested (a distance per particle).
       unsigned int obstacle_removed = 0;
+      in_obstacle.assign(nc, 0);
       if (obstacle)
         {
           obstacle_distance.resize(work.size());
@@ -940,7 +949,8 @@ namespace pfem_cut
                   inside = obstacle(0.5 * (work.positions[cells[c][e[0]]] + work.positions[cells[c][e[1]]])) < limit;
               if (inside)
                 {
-                  keep[c] = 0;
+                  keep[c]        = 0;
+                  in_obstacle[c] = 1;
                   queue.push_back(c);
                   ++obstacle_removed;
                 }
@@ -1049,6 +1059,68 @@ namespace pfem_cut
     };
 
     quality_loop();
+
+    // Material that grew (RemeshParameters::preserve_material): a simplex
+    // the α test removes although one of its particles was interior to the
+    // previous mesh is no gap. The Delaunay star of an interior particle is
+    // (for the small motion of one step) the material around it, while a
+    // gap or a concavity is spanned by surface particles only. Such a
+    // simplex grew because the flow stretched it, e.g. on the back of the
+    // chip, where its neighbours are compressed and h_K small; removing it
+    // would carve a pocket into the surface (-1% of the area in one remesh,
+    // measured). It gets a particle at its centroid, with the fields
+    // interpolated there, and the triangulation is made again.
+    // Particles inserted in this remesh count as interior only if they were
+    // put at a centroid by this rule.
+    std::vector<char> was_interior;
+    if (P.preserve_material && input.interior.size() == input.size())
+      {
+        was_interior.assign(input.interior.begin(), input.interior.end());
+        std::vector<double> vals(nf);
+        for (unsigned int pass = 0; pass < 3; ++pass)
+          {
+            std::vector<Point<dim>> new_points;
+            std::vector<double>     new_values;
+            for (unsigned int c = 0; c < cells.size(); ++c)
+              {
+                if (keep[c] || in_obstacle[c] || radius[c] <= P.alpha * cell_h[c])
+                  continue;
+                bool material = false;
+                for (const unsigned int v : cells[c])
+                  material = material || (v < was_interior.size() && was_interior[v]);
+                if (!material)
+                  continue;
+                Point<dim> p;
+                std::fill(vals.begin(), vals.end(), 0.0);
+                for (const unsigned int v : cells[c])
+                  {
+                    p += work.positions[v] / double(dim + 1);
+                    for (unsigned int f = 0; f < nf; ++f)
+                      vals[f] += work.field(v, f) / double(dim + 1);
+                  }
+                new_points.push_back(p);
+                new_values.insert(new_values.end(), vals.begin(), vals.end());
+              }
+            if (new_points.empty())
+              break;
+            const auto         t     = std::chrono::steady_clock::now();
+            const unsigned int first = work.size();
+            for (unsigned int k = 0; k < new_points.size(); ++k)
+              work.add_particle(new_points[k], 0, new_values.data() + std::size_t(k) * nf);
+            alive.resize(work.size(), 1);
+            dt.build(work.positions, alive);
+            for (unsigned int q = first; q < work.size(); ++q)
+              {
+                alive[q] = dt.has(q);
+                rep.removed_duplicate += !alive[q];
+              }
+            was_interior.resize(work.size(), 1);
+            rep.inserted += work.size() - first;
+            rep.inserted_preserving += work.size() - first;
+            rep.seconds_delaunay += seconds_since(t);
+            quality_loop();
+          }
+      }
 
     // Refinement and coarsening by equidistribution of the plastic power
     // (Section 3.2): P_K = ∫_K σ_y ξ̇ dV with the P1 nodal density.
@@ -1236,7 +1308,7 @@ namespace pfem_cut
                 alive[p] = dt.has(p);
                 rep.removed_duplicate += !alive[p];
               }
-            rep.inserted = work.size() - first;
+            rep.inserted += work.size() - first;
             rep.seconds_delaunay += seconds_since(t);
             quality_loop();
           }

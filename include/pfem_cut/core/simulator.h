@@ -116,6 +116,8 @@ namespace pfem_cut
     unsigned int line_search_cuts = 0;
     unsigned int mispredicted_assemblies = 0; ///< NewtonReport::extra_assemblies, summed
     unsigned int particles_inserted = 0, particles_removed = 0;
+    /// Of particles_inserted: put into grown material (Remeshing/Preserve material).
+    unsigned int particles_inserted_preserving = 0;
     unsigned int bodies_merged = 0; ///< RemeshReport::bodies_merged, summed over the run
     double       max_remesh_measure_change = 0;
     double       wall_seconds = 0;

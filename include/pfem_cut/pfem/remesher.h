@@ -59,6 +59,11 @@ namespace pfem_cut
     types::boundary_id free_surface_id = 100;
     /// The remesh fails if |measure_after/measure_before − 1| exceeds this.
     double max_measure_change = 0.01;
+    /// A simplex that fails the α test but has a vertex that was interior to
+    /// the previous mesh (ParticleCloud::interior) is material that grew, not
+    /// a gap between surfaces: it gets a particle at its centroid instead of
+    /// being removed (doc/pfem.md, "Material that grew").
+    bool preserve_material = true;
     /// Bodies (connected components) with fewer cells are dropped (counted
     /// as measure loss): a lone cell would make the stiffness singular.
     unsigned int min_cells_per_body = 1;
@@ -94,7 +99,10 @@ namespace pfem_cut
     unsigned int removed_isolated = 0;    ///< in no simplex after the α-shape
     unsigned int removed_coarsening = 0;  ///< Section 3.2
     unsigned int removed_small_body = 0;  ///< particles of dropped bodies
-    unsigned int inserted = 0;            ///< Section 3.2
+    unsigned int inserted = 0;            ///< Section 3.2, and preserving insertions
+    /// Of `inserted`: particles put into grown material simplices that the
+    /// α test would have removed (RemeshParameters::preserve_material).
+    unsigned int inserted_preserving = 0;
     unsigned int delaunay_cells = 0;      ///< finite simplices of the last Delaunay
     unsigned int alpha_removed_cells = 0; ///< removed by the α-shape (incl. boundary slivers)
     unsigned int obstacle_removed_cells = 0; ///< of those, reaching into the obstacle
