@@ -10,9 +10,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <set>
+#include <sstream>
 
 using namespace pfem_cut;
 
@@ -266,53 +268,86 @@ namespace
   }
 
   // -------------------------------------------------------------- material that grew
-  /// Remeshing/Preserve material. (a) A pocket of grown cells under the
-  /// surface of a block: the particles within 0.27 of (1, 0.78) in a grid of
-  /// [0,2]x[0,1] (spacing 0.1) are gone, the surface row stays. Every
-  /// Delaunay simplex of the pocket has a particle that was interior to the
-  /// block, so it is material: the plain α-shape carves the pocket out of
-  /// the surface (some 10% of the area), the rule fills it with particles
-  /// and keeps the whole block. (b) Two blocks 4h apart with their own
-  /// interior flags: the simplices across the gap have surface particles
-  /// only, so the gap still opens.
+  /// Remeshing/Preserve material. (a) The hard case that motivated it
+  /// (tests/data/chip_back_pocket_2d.csv): the particles and cells of the
+  /// 0.1 mm cut2d on a jittered lattice before the remesh in which the plain
+  /// α-shape carved a pocket of 7 stretched cells into the back of the chip,
+  /// −1.01% of the area, and the run stopped. With the rule the remesh keeps
+  /// the area. (b) Two blocks 4h apart, each with its own previous cells: the
+  /// simplices across the gap lie outside the previous mesh, so the gap still
+  /// opens and nothing is inserted.
   void
   test_preserve_material()
   {
-    const double d = 0.1;
-    auto on_edge = [](double a, double lo, double hi) { return std::abs(a - lo) < 1e-9 || std::abs(a - hi) < 1e-9; };
-    ParticleCloud<2> pocket = grid_cloud<2>(
-      [&](const Point<2> &x) { return on_edge(x[1], 0, 1) || x.distance(Point<2>(1.0, 0.78)) > 0.27; }, {20, 10}, d);
-    pocket.interior.resize(pocket.size());
-    for (unsigned int p = 0; p < pocket.size(); ++p)
-      pocket.interior[p] = !(on_edge(pocket.positions[p][0], 0, 2) || on_edge(pocket.positions[p][1], 0, 1));
+    ParticleCloud<2> chip;
+    double           area = 0;
+    {
+      const std::string path = std::string(PFEM_CUT_SOURCE_DIR) + "/tests/data/chip_back_pocket_2d.csv";
+      std::ifstream     in(path);
+      AssertThrow(in, ExcMessage("cannot read " + path));
+      std::string line;
+      bool        cells = false;
+      while (std::getline(in, line))
+        {
+          if (line.rfind("#", 0) == 0)
+            {
+              const auto k = line.find("Mesh area [m^2]:");
+              if (k != std::string::npos)
+                area = std::stod(line.substr(k + 16));
+              continue;
+            }
+          if (line.empty() || line[0] == 'x' || line[0] == 'v')
+            {
+              cells = cells || (!line.empty() && line[0] == 'v');
+              continue;
+            }
+          std::replace(line.begin(), line.end(), ',', ' ');
+          std::istringstream row(line);
+          if (cells)
+            for (unsigned int v = 0; v < 3; ++v)
+              {
+                unsigned int i;
+                row >> i;
+                chip.previous_cells.push_back(i);
+              }
+          else
+            {
+              double x, y;
+              row >> x >> y;
+              chip.add_particle(Point<2>(x, y), 0);
+            }
+        }
+    }
+    check_equal(chip.size(), 721, "chip pocket: particles read");
+    check_equal(chip.previous_cells.size(), 3 * 1325, "chip pocket: cell indices read");
 
     RemeshParameters plain;
-    plain.preserve_material = false;
-    const auto r0           = Remesher<2>(plain).remesh(pocket, 2.0, 1);
-    std::printf("[pocket, plain alpha-shape] %s\n", r0.report.summary().c_str());
-    check(!r0.report.success && r0.report.relative_change < -0.05,
-          "pocket, plain alpha-shape: carves the surface (relative change < -5%, fails)", r0.report.relative_change,
-          -0.05);
+    plain.preserve_material = RemeshParameters::PreserveMaterial::off;
+    const auto r0           = Remesher<2>(plain).remesh(chip, area, 1);
+    std::printf("[chip pocket, plain alpha-shape] %s\n", r0.report.summary().c_str());
+    check(!r0.report.success && r0.report.relative_change < -0.01,
+          "chip pocket, plain alpha-shape: loses > 1% of the area (fails)", r0.report.relative_change, -0.01);
 
-    const auto r1 = Remesher<2>(RemeshParameters()).remesh(pocket, 2.0, 1);
-    std::printf("[pocket, preserve material] %s\n", r1.report.summary().c_str());
-    check(r1.report.success, "pocket, preserve material: remesh succeeds", r1.report.success, 1);
-    check(std::abs(r1.report.relative_change) < 1e-12, "pocket, preserve material: measure change",
-          std::abs(r1.report.relative_change), 1e-12);
-    check(r1.report.inserted_preserving > 0, "pocket, preserve material: particles inserted",
-          r1.report.inserted_preserving, 1);
-    check_equal(r1.cloud.size(), pocket.size() + r1.report.inserted - r1.report.removed_short_edge -
-                                   r1.report.removed_sliver - r1.report.removed_duplicate,
-                "pocket, preserve material: particles out = in + inserted - quality removals");
-    check_equal(r1.report.removed_isolated, 0, "pocket, preserve material: no particle isolated");
+    const auto r1 = Remesher<2>(RemeshParameters()).remesh(chip, area, 1);
+    std::printf("[chip pocket, preserve material] %s\n", r1.report.summary().c_str());
+    check(r1.report.success, "chip pocket, preserve material: remesh succeeds", r1.report.success, 1);
+    check(std::abs(r1.report.relative_change) < 1e-3, "chip pocket, preserve material: |area change|",
+          std::abs(r1.report.relative_change), 1e-3);
+    check(r1.report.inserted_preserving > 0 && r1.report.inserted_preserving <= 20,
+          "chip pocket, preserve material: particles inserted (1..20)", r1.report.inserted_preserving, 20);
+    check_equal(r1.report.bodies, 1, "chip pocket, preserve material: bodies");
 
-    ParticleCloud<2> blobs = grid_cloud<2>([&](const Point<2> &x) { return !(x[0] > 1 + 1e-9 && x[0] < 1.4 - 1e-9); },
-                                           {24, 10}, d);
-    blobs.interior.resize(blobs.size());
-    for (unsigned int p = 0; p < blobs.size(); ++p)
+    // (b) Two 10x10 blocks of spacing 0.1, [0,1]^2 and [1.4,2.4]x[0,1].
+    ParticleCloud<2> blobs;
+    for (const double shift : {0.0, 1.4})
       {
-        const Point<2> &x = blobs.positions[p];
-        blobs.interior[p] = !(on_edge(x[0], 0, 1) || on_edge(x[0], 1.4, 2.4) || on_edge(x[1], 0, 1));
+        const auto         m     = block<2>({10, 10}, {1.0, 1.0});
+        const unsigned int first = blobs.size();
+        for (const auto &x : m.vertices)
+          blobs.add_particle(Point<2>(x[0] + shift, x[1]), 0);
+        for (const auto &c : m.cells)
+          for (const unsigned int v : c)
+            blobs.previous_cells.push_back(first + v);
       }
     const auto r2 = Remesher<2>(RemeshParameters()).remesh(blobs, 2.0, 2);
     std::printf("[two blobs, preserve material] %s\n", r2.report.summary().c_str());
@@ -320,6 +355,18 @@ namespace
     check_equal(r2.report.inserted_preserving, 0, "two blobs, preserve material: nothing inserted");
     check(std::abs(r2.report.measure_after - 2.0) < 1e-12, "two blobs, preserve material: measure",
           std::abs(r2.report.measure_after - 2.0), 1e-12);
+
+    // The parameter: auto = 2D only; true/false in both dimensions.
+    for (const std::string value : {"auto", "true", "false"})
+      {
+        ParameterHandler prm;
+        RemeshParameters::declare_parameters(prm);
+        prm.parse_input_from_string("subsection Remeshing\n set Preserve material = " + value + "\nend\n");
+        RemeshParameters p;
+        p.parse_parameters(prm);
+        check_equal(p.preserves_material(2), value != "false", "Preserve material = " + value + ": applies in 2D");
+        check_equal(p.preserves_material(3), value == "true", "Preserve material = " + value + ": applies in 3D");
+      }
   }
 
   // -------------------------------------------------------------- quality

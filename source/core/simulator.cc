@@ -132,14 +132,13 @@ namespace pfem_cut
     cloud.resize(tria.n_vertices());
     cloud.positions     = tria.get_vertices();
     cloud.boundary_tags = particle_tags;
-    // Which particles are interior to the current mesh: the remesher keeps
-    // material that grew (Remeshing/Preserve material).
-    cloud.interior.assign(cloud.size(), 1);
+    // The current cells: the remesher keeps material that grew
+    // (Remeshing/Preserve material).
+    cloud.previous_cells.clear();
+    cloud.previous_cells.reserve(tria.n_active_cells() * (dim + 1));
     for (const auto &cell : tria.active_cell_iterators())
-      for (const unsigned int f : cell->face_indices())
-        if (cell->face(f)->at_boundary())
-          for (const unsigned int v : cell->face(f)->vertex_indices())
-            cloud.interior[cell->face(f)->vertex_index(v)] = 0;
+      for (const unsigned int v : cell->vertex_indices())
+        cloud.previous_cells.push_back(cell->vertex_index(v));
     for (unsigned int v = 0; v < cloud.size(); ++v)
       {
         double *f = cloud.fields_of(v);

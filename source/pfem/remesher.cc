@@ -79,11 +79,12 @@ namespace pfem_cut
                       "Boundary id of new boundary faces whose vertices share no initial boundary id.");
     prm.declare_entry("Maximum volume loss fraction", "0.01", Patterns::Double(),
                       "The remesh (and the step) fails if the area/volume changes by more than this.");
-    prm.declare_entry("Preserve material", "true", Patterns::Bool(),
-                      "A simplex that fails the alpha test but has a particle that was interior to the "
-                      "previous mesh is material that grew (e.g. the stretched back of the chip), not a gap: "
-                      "it gets a particle at its centroid instead of being removed. false = the plain "
-                      "alpha-shape, which carves such simplices out of the surface (doc/pfem.md).");
+    prm.declare_entry("Preserve material", "auto", Patterns::Selection("auto|true|false"),
+                      "A simplex that fails the alpha test but whose centroid lies inside the previous "
+                      "mesh is material that grew (e.g. the stretched back of the chip), not a gap: it "
+                      "gets a particle at its centroid instead of being removed. false = the plain "
+                      "alpha-shape, which carves such simplices out of the surface. auto = true in 2D, "
+                      "false in 3D, where it made the cut3d scene fail (doc/pfem.md).");
     prm.declare_entry("Minimum cells per body", "1", Patterns::Integer(1),
                       "Bodies with fewer cells are dropped (counted as volume loss).");
     prm.leave_subsection();
@@ -112,7 +113,12 @@ namespace pfem_cut
                                                       InsertionRule::centroid;
     free_surface_id        = prm.get_integer("Free surface id");
     max_measure_change     = prm.get_double("Maximum volume loss fraction");
-    preserve_material      = prm.get_bool("Preserve material");
+    {
+      const std::string pm = prm.get("Preserve material");
+      preserve_material    = pm == "true"  ? PreserveMaterial::on :
+                             pm == "false" ? PreserveMaterial::off :
+                                             PreserveMaterial::automatic;
+    }
     min_cells_per_body     = prm.get_integer("Minimum cells per body");
     prm.leave_subsection();
     check();
@@ -1061,21 +1067,54 @@ namespace pfem_cut
     quality_loop();
 
     // Material that grew (RemeshParameters::preserve_material): a simplex
-    // the α test removes although one of its particles was interior to the
-    // previous mesh is no gap. The Delaunay star of an interior particle is
-    // (for the small motion of one step) the material around it, while a
-    // gap or a concavity is spanned by surface particles only. Such a
-    // simplex grew because the flow stretched it, e.g. on the back of the
-    // chip, where its neighbours are compressed and h_K small; removing it
-    // would carve a pocket into the surface (-1% of the area in one remesh,
-    // measured). It gets a particle at its centroid, with the fields
-    // interpolated there, and the triangulation is made again.
-    // Particles inserted in this remesh count as interior only if they were
-    // put at a centroid by this rule.
-    std::vector<char> was_interior;
-    if (P.preserve_material && input.interior.size() == input.size())
+    // the α test removes although its centroid lies inside the previous mesh
+    // is material, not a gap. It grew because the flow stretched it, e.g. on
+    // the back of the chip, where its neighbours are compressed and h_K is
+    // small; removing it carved a pocket into the surface (−1.01% of the
+    // area in one remesh, measured, doc/pfem.md). It gets a particle at its
+    // centroid, with the fields interpolated there, and the triangulation is
+    // made again. A weaker test, "one of its particles was interior to the
+    // previous mesh", also caught simplices outside the material next to a
+    // concave surface (the Delaunay star of a particle changes as the mesh
+    // deforms) and filled them: +4 to +9% of the area within a few hundred
+    // steps of cut2d.
+    if (P.preserves_material(dim) && !input.previous_cells.empty())
       {
-        was_interior.assign(input.interior.begin(), input.interior.end());
+        const std::vector<unsigned int> &old_cells = input.previous_cells;
+        AssertThrow(old_cells.size() % (dim + 1) == 0,
+                    ExcMessage("Remesher: previous_cells holds " + std::to_string(old_cells.size()) +
+                               " indices, not a multiple of dim+1"));
+        const unsigned int n_old = old_cells.size() / (dim + 1);
+        // Bounding boxes of the old cells, once (the candidates are few).
+        std::vector<std::array<Point<dim>, 2>> old_box(n_old);
+        for (unsigned int k = 0; k < n_old; ++k)
+          {
+            old_box[k] = {input.positions[old_cells[k * (dim + 1)]], input.positions[old_cells[k * (dim + 1)]]};
+            for (unsigned int v = 1; v <= dim; ++v)
+              for (unsigned int d = 0; d < dim; ++d)
+                {
+                  const double x   = input.positions[old_cells[k * (dim + 1) + v]][d];
+                  old_box[k][0][d] = std::min(old_box[k][0][d], x);
+                  old_box[k][1][d] = std::max(old_box[k][1][d], x);
+                }
+          }
+        auto in_old_mesh = [&](const Point<dim> &p) {
+          Simplex<dim> x;
+          for (unsigned int k = 0; k < n_old; ++k)
+            {
+              bool in_box = true;
+              for (unsigned int d = 0; d < dim && in_box; ++d)
+                in_box = p[d] >= old_box[k][0][d] && p[d] <= old_box[k][1][d];
+              if (!in_box)
+                continue;
+              for (unsigned int v = 0; v <= dim; ++v)
+                x[v] = input.positions[old_cells[k * (dim + 1) + v]];
+              const auto l = barycentric<dim>(x, p);
+              if (*std::min_element(l.begin(), l.end()) >= -1e-12)
+                return true;
+            }
+          return false;
+        };
         std::vector<double> vals(nf);
         for (unsigned int pass = 0; pass < 3; ++pass)
           {
@@ -1083,23 +1122,25 @@ namespace pfem_cut
             std::vector<double>     new_values;
             for (unsigned int c = 0; c < cells.size(); ++c)
               {
-                if (keep[c] || in_obstacle[c] || radius[c] <= P.alpha * cell_h[c])
-                  continue;
-                bool material = false;
-                for (const unsigned int v : cells[c])
-                  material = material || (v < was_interior.size() && was_interior[v]);
-                if (!material)
+                // Slivers carry no volume (e.g. three nearly collinear
+                // particles of a flat surface, whose centroid lies on the
+                // old boundary): they go as before.
+                if (keep[c] || in_obstacle[c] || radius[c] <= P.alpha * cell_h[c] || is_sliver(c))
                   continue;
                 Point<dim> p;
+                for (const unsigned int v : cells[c])
+                  p += work.positions[v] / double(dim + 1);
+                if (!in_old_mesh(p))
+                  continue;
                 std::fill(vals.begin(), vals.end(), 0.0);
                 for (const unsigned int v : cells[c])
-                  {
-                    p += work.positions[v] / double(dim + 1);
-                    for (unsigned int f = 0; f < nf; ++f)
-                      vals[f] += work.field(v, f) / double(dim + 1);
-                  }
+                  for (unsigned int f = 0; f < nf; ++f)
+                    vals[f] += work.field(v, f) / double(dim + 1);
                 new_points.push_back(p);
                 new_values.insert(new_values.end(), vals.begin(), vals.end());
+                if (std::getenv("PFEM_CUT_REMESH_DEBUG"))
+                  std::fprintf(stderr, "  preserve pass %u: cell R=%g h=%g at %g %g\n", pass, radius[c], cell_h[c],
+                               double(p[0]), double(p[1]));
               }
             if (new_points.empty())
               break;
@@ -1114,7 +1155,6 @@ namespace pfem_cut
                 alive[q] = dt.has(q);
                 rep.removed_duplicate += !alive[q];
               }
-            was_interior.resize(work.size(), 1);
             rep.inserted += work.size() - first;
             rep.inserted_preserving += work.size() - first;
             rep.seconds_delaunay += seconds_since(t);

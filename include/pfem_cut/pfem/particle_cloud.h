@@ -70,11 +70,11 @@ namespace pfem_cut
     std::vector<std::uint64_t> boundary_tags;
     /// Flat nodal values, values[p * n_fields() + f].
     std::vector<double> values;
-    /// Optional, one per particle: 1 if the particle was an interior vertex
-    /// of the mesh it comes from (on no boundary face). Lets the remesher
-    /// tell material that grew from a gap (RemeshParameters::preserve_material).
-    /// Empty = unknown.
-    std::vector<char> interior;
+    /// Optional: the cells of the mesh the particles come from, dim+1
+    /// particle indices each, flattened. Lets the remesher tell material
+    /// that grew from a gap (RemeshParameters::preserve_material). Empty =
+    /// unknown.
+    std::vector<unsigned int> previous_cells;
 
   private:
     std::vector<std::string> names;

@@ -59,11 +59,25 @@ namespace pfem_cut
     types::boundary_id free_surface_id = 100;
     /// The remesh fails if |measure_after/measure_before − 1| exceeds this.
     double max_measure_change = 0.01;
-    /// A simplex that fails the α test but has a vertex that was interior to
-    /// the previous mesh (ParticleCloud::interior) is material that grew, not
-    /// a gap between surfaces: it gets a particle at its centroid instead of
-    /// being removed (doc/pfem.md, "Material that grew").
-    bool preserve_material = true;
+    /// A simplex that fails the α test but whose centroid lies inside the
+    /// previous mesh (ParticleCloud::previous_cells) is material that grew,
+    /// not a gap between surfaces: it gets a particle at its centroid instead
+    /// of being removed (doc/pfem.md, "Material that grew").
+    /// `automatic` = on in 2D, off in 3D: in 3D the rule inserted 351
+    /// particles into the cut3d scene and made it fail at 96% of the travel
+    /// (47 Δt cut-backs, against 0 without it; doc/pfem.md).
+    enum class PreserveMaterial
+    {
+      automatic,
+      on,
+      off
+    } preserve_material = PreserveMaterial::automatic;
+    /// Whether the rule applies in dimension `dim`.
+    bool preserves_material(unsigned int dim) const
+    {
+      return preserve_material == PreserveMaterial::on ||
+             (preserve_material == PreserveMaterial::automatic && dim == 2);
+    }
     /// Bodies (connected components) with fewer cells are dropped (counted
     /// as measure loss): a lone cell would make the stiffness singular.
     unsigned int min_cells_per_body = 1;
