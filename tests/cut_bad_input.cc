@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -117,6 +118,11 @@ main(int argc, char **argv)
   {
     const std::string out = "cut_bad_output_control";
     std::filesystem::remove_all(out);
+    // Snapshots of an earlier, longer run in the same folder must go; other
+    // files stay.
+    std::filesystem::create_directories(out);
+    for (const std::string f : {"cells-09999.csv", "fields-09999.vtu", "tool-09999.csv", "notes.txt"})
+      std::ofstream(out + "/" + f) << "stale\n";
     std::string msg;
     const int   rc = run({"Time/Number of steps=1", "Geometry/Subdivisions=37, 18", "Output/Output interval=0",
                           "Output/Write CSV snapshots=false"},
@@ -124,6 +130,12 @@ main(int argc, char **argv)
     const bool ok = rc == 0 && std::filesystem::exists(out + "/forces.csv");
     std::cout << (ok ? "PASS " : "FAIL ") << "control: cut2d.prm, 1 step, runs: exit " << rc << " " << msg << "\n";
     failures += !ok;
+    const bool cleaned = !std::filesystem::exists(out + "/cells-09999.csv") &&
+                         !std::filesystem::exists(out + "/fields-09999.vtu") &&
+                         !std::filesystem::exists(out + "/tool-09999.csv") && std::filesystem::exists(out + "/notes.txt");
+    std::cout << (cleaned ? "PASS " : "FAIL ")
+              << "control: the snapshots of an earlier run are removed, notes.txt is kept\n";
+    failures += !cleaned;
   }
 
   std::cout << (failures ? "FAILED" : "all passed") << std::endl;

@@ -10,6 +10,7 @@
 #include <deal.II/numerics/data_out.h>
 
 #include <filesystem>
+#include <regex>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -300,11 +301,28 @@ namespace pfem_cut
     namespace fs = std::filesystem;
     const fs::path out = run_parameters.output_directory;
     fs::create_directories(out);
+    // Snapshots of an earlier run into the same folder would mix with this
+    // run's (a longer earlier run leaves its last steps behind, and a script
+    // that globs cells-*.csv reads them): remove the files this program
+    // writes per step, and its collections, before writing anything.
+    // Nothing else in the folder is touched.
+    unsigned int stale = 0;
+    {
+      static const std::regex own(R"((fields|cells|nodes|tool)-[0-9]{5}\.(vtu|csv|h5)|fields\.(pvd|xdmf)|tool\.pvd|forces\.h5)");
+      std::vector<fs::path> remove;
+      for (const auto &entry : fs::directory_iterator(out))
+        if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), own))
+          remove.push_back(entry.path());
+      for (const auto &path : remove)
+        stale += fs::remove(path);
+    }
     {
       std::ofstream p(out / "parameters.prm");
       prm.print_parameters(p, ParameterHandler::PRM);
     }
     log_file.open(out / "log.txt");
+    if (stale > 0)
+      log("removed " + std::to_string(stale) + " snapshot files of an earlier run from " + out.string());
     statistics_file.open(out / "statistics.csv");
     statistics_file << "step,time,newton_iterations,n_nodes,n_cells";
     for (const unsigned int id : bc.reaction_ids)
