@@ -944,6 +944,13 @@ def solver_section(runs, args):
         dofs = sorted({r["summary"].get("n_dofs") for r in rs if r["summary"].get("n_dofs")})
         las = [x for r in rs for x in (r["load_before"][0], r["load_after"][0]) if math.isfinite(x)]
         prm_path = rs[0]["cmd"][1] if len(rs[0].get("cmd", [])) > 1 else prm_name
+        # The parameters the run itself used (its parameters.prm), not the
+        # scene file as it is now: a reused run may predate an edit of it.
+        for a in rs[0].get("cmd", []):
+            if a.startswith("Output/Output directory="):
+                used = os.path.join(a.split("=", 1)[1], "parameters.prm")
+                if os.path.exists(used):
+                    prm_path = used
         if "Geometry/Subdivisions" not in rs[0]["sets"]:
             try:
                 with open(prm_path) as f:
@@ -1761,18 +1768,36 @@ def write_outputs(results, args, steps, started, finished):
               "%d steps (%.3f s per step)." % (r["h"], r["wall"], r["cpu"], r["steps_done"], r["time_per_step"]))
         else:
             w("   The resolution of the current `prm/cut2d.prm` was not run in this variant.")
+    # Items 2 and 3 at the default resolution of item 1 (the run the issue's
+    # targets are about), and over the whole grid.
+    at_default = default if default is not None and math.isfinite(default.get("non_solve_ratio", float("nan"))) \
+        else None
+
+    def verdict(x, limit):
+        return "met" if x <= limit else "not met"
     ratios = [r["non_solve_ratio"] for r in gok if math.isfinite(r.get("non_solve_ratio", float("nan")))]
     if ratios:
         w("2. **Non-solve ≤ 50%% of the linear-solve time — %s.** (wall − linear solve) / linear solve "
-          "is %.2f–%.2f over the runs (median %.2f)." % (
-              "met" if max(ratios) <= 0.5 else ("met in some runs only" if min(ratios) <= 0.5 else "not met"),
-              min(ratios), max(ratios), sorted(ratios)[len(ratios) // 2]))
+          "is %s; over the grid runs it is %.2f–%.2f (median %.2f; %s)." % (
+              ("%s at the default resolution" % verdict(at_default["non_solve_ratio"], 0.5)) if at_default else
+              "no default resolution",
+              ("%.2f at the default resolution (`%s`)" % (at_default["non_solve_ratio"], at_default["name"]))
+              if at_default else "–",
+              min(ratios), max(ratios), sorted(ratios)[len(ratios) // 2],
+              "≤ 0.5 in all" if max(ratios) <= 0.5 else "above 0.5 in %s" % ", ".join(
+                  "`%s` (%.2f)" % (r["name"], r["non_solve_ratio"]) for r in gok
+                  if r.get("non_solve_ratio", 0) > 0.5)))
     fr = [r["remesh_frac"] for r in gok if math.isfinite(r.get("remesh_frac", float("nan")))]
     if fr:
-        w("3. **Remeshing ≤ 10%% of the step time — %s.** Remeshing is %.1f–%.1f%% of the wall time "
-          "(median %.1f%%)." % ("met" if max(fr) <= 0.10 else ("met in some runs only" if min(fr) <= 0.10
-                                                                 else "not met"),
-                                100 * min(fr), 100 * max(fr), 100 * sorted(fr)[len(fr) // 2]))
+        w("3. **Remeshing ≤ 10%% of the step time — %s.** Remeshing is %s of the wall time; over the grid "
+          "runs %.1f–%.1f%% (median %.1f%%; %s)." % (
+              ("%s at the default resolution" % verdict(at_default["remesh_frac"], 0.10)) if at_default else
+              "no default resolution",
+              ("%.1f%% at the default resolution" % (100 * at_default["remesh_frac"])) if at_default else "–",
+              100 * min(fr), 100 * max(fr), 100 * sorted(fr)[len(fr) // 2],
+              "≤ 10% in all" if max(fr) <= 0.10 else "above 10% in %s" % ", ".join(
+                  "`%s` (%.1f%%)" % (r["name"], 100 * r["remesh_frac"]) for r in gok
+                  if r.get("remesh_frac", 0) > 0.10)))
     cw = [r["cpu"] / r["wall"] for r in gok if r["wall"] > 0]
     if cw:
         one = all(r.get("threads") == 1 for r in gok)
