@@ -1714,8 +1714,7 @@ def write_outputs(results, args, steps, started, finished):
     if solver_res:
         L.extend(solver_section(solver_res, args))
     w("## Targets of issue 6 (from the %s grid above)\n" % variant)
-    w("Items 2–5 are over the grid runs (not the few-step N-scaling runs, whose values are in their own "
-      "rows of the phase table).\n")
+    w("Items 2 and 3 give the value at the default resolution of item 1 and the range over the grid runs, items 4 and 5 the range over the grid runs (not the few-step N-scaling runs, whose values are in their own rows of the phase table).\n")
     # default resolution (the issue's rule): the coarsest completed uniform run
     # whose cutting-force error is ≤ 2 %; its feed-force error is reported.
     cand = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
@@ -1789,13 +1788,14 @@ def write_outputs(results, args, steps, started, finished):
                   if r.get("non_solve_ratio", 0) > 0.5)))
     fr = [r["remesh_frac"] for r in gok if math.isfinite(r.get("remesh_frac", float("nan")))]
     if fr:
-        w("3. **Remeshing ≤ 10%% of the step time — %s.** Remeshing is %s of the wall time; over the grid "
+        w("3. **Remeshing ≤ 10%% of the step time — %s.** Remeshing takes %s; over the grid "
           "runs %.1f–%.1f%% (median %.1f%%; %s)." % (
               ("%s at the default resolution" % verdict(at_default["remesh_frac"], 0.10)) if at_default else
               "no default resolution",
-              ("%.1f%% at the default resolution" % (100 * at_default["remesh_frac"])) if at_default else "–",
+              ("%.1f%% of the wall time at the default resolution" % (100 * at_default["remesh_frac"]))
+              if at_default else "–",
               100 * min(fr), 100 * max(fr), 100 * sorted(fr)[len(fr) // 2],
-              "≤ 10% in all" if max(fr) <= 0.10 else "above 10% in %s" % ", ".join(
+              "≤ 10% in all" if max(fr) <= 0.10 else "above 10%% in %s" % ", ".join(
                   "`%s` (%.1f%%)" % (r["name"], 100 * r["remesh_frac"]) for r in gok
                   if r.get("remesh_frac", 0) > 0.10)))
     cw = [r["cpu"] / r["wall"] for r in gok if r["wall"] > 0]
