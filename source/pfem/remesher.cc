@@ -1066,6 +1066,27 @@ namespace pfem_cut
 
     quality_loop();
 
+    // Appends particles (tags: nullptr = untagged; nf values each),
+    // triangulates again (a particle on top of another one is dropped as a
+    // duplicate) and returns how many were added.
+    auto insert_particles = [&](const std::vector<Point<dim>> &points, const std::vector<std::uint64_t> *tags,
+                                const std::vector<double> &values) {
+      const auto         t     = std::chrono::steady_clock::now();
+      const unsigned int first = work.size();
+      for (unsigned int k = 0; k < points.size(); ++k)
+        work.add_particle(points[k], tags ? (*tags)[k] : 0, values.data() + std::size_t(k) * nf);
+      alive.resize(work.size(), 1);
+      dt.build(work.positions, alive);
+      for (unsigned int q = first; q < work.size(); ++q)
+        {
+          alive[q] = dt.has(q);
+          rep.removed_duplicate += !alive[q];
+        }
+      rep.inserted += work.size() - first;
+      rep.seconds_delaunay += seconds_since(t);
+      return work.size() - first;
+    };
+
     // Material that grew (RemeshParameters::preserve_material): a simplex
     // the α test removes although its centroid lies inside the previous mesh
     // is material, not a gap. It grew because the flow stretched it, e.g. on
@@ -1085,20 +1106,25 @@ namespace pfem_cut
                     ExcMessage("Remesher: previous_cells holds " + std::to_string(old_cells.size()) +
                                " indices, not a multiple of dim+1"));
         const unsigned int n_old = old_cells.size() / (dim + 1);
-        // Bounding boxes of the old cells, once (the candidates are few).
-        std::vector<std::array<Point<dim>, 2>> old_box(n_old);
-        for (unsigned int k = 0; k < n_old; ++k)
-          {
-            old_box[k] = {input.positions[old_cells[k * (dim + 1)]], input.positions[old_cells[k * (dim + 1)]]};
-            for (unsigned int v = 1; v <= dim; ++v)
-              for (unsigned int d = 0; d < dim; ++d)
-                {
-                  const double x   = input.positions[old_cells[k * (dim + 1) + v]][d];
-                  old_box[k][0][d] = std::min(old_box[k][0][d], x);
-                  old_box[k][1][d] = std::max(old_box[k][1][d], x);
-                }
-          }
+        // Bounding boxes of the old cells, made at the first candidate (most
+        // remeshes have none; the candidates are few).
+        std::vector<std::array<Point<dim>, 2>> old_box;
         auto in_old_mesh = [&](const Point<dim> &p) {
+          if (old_box.empty())
+            {
+              old_box.resize(n_old);
+              for (unsigned int k = 0; k < n_old; ++k)
+                {
+                  old_box[k] = {input.positions[old_cells[k * (dim + 1)]], input.positions[old_cells[k * (dim + 1)]]};
+                  for (unsigned int v = 1; v <= dim; ++v)
+                    for (unsigned int d = 0; d < dim; ++d)
+                      {
+                        const double x   = input.positions[old_cells[k * (dim + 1) + v]][d];
+                        old_box[k][0][d] = std::min(old_box[k][0][d], x);
+                        old_box[k][1][d] = std::max(old_box[k][1][d], x);
+                      }
+                }
+            }
           Simplex<dim> x;
           for (unsigned int k = 0; k < n_old; ++k)
             {
@@ -1144,20 +1170,7 @@ namespace pfem_cut
               }
             if (new_points.empty())
               break;
-            const auto         t     = std::chrono::steady_clock::now();
-            const unsigned int first = work.size();
-            for (unsigned int k = 0; k < new_points.size(); ++k)
-              work.add_particle(new_points[k], 0, new_values.data() + std::size_t(k) * nf);
-            alive.resize(work.size(), 1);
-            dt.build(work.positions, alive);
-            for (unsigned int q = first; q < work.size(); ++q)
-              {
-                alive[q] = dt.has(q);
-                rep.removed_duplicate += !alive[q];
-              }
-            rep.inserted += work.size() - first;
-            rep.inserted_preserving += work.size() - first;
-            rep.seconds_delaunay += seconds_since(t);
+            rep.inserted_preserving += insert_particles(new_points, nullptr, new_values);
             quality_loop();
           }
       }
@@ -1334,22 +1347,10 @@ namespace pfem_cut
 
         if (!new_points.empty() || !coarsen.empty())
           {
-            const auto t = std::chrono::steady_clock::now();
             for (const unsigned int v : coarsen)
               alive[v] = 0;
             rep.removed_coarsening = coarsen.size();
-            const unsigned int first = work.size();
-            for (unsigned int k = 0; k < new_points.size(); ++k)
-              work.add_particle(new_points[k], new_tags[k], new_values.data() + std::size_t(k) * nf);
-            alive.resize(work.size(), 1);
-            dt.build(work.positions, alive);
-            for (unsigned int p = first; p < work.size(); ++p)
-              {
-                alive[p] = dt.has(p);
-                rep.removed_duplicate += !alive[p];
-              }
-            rep.inserted += work.size() - first;
-            rep.seconds_delaunay += seconds_since(t);
+            insert_particles(new_points, &new_tags, new_values);
             quality_loop();
           }
       }
