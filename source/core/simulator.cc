@@ -133,13 +133,15 @@ namespace pfem_cut
     cloud.resize(tria.n_vertices());
     cloud.positions     = tria.get_vertices();
     cloud.boundary_tags = particle_tags;
-    // The current cells: the remesher keeps material that grew
-    // (Remeshing/Preserve material).
-    cloud.previous_cells.clear();
-    cloud.previous_cells.reserve(tria.n_active_cells() * (dim + 1));
-    for (const auto &cell : tria.active_cell_iterators())
-      for (const unsigned int v : cell->vertex_indices())
-        cloud.previous_cells.push_back(cell->vertex_index(v));
+    // The current cells, if the remesher keeps material that grew
+    // (Remeshing/Preserve material; off in 3D by default).
+    if (remesher->uses_previous_cells())
+      {
+        cloud.previous_cells.reserve(tria.n_active_cells() * (dim + 1));
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const unsigned int v : cell->vertex_indices())
+            cloud.previous_cells.push_back(cell->vertex_index(v));
+      }
     for (unsigned int v = 0; v < cloud.size(); ++v)
       {
         double *f = cloud.fields_of(v);

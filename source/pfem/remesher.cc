@@ -1164,9 +1164,6 @@ namespace pfem_cut
                     vals[f] += work.field(v, f) / double(dim + 1);
                 new_points.push_back(p);
                 new_values.insert(new_values.end(), vals.begin(), vals.end());
-                if (std::getenv("PFEM_CUT_REMESH_DEBUG"))
-                  std::fprintf(stderr, "  preserve pass %u: cell R=%g h=%g at %g %g\n", pass, radius[c], cell_h[c],
-                               double(p[0]), double(p[1]));
               }
             if (new_points.empty())
               break;

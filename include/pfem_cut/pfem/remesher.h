@@ -194,6 +194,11 @@ namespace pfem_cut
       obstacle = std::move(signed_distance);
     }
 
+    /// Whether remesh() uses ParticleCloud::previous_cells (the material-
+    /// preserving rule applies in this dimension): the caller need not
+    /// collect them otherwise.
+    bool uses_previous_cells() const { return parameters.preserves_material(dim); }
+
   private:
     RemeshParameters                           parameters;
     std::function<double(const Point<dim> &)> obstacle;
