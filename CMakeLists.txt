@@ -22,12 +22,6 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 file(GLOB_RECURSE PFEM_CUT_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/source/*.cc)
 list(REMOVE_ITEM PFEM_CUT_SOURCES ${CMAKE_SOURCE_DIR}/source/main.cc)
-# Developer option: leave modules under development out of a local build,
-# e.g. -DPFEM_CUT_SKIP_MODULES="pfem;thermal". Empty for every real build.
-set(PFEM_CUT_SKIP_MODULES "" CACHE STRING "source/ subfolders to leave out (development only)")
-foreach(_module ${PFEM_CUT_SKIP_MODULES})
-  list(FILTER PFEM_CUT_SOURCES EXCLUDE REGEX "/source/${_module}/")
-endforeach()
 
 # Shared, so that the static registration of constitutive models is never
 # dropped by the linker.

@@ -8,9 +8,6 @@
 find_program(NUMDIFF_EXECUTABLE numdiff REQUIRED)
 
 file(GLOB _cc_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-foreach(_module ${PFEM_CUT_SKIP_MODULES})
-  list(FILTER _cc_tests EXCLUDE REGEX "/tests/${_module}_[^/]*$")
-endforeach()
 foreach(_src ${_cc_tests})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(test_${_name} ${_src})

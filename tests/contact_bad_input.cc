@@ -6,7 +6,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <pfem_cut/contact/penalty_contact.h>
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/geometry/initial_geometry.h>
 
 #include <cmath>

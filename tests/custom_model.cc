@@ -7,7 +7,7 @@
 // The worked example of doc/adding_a_constitutive_model.md.
 #include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/constitutive/j2_plasticity.h>
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 
 #include <deal.II/base/mpi.h>
 

@@ -1,7 +1,7 @@
 // PFEM remesher (Section 3.1, 3.2): conservation on undeformed and strongly
 // deformed blocks (2D, 3D), exact α-shape boundaries of non-convex clouds,
 // node removal, refinement exactly where P_K > TOL, determinism, bad input.
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/pfem/remesher.h>
 
 #include "pfem_test_utils.h"

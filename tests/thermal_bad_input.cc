@@ -7,7 +7,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <pfem_cut/constitutive/constitutive_model.h>
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/thermal/thermal_parameters.h>
 
 #include <cstdio>

@@ -1,5 +1,5 @@
 #include <pfem_cut/constitutive/hardening_law.h>
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 #include <pfem_cut/constitutive/j2_plasticity.h>
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 
 #include <algorithm>
 #include <cmath>

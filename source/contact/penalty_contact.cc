@@ -1,5 +1,5 @@
 #include <pfem_cut/contact/penalty_contact.h>
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 
 #include <deal.II/base/symmetric_tensor.h>
 

@@ -1,5 +1,5 @@
 #include <pfem_cut/contact/rigid_tool.h>
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 
 #include <deal.II/base/data_out_base.h>
 

@@ -1,5 +1,5 @@
 #include <pfem_cut/core/command_line.h>
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/core/simulator.h>
 
 #include <deal.II/base/parameter_handler.h>

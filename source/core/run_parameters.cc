@@ -1,6 +1,6 @@
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/core/run_parameters.h>
-#include <pfem_cut/core/string_lists.h>
+#include <pfem_cut/base/string_lists.h>
 
 namespace pfem_cut
 {

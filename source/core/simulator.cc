@@ -1,4 +1,4 @@
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/contact/chip_thickness.h>
 #include <pfem_cut/core/simulator.h>
 

@@ -1,5 +1,5 @@
-#include <pfem_cut/core/input_error.h>
-#include <pfem_cut/core/string_lists.h>
+#include <pfem_cut/base/input_error.h>
+#include <pfem_cut/base/string_lists.h>
 #include <pfem_cut/geometry/initial_geometry.h>
 
 #include <deal.II/base/function_parser.h>

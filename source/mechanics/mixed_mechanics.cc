@@ -1,4 +1,4 @@
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/geometry/simplex_quadrature.h>
 #include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/linear_algebra/umfpack_csr.h>

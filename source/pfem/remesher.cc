@@ -1,6 +1,6 @@
 // PFEM mesh regeneration (Section 3, points 3–4; Sections 3.1, 3.2).
 // CGAL is used only in this translation unit (compile time).
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/pfem/remesher.h>
 
 #include <deal.II/base/exceptions.h>

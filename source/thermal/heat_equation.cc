@@ -1,4 +1,4 @@
-#include <pfem_cut/core/input_error.h>
+#include <pfem_cut/base/input_error.h>
 #include <pfem_cut/geometry/simplex_quadrature.h>
 #include <pfem_cut/thermal/heat_equation.h>
 

@@ -10,6 +10,7 @@
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/vector.h>
 
+#include <pfem_cut/base/newton_report.h>
 #include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/linear_algebra/umfpack_csr.h>
@@ -71,23 +72,6 @@ namespace pfem_cut
                           NodalSystem<dim>                  &system) const = 0;
   };
 
-  /// Outcome of one Newton solve.
-  struct NewtonReport
-  {
-    bool                converged = false;
-    unsigned int        iterations = 0;
-    unsigned int        line_search_cuts = 0; ///< halvings of Newton steps
-    /// Residual-only assemblies at an iterate predicted converged that was
-    /// not (that iterate was then assembled again with the tangent).
-    unsigned int        extra_assemblies = 0;
-    std::vector<double> residuals; ///< relative residual per iteration
-    std::string         failure;   ///< why it failed, with where
-    /// On failure: the vertex with the largest displacement residual, its
-    /// trial position x_n + Δu, and whether it lies on the boundary.
-    int                 worst_vertex = -1;
-    std::array<double, 3> worst_position{};
-    bool                worst_on_boundary = false;
-  };
 
   /**
    * The mixed displacement–pressure problem of Eqs. 3–4 on a simplex mesh,

@@ -12,7 +12,7 @@
 #include <pfem_cut/constitutive/material_state.h>
 #include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/linear_algebra/umfpack_csr.h>
-#include <pfem_cut/mechanics/mixed_mechanics.h>
+#include <pfem_cut/base/newton_report.h>
 #include <pfem_cut/thermal/thermal_parameters.h>
 
 #include <memory>
