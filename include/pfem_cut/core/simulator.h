@@ -1,26 +1,31 @@
 #pragma once
 
 #include <deal.II/base/parameter_handler.h>
-#include <deal.II/base/data_out_base.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/grid/tria.h>
 
+#include <pfem_cut/base/newton_report.h>
 #include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/contact/penalty_contact.h>
 #include <pfem_cut/contact/rigid_tool.h>
 #include <pfem_cut/core/run_parameters.h>
+#include <pfem_cut/core/time_step_control.h>
 #include <pfem_cut/geometry/initial_geometry.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
-#include <pfem_cut/pfem/particle_cloud.h>
+#include <pfem_cut/output/field_writer.h>
+#include <pfem_cut/output/force_history.h>
+#include <pfem_cut/output/run_log.h>
+#include <pfem_cut/output/statistics_writer.h>
+#include <pfem_cut/output/summary_writer.h>
+#include <pfem_cut/pfem/particle_fields.h>
+#include <pfem_cut/pfem/pfem_step.h>
 #include <pfem_cut/pfem/remesher.h>
 #include <pfem_cut/thermal/staggered_thermal.h>
 #include <pfem_cut/thermal/thermal_parameters.h>
 
-#include <fstream>
-#include <sstream>
-#include <array>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -38,7 +43,7 @@ namespace pfem_cut
    *   mechanical Newton step at frozen temperature, with tool contact
    *   commit (mesh → x_{n+1}),  thermal step (Eq. 5 heat),  output.
    *
-   * Only what the scene switches on exists: no remesher with Interval = 0,
+   * Only what the scene switches on exists: no PFEM step with Interval = 0,
    * no tool or contact without `Physics/Rigid tool`, no temperature DoFs
    * without `Thermal/Enabled`.
    *
@@ -55,20 +60,37 @@ namespace pfem_cut
     int run();
 
   private:
-    /// PFEM points 1–7 (Section 3); returns false with `message` on failure.
-    /// Keeps the state before it in `before_remesh`.
-    bool remesh(std::string &message);
-    /// Puts back the mesh and every field as they were before the last
-    /// remesh (the converged state of the previous step).
-    void undo_remesh();
+    /// The rigid tool and its contact, and the workpiece surface it cuts.
+    void set_up_tool(const SimplexMesh<dim> &mesh);
+    /// The PFEM step with the fields the particles carry.
+    void set_up_pfem(std::vector<std::uint64_t> boundary_tags);
     /// Contact/Interior particles: the contact measure of interior vertices.
     void set_interior_contact();
-    void write_fields(unsigned int step) const;
-    void write_summary(const std::string &status) const;
-    void write_force_row(unsigned int step, unsigned int iterations);
-    double validation_value() const;
-    double pressure_roughness() const;
-    void   log(const std::string &line) const;
+
+    /// The output folder, its files' headers and the log.
+    void open_output();
+    void log_scene() const;
+    /// PFEM points 1–7 before this step; false with `failure` set.
+    bool remesh(std::string &failure);
+    NewtonReport solve_mechanics(double dt);
+    /// The start of the step's log line: time, Δt, Newton residuals.
+    std::string step_line(double dt, const NewtonReport &report) const;
+    /// Sets up the retry of a failed attempt; false (with `failure` set) if
+    /// the step failed at the minimum Δt.
+    bool retry_failed_step(double dt, NewtonReport &report, const std::string &line, std::string &failure);
+    /// Commits the converged step and runs the thermal step; false with
+    /// `failure` set if the heat equation fails.
+    bool advance_time(double dt, const NewtonReport &report, std::string &failure);
+    /// The step's log line, statistics, forces and snapshots.
+    void postprocess(const NewtonReport &report, const std::string &line);
+    /// Final files and log lines; returns the exit code.
+    int finish();
+    /// Logs the error, writes the summary; returns the exit code.
+    int fail(const std::string &why);
+
+    void      write_fields(unsigned int snapshot_step);
+    RunTotals run_totals() const;
+    double    force_scale() const { return dim == 2 ? run_parameters.thickness : 1.0; }
 
     ParameterHandler                     &prm;
     RunParameters                         run_parameters;
@@ -84,57 +106,30 @@ namespace pfem_cut
     Triangulation<dim>                    tria;
     std::unique_ptr<MixedMechanics<dim>>  mechanics;
     std::unique_ptr<StaggeredThermal<dim>> thermal;
-    std::unique_ptr<Remesher<dim>>        remesher;
     std::unique_ptr<RigidTool<dim>>       tool;
     std::unique_ptr<PenaltyContact<dim>>  contact;
-    std::unique_ptr<ToolOutput<dim>>      tool_output;
 
-    /// Boundary-tag masks of the particles (the initial geometry's ids).
-    std::vector<std::uint64_t> particle_tags;
     /// Per-vertex total displacement (the particles' displacement field).
-    std::vector<Tensor<1, dim>> displacement;
-    double                      initial_measure = 0;
-    unsigned int                n_bodies = 1;
-
-    /// The converged state of the previous step on its own mesh, kept by
-    /// remesh(): a step that fails on the new mesh is retried on this one
-    /// (Time/Retry without remesh).
-    struct Checkpoint
-    {
-      SimplexMesh<dim>            mesh;
-      std::vector<MaterialState>  states;
-      std::vector<Tensor<1, dim>> increment, displacement;
-      std::vector<double>         pressure, temperature;
-      std::vector<std::uint64_t>  tags;
-      unsigned int                bodies = 1;
-    } before_remesh;
-    unsigned int remeshes_undone = 0;
-
-    double       time = 0;
-    unsigned int steps_done = 0, newton_total = 0, cut_backs = 0, remeshes = 0;
-    /// Line-search halvings of the accepted steps' Newton iterations.
-    unsigned int line_search_cuts = 0;
-    unsigned int mispredicted_assemblies = 0; ///< NewtonReport::extra_assemblies, summed
-    unsigned int particles_inserted = 0, particles_removed = 0;
-    /// Of particles_inserted: put into grown material (Remeshing/Preserve material).
-    unsigned int particles_inserted_preserving = 0;
-    unsigned int bodies_merged = 0; ///< RemeshReport::bodies_merged, summed over the run
-    double       max_remesh_measure_change = 0;
-    double       wall_seconds = 0;
-    double       last_dt = 0;
-    /// (tool displacement, cutting force, feed force) per step [m, N, N].
-    std::vector<std::array<double, 3>> force_history;
-    double       max_penetration = 0;
-    mutable std::ostringstream timer_text;
-    mutable TimerOutput timer;
-    /// Remesher's own sub-phases, summed over the run [s]: Delaunay,
-    /// α-shape + quality control, the rest (refinement, bodies, output mesh).
-    std::array<double, 3> remesh_seconds{};
+    std::vector<Tensor<1, dim>>                   displacement;
+    std::unique_ptr<MechanicsParticleFields<dim>> mechanics_fields;
+    std::unique_ptr<ThermalParticleFields<dim>>   thermal_fields;
+    std::unique_ptr<PfemStep<dim>>                pfem;
     /// Top of the initial workpiece (the free surface the tool cuts) [m].
     double surface_y = 0;
-    mutable std::ofstream log_file, statistics_file, forces_file;
-    mutable std::vector<std::pair<double, std::string>> pvd_records;
-    mutable std::vector<XDMFEntry>                      xdmf_entries;
+
+    TimeStepControl time_step{RunParameters()};
+    double          time = 0, last_dt = 0;
+    unsigned int    step = 0; ///< accepted steps
+    RunTotals       totals;
+
+    mutable std::ostringstream timer_text;
+    mutable TimerOutput        timer;
+    Timer                      wall;
+    RunLog                     log{false};
+    std::unique_ptr<StatisticsWriter<dim>> statistics;
+    std::unique_ptr<ForceHistory<dim>>     forces;
+    std::unique_ptr<FieldWriter<dim>>      fields;
+    std::unique_ptr<SummaryWriter<dim>>    summary;
   };
 
   /// Creates and runs the scene in `prm` with the Dimension it names.

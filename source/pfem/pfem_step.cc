@@ -1,0 +1,260 @@
+#include <pfem_cut/pfem/pfem_step.h>
+#include <pfem_cut/pfem/transfer.h>
+
+#include <deal.II/base/thread_management.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pfem_cut
+{
+  template <int dim>
+  SimplexMesh<dim>
+  simplex_mesh_of(const Triangulation<dim> &tria)
+  {
+    SimplexMesh<dim> mesh;
+    mesh.vertices = tria.get_vertices();
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        std::array<unsigned int, dim + 1> v;
+        for (unsigned int k = 0; k <= dim; ++k)
+          v[k] = cell->vertex_index(k);
+        mesh.cells.push_back(v);
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary())
+            {
+              typename SimplexMesh<dim>::BoundaryFace face;
+              for (unsigned int k = 0; k < dim; ++k)
+                face.vertices[k] = cell->face(f)->vertex_index(k);
+              face.id = cell->face(f)->boundary_id();
+              mesh.boundary_faces.push_back(face);
+            }
+      }
+    return mesh;
+  }
+
+  template <int dim>
+  PfemStep<dim>::PfemStep(const RemeshParameters    &parameters,
+                          Triangulation<dim>         &tria,
+                          MixedMechanics<dim>        &mechanics,
+                          std::vector<std::uint64_t> initial_boundary_tags,
+                          bool                        keep_state_before_remesh,
+                          TimerOutput                &timer)
+    : interval(parameters.interval)
+    , tria(tria)
+    , mechanics(mechanics)
+    , remesher(parameters)
+    , timer(timer)
+    , boundary_tags(std::move(initial_boundary_tags))
+  {
+    if (keep_state_before_remesh)
+      before_remesh = std::make_unique<StateBeforeRemesh>();
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::add_fields(ParticleFieldCarrier<dim> &carrier)
+  {
+    carriers.push_back(&carrier);
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::set_obstacle(std::function<double(const Point<dim> &)> signed_distance)
+  {
+    remesher.set_obstacle(std::move(signed_distance));
+  }
+
+  template <int dim>
+  ParticleCloud<dim>
+  PfemStep<dim>::particles_of_current_mesh() const
+  {
+    ParticleCloud<dim> cloud(carried_field_names(carriers));
+    cloud.resize(tria.n_vertices());
+    cloud.positions     = tria.get_vertices();
+    cloud.boundary_tags = boundary_tags;
+    for (const auto *carrier : carriers)
+      carrier->pack(cloud);
+    // The current cells, if the remesher keeps material that grew
+    // (Remeshing/Preserve material; off in 3D by default).
+    if (remesher.uses_previous_cells())
+      {
+        cloud.previous_cells.reserve(tria.n_active_cells() * (dim + 1));
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const unsigned int v : cell->vertex_indices())
+            cloud.previous_cells.push_back(cell->vertex_index(v));
+      }
+    return cloud;
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::save_state_before_remesh(const ParticleCloud<dim> &particles)
+  {
+    StateBeforeRemesh &s = *before_remesh;
+    s.mesh               = simplex_mesh_of(tria);
+    s.states             = mechanics.states();
+    s.particles          = particles;
+    s.particles.previous_cells.clear();
+    s.bodies = bodies;
+  }
+
+  template <int dim>
+  bool
+  PfemStep<dim>::remesh(std::string &message)
+  {
+    TimerOutput::Scope scope(timer, "remeshing");
+    // Points 1–3: smoothing Gauss → nodes; the particles carry everything.
+    ParticleCloud<dim> cloud = particles_of_current_mesh();
+    if (before_remesh)
+      save_state_before_remesh(cloud);
+    unsigned int first_material = 0;
+    {
+      TimerOutput::Scope sub(timer, "remeshing: smoothing Gauss -> nodes");
+      first_material = transfer::smooth_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(), cloud);
+    }
+
+    // Points 4–5: Delaunay, α-shape, quality control, refinement.
+    double measure = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      measure += cell->measure();
+    TimerOutput::Scope      sub_remesh(timer, "remeshing: Delaunay + alpha-shape + quality + refinement");
+    const RemeshResult<dim> result =
+      remesher.remesh(cloud, measure, bodies, first_material + transfer::plastic_power_offset);
+    sub_remesh.stop();
+    record(result.report);
+    if (!result.report.success)
+      {
+        message = "remeshing failed: " + result.report.message;
+        return false;
+      }
+    bodies = result.report.bodies;
+
+    // Points 6–7: the new triangulation, DoFs, and nodes → Gauss.
+    if (!rebuild(result, message))
+      return false;
+    transfer_to_new_mesh(result.cloud);
+    return true;
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::record(const RemeshReport &report)
+  {
+    stats.seconds[0] += report.seconds_delaunay;
+    stats.seconds[1] += report.seconds_alpha;
+    stats.seconds[2] += report.seconds_total - report.seconds_delaunay - report.seconds_alpha;
+    if (!report.success)
+      return;
+    ++stats.remeshes;
+    stats.particles_inserted += report.inserted;
+    stats.particles_inserted_preserving += report.inserted_preserving;
+    stats.bodies_merged += report.bodies_merged;
+    stats.particles_removed += report.particles_in + report.inserted - report.particles_out;
+    stats.max_measure_change = std::max(stats.max_measure_change, std::abs(report.relative_change));
+  }
+
+  template <int dim>
+  bool
+  PfemStep<dim>::rebuild(const RemeshResult<dim> &result, std::string &message)
+  {
+    TimerOutput::Scope sub_rebuild(timer, "remeshing: rebuild mesh + DoFs + matrix");
+    if (!build_mesh(result.mesh, message))
+      return false;
+    boundary_tags = result.cloud.boundary_tags;
+    set_up_physics(result.cloud);
+    return true;
+  }
+
+  template <int dim>
+  bool
+  PfemStep<dim>::build_mesh(const SimplexMesh<dim> &mesh, std::string &message)
+  {
+    // The mechanics' CSR layout and matrix follow from the cells alone: they
+    // are built on the other core while deal.II builds the triangulation
+    // (MixedMechanics::prepare_layout; setup() checks the prediction).
+    const std::vector<unsigned int> cell_vertices = triangulation_cell_vertices(mesh);
+    Threads::Task<void>             layout_task   = Threads::new_task(
+      [&]() { mechanics.prepare_layout(mesh.vertices.size(), cell_vertices); });
+    try
+      {
+        build_triangulation(mesh, tria);
+      }
+    catch (const std::exception &e)
+      {
+        layout_task.join();
+        message = std::string("remeshing produced an invalid mesh: ") + e.what();
+        return false;
+      }
+    layout_task.join();
+    return true;
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::set_up_physics(const ParticleCloud<dim> &particles)
+  {
+    // E.g. the heat equation's DoFs, layout and matrix depend on the mesh
+    // only: they are built on the other core while the mechanics' are (both
+    // only read the triangulation).
+    std::vector<Threads::Task<void>> concurrent;
+    for (auto *carrier : carriers)
+      if (carrier->unpacks_concurrently())
+        concurrent.push_back(Threads::new_task([carrier, &particles]() { carrier->unpack(particles); }));
+    const auto join_all = [&concurrent]() {
+      for (auto &task : concurrent)
+        if (task.joinable())
+          task.join();
+    };
+    try
+      {
+        mechanics.setup(tria);
+        if (new_mesh_hook)
+          new_mesh_hook();
+      }
+    catch (...)
+      {
+        join_all(); // the tasks use these objects: never leave them running
+        throw;
+      }
+    join_all();
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::transfer_to_new_mesh(const ParticleCloud<dim> &particles)
+  {
+    TimerOutput::Scope sub_transfer(timer, "remeshing: transfer nodes -> Gauss");
+    transfer::interpolate_to_quadrature(tria, mechanics.get_quadrature(), particles, mechanics.states());
+    for (auto *carrier : carriers)
+      if (!carrier->unpacks_concurrently())
+        carrier->unpack(particles);
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::undo()
+  {
+    TimerOutput::Scope       scope(timer, "remeshing");
+    const StateBeforeRemesh &s = *before_remesh;
+    // The cells come back in the order they had: build_triangulation sorts
+    // them along the same Morton curve, on which they already lie.
+    build_triangulation(s.mesh, tria);
+    AssertThrow(tria.n_active_cells() * mechanics.n_q_points() == s.states.size(),
+                ExcMessage("PfemStep::undo: the restored mesh does not match its states"));
+    mechanics.setup(tria);
+    if (new_mesh_hook)
+      new_mesh_hook();
+    mechanics.states() = s.states;
+    for (auto *carrier : carriers)
+      carrier->unpack(s.particles);
+    boundary_tags = s.particles.boundary_tags;
+    bodies        = s.bodies;
+    ++stats.remeshes_undone;
+  }
+
+  template SimplexMesh<2> simplex_mesh_of(const Triangulation<2> &);
+  template SimplexMesh<3> simplex_mesh_of(const Triangulation<3> &);
+  template class PfemStep<2>;
+  template class PfemStep<3>;
+} // namespace pfem_cut
