@@ -13,8 +13,8 @@ namespace pfem_cut
    *    halvings is retried once on the mesh before its remesh, at the Δt of
    *    its first attempt: a remesh can leave a configuration that no Δt
    *    resolves (e.g. a particle inside the tool that the α-shape made
-   *    interior, so it gets no contact force), while the previous mesh was in
-   *    equilibrium.
+   *    interior, so it gets no contact force), while the previous mesh holds the
+   *    converged state of the last step.
    *
    * The run ends at `Number of steps` × nominal Δt; the last step is
    * shortened to end there.
