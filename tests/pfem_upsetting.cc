@@ -1,4 +1,4 @@
-// PFEM large-strain scene (issue 3, "Must show"): plane-strain upsetting of a
+// PFEM large-strain scene: plane-strain upsetting of a
 // J2 / Johnson-Cook block between rigid frictionless platens to a logarithmic
 // strain > 2 with remeshing at every step and adaptive particle insertion
 // (prm/validation/upsetting_remesh.prm), run through the real command line.
@@ -111,7 +111,7 @@ main(int argc, char **argv)
              "200+ steps, each remeshed: " + std::to_string(time.size()) + " steps") && ok;
   ok = check(summary.at("time_step_cut_backs") == 0, "no failed (cut-back) step") && ok;
   ok = check(final_strain > 2, "final log strain " + fmt(final_strain) + " > 2") && ok;
-  // Issue 3: below 0.1 % per remesh on a strongly deformed block.
+  // The requirement: below 0.1 % per remesh on a strongly deformed block.
   ok = check(summary.at("max_remesh_measure_change") < 1e-3,
              "max area change per remesh " + fmt(summary.at("max_remesh_measure_change")) + " < 1e-3") && ok;
 
