@@ -904,7 +904,7 @@ def solver_section(runs, args):
 
     threads = "program default (0 = all cores)" if args.threads is None else str(args.threads)
     w("## Parallel direct solver\n")
-    w("Issue 6 asks whether a parallel direct solver helps. `pfem_cut` runs on **one MPI rank** (the matrix and "
+    w("Does a parallel direct solver help? `pfem_cut` runs on **one MPI rank** (the matrix and "
       "vectors live on `MPI_COMM_SELF`), so on this machine \"parallel\" can only mean threads inside that rank: "
       "a multithreaded BLAS under the sparse direct solver's dense frontal kernels, or OpenMP inside MUMPS. "
       "Each scene below is run with every variant of the linear solve, everything else equal (same binary, "
@@ -1736,7 +1736,7 @@ def write_outputs(results, args, steps, started, finished):
         L.extend(replica_section(ensembles, uni, ref))
     if solver_res:
         L.extend(solver_section(solver_res, args))
-    w("## Targets of issue 6 (from the %s grid above)\n" % variant)
+    w("## Speed targets (from the %s grid above)\n" % variant)
     w("Items 2 and 3 give the value at the default resolution of item 1 and the range over the grid runs, items 4 and 5 the range over the grid runs (not the few-step N-scaling runs, whose values are in their own rows of the phase table).\n")
     # default resolution (the issue's rule): the coarsest completed uniform run
     # whose cutting-force error is ≤ 2 %; its feed-force error is reported.
