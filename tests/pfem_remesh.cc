@@ -71,6 +71,14 @@ namespace
     return ids;
   }
 
+  /// All particles a remesh removed, by the report's counters.
+  unsigned int
+  removal_total(const RemeshReport &r)
+  {
+    return r.removed_duplicate + r.removed_short_edge + r.removed_sliver + r.removed_isolated +
+           r.removed_coarsening + r.removed_small_body;
+  }
+
   // -------------------------------------------------------------- undeformed
   template <int dim>
   void
@@ -125,7 +133,7 @@ namespace
     auto cloud = make_particle_cloud(mesh);
     Remesher<dim> remesher{RemeshParameters()};
     double       worst = 0, total = 0;
-    unsigned int removed = 0, n0 = cloud.size();
+    unsigned int removed = 0, n0 = cloud.size(), unbalanced = 0, multi_pass_sliver_removals = 0;
     std::printf("[%dD %s] relative measure change per remesh:", dim, name.c_str());
     for (unsigned int s = 0; s < steps; ++s)
       {
@@ -144,6 +152,8 @@ namespace
         worst = std::max(worst, std::abs(r.report.relative_change));
         total += r.report.relative_change;
         removed += r.report.particles_in + r.report.inserted - r.report.particles_out;
+        unbalanced += r.report.particles_in + r.report.inserted != r.report.particles_out + removal_total(r.report);
+        multi_pass_sliver_removals += r.report.quality_iterations > 2 && r.report.removed_sliver > 0;
         cloud = r.cloud;
         mesh  = r.mesh;
       }
@@ -151,6 +161,10 @@ namespace
                 name.c_str(), steps, worst, total, removed, n0);
     check(worst < limit, std::to_string(dim) + "D " + name + ": worst measure change per remesh", worst, limit);
     check_equal(count_bodies(mesh), 1, std::to_string(dim) + "D " + name + ": bodies");
+    // The removal counters are totals over all quality-control passes.
+    std::printf("     %u remeshes removed slivers in 3+ quality passes\n", multi_pass_sliver_removals);
+    check_equal(unbalanced, 0,
+                std::to_string(dim) + "D " + name + ": remeshes with particles_out != in + inserted - removed");
   }
 
   template <int dim>
@@ -395,6 +409,18 @@ namespace
     const double sf = RemeshParameters().sliver_factor;
     check(r.report.min_cell_measure > sf * ref, std::to_string(dim) + "D quality: min cell measure / regular",
           r.report.min_cell_measure / ref, sf);
+    // The cell counters describe the final triangulation: remeshing the
+    // result (nothing left to remove) finds the same one. In 3D the first
+    // pass flips a sliver next to the near-duplicate pair, the final
+    // triangulation (the plain lattice) has none.
+    const auto again = remesher.remesh(r.cloud, mesh.total_measure(), 1);
+    std::printf("[%dD quality, again] %s\n", dim, again.report.summary().c_str());
+    check_equal(removal_total(again.report) + again.report.inserted, 0,
+                std::to_string(dim) + "D quality: remeshing the result removes nothing");
+    check_equal(r.report.flipped_sliver, again.report.flipped_sliver,
+                std::to_string(dim) + "D quality: slivers flipped = those of the final triangulation");
+    check_equal(r.report.alpha_removed_cells, again.report.alpha_removed_cells,
+                std::to_string(dim) + "D quality: alpha-removed cells = those of the final triangulation");
   }
 
   // -------------------------------------------------------------- refinement

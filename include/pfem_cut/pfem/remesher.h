@@ -1,10 +1,8 @@
 #pragma once
 
-#include <deal.II/base/parameter_handler.h>
-#include <deal.II/base/types.h>
-
 #include <pfem_cut/geometry/simplex_mesh.h>
 #include <pfem_cut/pfem/particle_cloud.h>
+#include <pfem_cut/pfem/remesh_parameters.h>
 
 #include <functional>
 #include <string>
@@ -13,125 +11,6 @@
 namespace pfem_cut
 {
   using namespace dealii;
-
-  /// Settings of the PFEM mesh regeneration ("subsection Remeshing"),
-  /// Sections 3.1 and 3.2. Lengths in m, TOL in W (W/m in 2D).
-  struct RemeshParameters
-  {
-    enum class InsertionRule
-    {
-      centroid,
-      circumcenter,
-      longest_edge
-    };
-
-    /// Remesh every `interval` steps (1 = every step, as in the paper).
-    unsigned int interval = 1;
-    /// α-shape: a simplex is removed if its circumradius R > α h, with h the
-    /// local mean nodal spacing (see doc/pfem.md for h).
-    double alpha = 1.3;
-    enum class AlphaRadius
-    {
-      smallest_enclosing,
-      circumradius
-    };
-    /// Which radius R the α test uses (see doc/pfem.md).
-    AlphaRadius alpha_radius = AlphaRadius::smallest_enclosing;
-    /// One node of every edge shorter than this times h is removed.
-    double critical_length_factor = 0.2;
-    /// Sliver: measure below this times the regular simplex of edge h.
-    double sliver_factor = 0.01;
-    /// 3D: try edge removal (re-tetrahedralise the tets around an edge of
-    /// the sliver, no particle lost) before removing a node of an interior
-    /// sliver. 2D always removes a node.
-    bool sliver_edge_removal = true;
-    /// h-adaptivity by equidistribution of plastic power (Section 3.2).
-    bool   adaptive_refinement = false;
-    /// TOL: an element whose plastic power ∫_K σ_y ξ̇ exceeds it is refined.
-    double refinement_tolerance = 1.0;
-    /// Coarsen around a node whose cells all have plastic power < factor·TOL.
-    double coarsening_factor = 0.01;
-    /// Element size (mean edge length) bounds for refinement / coarsening.
-    double min_element_size = 0.0;
-    double max_element_size = 1e30;
-    InsertionRule insertion_rule = InsertionRule::centroid;
-    /// Id of boundary faces whose vertices share no initial-geometry tag.
-    types::boundary_id free_surface_id = 100;
-    /// The remesh fails if |measure_after/measure_before − 1| exceeds this.
-    double max_measure_change = 0.01;
-    /// A simplex that fails the α test but whose centroid lies inside the
-    /// previous mesh (ParticleCloud::previous_cells) is material that grew,
-    /// not a gap between surfaces: it gets a particle at its centroid instead
-    /// of being removed (doc/pfem.md, "Material that grew").
-    /// `automatic` = on in 2D, off in 3D: in 3D the rule inserted 351
-    /// particles into the cut3d scene and made it fail at 96% of the travel
-    /// (47 Δt cut-backs, against 0 without it; doc/pfem.md).
-    enum class PreserveMaterial
-    {
-      automatic,
-      on,
-      off
-    } preserve_material = PreserveMaterial::automatic;
-    /// Whether the rule applies in dimension `dim`.
-    bool preserves_material(unsigned int dim) const
-    {
-      return preserve_material == PreserveMaterial::on ||
-             (preserve_material == PreserveMaterial::automatic && dim == 2);
-    }
-    /// Bodies (connected components) with fewer cells are dropped (counted
-    /// as measure loss): a lone cell would make the stiffness singular.
-    unsigned int min_cells_per_body = 1;
-    /// A simplex that reaches into a rigid obstacle (the tool) deeper than
-    /// this times h is not material: removed by the α-shape (doc/pfem.md).
-    double obstacle_depth_factor = 0.1;
-    /// Upper bound on the quality-control passes (Section 3.1).
-    unsigned int max_quality_iterations = 8;
-
-    static void declare_parameters(ParameterHandler &prm);
-    /// Reads and validates; throws InputError naming the parameter.
-    void parse_parameters(ParameterHandler &prm);
-    /// Validation alone (for parameters set in code).
-    void check() const;
-  };
-
-  /// What one remesh did: the numbers behind Section 3's steps 3–4 and the
-  /// quality control; printed by the time loop and stored in statistics.
-  struct RemeshReport
-  {
-    /// False if the measure changed by more than allowed, a body was lost, or
-    /// no mesh could be made; `message` says why. Never ignore it.
-    bool        success = true;
-    std::string message;
-
-    unsigned int particles_in = 0, particles_out = 0;
-    unsigned int removed_duplicate = 0;   ///< coincident with another particle
-    unsigned int removed_short_edge = 0;  ///< Section 3.1, critical length
-    unsigned int removed_sliver = 0;      ///< Section 3.1, interior slivers
-    /// 3D: interior slivers removed by edge removal (re-tetrahedralising
-    /// the tets around one of their edges), no particle lost (doc/pfem.md).
-    unsigned int flipped_sliver = 0;
-    unsigned int removed_isolated = 0;    ///< in no simplex after the α-shape
-    unsigned int removed_coarsening = 0;  ///< Section 3.2
-    unsigned int removed_small_body = 0;  ///< particles of dropped bodies
-    unsigned int inserted = 0;            ///< Section 3.2, and preserving insertions
-    /// Of `inserted`: particles put into grown material simplices that the
-    /// α test would have removed (RemeshParameters::preserve_material).
-    unsigned int inserted_preserving = 0;
-    unsigned int delaunay_cells = 0;      ///< finite simplices of the last Delaunay
-    unsigned int alpha_removed_cells = 0; ///< removed by the α-shape (incl. boundary slivers)
-    unsigned int obstacle_removed_cells = 0; ///< of those, reaching into the obstacle
-    unsigned int cells = 0, boundary_faces = 0, bodies = 0;
-    /// Bodies that joined another one (fewer bodies than before, with no
-    /// particle dropped: a separated fragment that touched the body again).
-    unsigned int bodies_merged = 0;
-    unsigned int quality_iterations = 0;
-    double       measure_before = 0, measure_after = 0, relative_change = 0;
-    double       min_cell_measure = 0;  ///< smallest cell measure emitted
-    double       seconds_delaunay = 0, seconds_alpha = 0, seconds_total = 0;
-
-    /// One line for the log.
-    std::string summary() const;
-  };
 
   template <int dim>
   struct RemeshResult

@@ -1,0 +1,121 @@
+// Quality control by node removal (Section 3.1).
+#include <pfem_cut/pfem/alpha_shape.h>
+#include <pfem_cut/pfem/node_removal.h>
+
+namespace pfem_cut::remeshing
+{
+  namespace
+  {
+    /// Which node of a short edge or a sliver goes.
+    template <int dim>
+    class VictimChoice
+    {
+    public:
+      explicit VictimChoice(const RemeshState<dim> &s)
+        : s(s)
+      {}
+
+      /// How much a particle is worth keeping: interior untagged < boundary
+      /// untagged < tagged (initial boundary, carries Dirichlet ids) < corners.
+      int
+      protection(unsigned int p) const
+      {
+        return 2 * __builtin_popcountll(s.cloud.boundary_tags[p]) + (s.on_boundary[p] ? 1 : 0);
+      }
+
+      /// Of several candidates the least protected goes; ties: the newest
+      /// (largest index), so that inserted particles go before original
+      /// ones. invalid_unsigned_int if it is a corner (two or more tags),
+      /// which is never removed.
+      unsigned int
+      pick(const unsigned int *v, unsigned int n) const
+      {
+        unsigned int best = v[0];
+        for (unsigned int k = 1; k < n; ++k)
+          if (protection(v[k]) < protection(best) || (protection(v[k]) == protection(best) && v[k] > best))
+            best = v[k];
+        return protection(best) >= corner_protection ? numbers::invalid_unsigned_int : best;
+      }
+
+    private:
+      static constexpr int    corner_protection = 4;
+      const RemeshState<dim> &s;
+    };
+
+    /// One node of every kept edge shorter than the critical length factor
+    /// times the mean h_p of its ends.
+    template <int dim>
+    void
+    choose_short_edge_nodes(RemeshState<dim> &s, std::vector<char> &removed, std::vector<unsigned int> &victims)
+    {
+      const VictimChoice<dim> choice(s);
+      for (unsigned int c = 0; c < s.cells.size(); ++c)
+        if (s.keep[c])
+          for (const auto &e : edges<dim>())
+            {
+              const unsigned int a = s.cells[c][e[0]], b = s.cells[c][e[1]];
+              if (removed[a] || removed[b])
+                continue;
+              const double l = s.cloud.positions[a].distance(s.cloud.positions[b]);
+              if (!(l < s.parameters.critical_length_factor * 0.5 * (s.node_h[a] + s.node_h[b])))
+                continue;
+              const unsigned int pair[2] = {a, b};
+              const unsigned int v       = choice.pick(pair, 2);
+              if (v == numbers::invalid_unsigned_int)
+                continue;
+              removed[v] = 1;
+              victims.push_back(v);
+              ++s.report.removed_short_edge;
+            }
+    }
+
+    /// One node of every kept (interior) sliver none of whose nodes goes yet.
+    template <int dim>
+    void
+    choose_sliver_nodes(RemeshState<dim> &s, std::vector<char> &removed, std::vector<unsigned int> &victims)
+    {
+      const VictimChoice<dim> choice(s);
+      for (unsigned int c = 0; c < s.cells.size(); ++c)
+        if (s.keep[c] && s.is_sliver(c))
+          {
+            bool touched = false;
+            for (const unsigned int v : s.cells[c])
+              touched |= bool(removed[v]);
+            if (touched)
+              continue;
+            const unsigned int v = choice.pick(s.cells[c].data(), dim + 1);
+            if (v == numbers::invalid_unsigned_int)
+              continue;
+            removed[v] = 1;
+            victims.push_back(v);
+            ++s.report.removed_sliver;
+          }
+    }
+  } // namespace
+
+  template <int dim>
+  void
+  run_quality_control(RemeshState<dim> &s)
+  {
+    std::vector<char>         removed;
+    std::vector<unsigned int> victims;
+    for (unsigned int iteration = 0; iteration < s.parameters.max_quality_iterations; ++iteration)
+      {
+        classify_simplices(s);
+        ++s.report.quality_iterations;
+        removed.assign(s.cloud.size(), 0);
+        victims.clear();
+        choose_short_edge_nodes(s, removed, victims);
+        choose_sliver_nodes(s, removed, victims);
+        if (victims.empty())
+          return;
+        for (const unsigned int v : victims)
+          s.alive[v] = 0;
+        s.triangulate(s.cloud.size());
+      }
+    classify_simplices(s);
+  }
+
+  template void run_quality_control(RemeshState<2> &);
+  template void run_quality_control(RemeshState<3> &);
+} // namespace pfem_cut::remeshing

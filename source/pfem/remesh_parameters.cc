@@ -1,0 +1,146 @@
+// Remeshing parameters (Sections 3.1, 3.2) and the one-line remesh report.
+#include <pfem_cut/base/input_error.h>
+#include <pfem_cut/pfem/remesh_parameters.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace pfem_cut
+{
+  void
+  RemeshParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Remeshing");
+    prm.declare_entry("Interval", "1", Patterns::Integer(0),
+                      "Remesh every this many steps (Section 3: every step). 0 = never.");
+    prm.declare_entry("Alpha", "1.3", Patterns::Double(),
+                      "α-shape factor: a simplex whose circumradius exceeds α·h (h = local mean "
+                      "nodal spacing) and that is connected to the outside is removed (Section 3.1). "
+                      "Regular simplices have R/h ≈ 0.6–0.7, so α must be ≥ 0.8.");
+    prm.declare_entry("Alpha radius", "smallest enclosing", Patterns::Selection("smallest enclosing|circumradius"),
+                      "Size of a simplex in the α test: the radius of its smallest enclosing ball "
+                      "(= circumradius unless the circumcentre lies outside), or the plain "
+                      "circumradius, which also removes flat boundary caps (see doc/pfem.md).");
+    prm.declare_entry("Critical length factor", "0.2", Patterns::Double(),
+                      "One node of every edge shorter than this times h is removed (Section 3.1).");
+    prm.declare_entry("Sliver factor", "0.01", Patterns::Double(),
+                      "A simplex whose measure is below this times the regular simplex of edge h is a "
+                      "sliver: removed at the boundary, a node removed inside (Section 3.1).");
+    prm.declare_entry("Sliver edge removal", "true", Patterns::Bool(),
+                      "3D only: a sliver among the simplices that pass the radius test is first "
+                      "removed by edge removal (the tetrahedra around one of its edges are "
+                      "re-tetrahedralised, same volume, no particle lost); only slivers this cannot "
+                      "fix lose a node (doc/pfem.md). false = node removal only (the paper).");
+    prm.declare_entry("Obstacle depth factor", "0.1", Patterns::Double(),
+                      "With a rigid tool: a Delaunay simplex whose centroid or an edge midpoint lies "
+                      "deeper than this times h inside the tool is removed by the α-shape whatever its "
+                      "size, so that the particles along a curved tool edge stay on the boundary and in "
+                      "contact (doc/pfem.md).");
+    prm.declare_entry("Adaptive refinement", "false", Patterns::Bool(),
+                      "Insert/remove particles by equidistribution of plastic power (Section 3.2).");
+    prm.declare_entry("Refinement tolerance", "1", Patterns::Double(),
+                      "TOL: elements whose plastic power ∫σ_y ξ̇ dV exceeds it get a new particle "
+                      "[W; W/m in plane strain].");
+    prm.declare_entry("Coarsening factor", "0.01", Patterns::Double(),
+                      "An interior particle whose cells all have plastic power below this times TOL "
+                      "is removed (respecting Maximum element size).");
+    prm.declare_entry("Minimum element size", "0", Patterns::Double(),
+                      "No refinement of elements whose mean edge length is below this [m].");
+    prm.declare_entry("Maximum element size", "1e30", Patterns::Double(),
+                      "No coarsening that would make elements larger than this (mean edge) [m].");
+    prm.declare_entry("Insertion rule", "centroid", Patterns::Selection("centroid|circumcenter|longest edge"),
+                      "Where a refined element gets its particle. 'circumcenter' falls back to the "
+                      "centroid if the circumcentre lies outside the element; 'longest edge' inserts at "
+                      "the midpoint (on the surface for boundary edges, with the common tags).");
+    prm.declare_entry("Free surface id", "100", Patterns::Integer(0, 255),
+                      "Boundary id of new boundary faces whose vertices share no initial boundary id.");
+    prm.declare_entry("Maximum volume loss fraction", "0.01", Patterns::Double(),
+                      "The remesh (and the step) fails if the area/volume changes by more than this.");
+    prm.declare_entry("Preserve material", "auto", Patterns::Selection("auto|true|false"),
+                      "A simplex that fails the alpha test but whose centroid lies inside the previous "
+                      "mesh is material that grew (e.g. the stretched back of the chip), not a gap: it "
+                      "gets a particle at its centroid instead of being removed. false = the plain "
+                      "alpha-shape, which carves such simplices out of the surface. auto = true in 2D, "
+                      "false in 3D, where it made the cut3d scene fail (doc/pfem.md).");
+    prm.declare_entry("Minimum cells per body", "1", Patterns::Integer(1),
+                      "Bodies with fewer cells are dropped (counted as volume loss).");
+    prm.leave_subsection();
+  }
+
+  void
+  RemeshParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Remeshing");
+    interval               = prm.get_integer("Interval");
+    alpha                  = prm.get_double("Alpha");
+    alpha_radius           = prm.get("Alpha radius") == "circumradius" ? AlphaRadius::circumradius :
+                                                                          AlphaRadius::smallest_enclosing;
+    critical_length_factor = prm.get_double("Critical length factor");
+    sliver_factor          = prm.get_double("Sliver factor");
+    sliver_edge_removal    = prm.get_bool("Sliver edge removal");
+    obstacle_depth_factor  = prm.get_double("Obstacle depth factor");
+    adaptive_refinement    = prm.get_bool("Adaptive refinement");
+    refinement_tolerance   = prm.get_double("Refinement tolerance");
+    coarsening_factor      = prm.get_double("Coarsening factor");
+    min_element_size       = prm.get_double("Minimum element size");
+    max_element_size       = prm.get_double("Maximum element size");
+    const std::string rule = prm.get("Insertion rule");
+    insertion_rule         = rule == "circumcenter" ? InsertionRule::circumcenter :
+                             rule == "longest edge" ? InsertionRule::longest_edge :
+                                                      InsertionRule::centroid;
+    free_surface_id        = prm.get_integer("Free surface id");
+    max_measure_change     = prm.get_double("Maximum volume loss fraction");
+    {
+      const std::string pm = prm.get("Preserve material");
+      preserve_material    = pm == "true"  ? PreserveMaterial::on :
+                             pm == "false" ? PreserveMaterial::off :
+                                             PreserveMaterial::automatic;
+    }
+    min_cells_per_body     = prm.get_integer("Minimum cells per body");
+    prm.leave_subsection();
+    check();
+  }
+
+  void
+  RemeshParameters::check() const
+  {
+    const std::string s = "Remeshing/";
+    require_input(std::isfinite(alpha) && alpha >= 0.8, s + "Alpha",
+                  "= " + std::to_string(alpha) +
+                    " is too small to keep the block in one piece: even regular simplices have "
+                    "circumradius/h ≈ 0.6–0.7; use ≥ 0.8 (default 1.3)");
+    require_input(alpha <= 100, s + "Alpha", "= " + std::to_string(alpha) + " is too large to detect any boundary");
+    require_input(critical_length_factor >= 0 && critical_length_factor < 0.9, s + "Critical length factor",
+                  "must be in [0, 0.9)");
+    require_input(sliver_factor >= 0 && sliver_factor < 0.5, s + "Sliver factor", "must be in [0, 0.5)");
+    require_input(std::isfinite(obstacle_depth_factor) && obstacle_depth_factor > 0, s + "Obstacle depth factor",
+                  "must be > 0 (got " + std::to_string(obstacle_depth_factor) + ")");
+    require_input(refinement_tolerance > 0, s + "Refinement tolerance", "TOL must be > 0");
+    require_input(coarsening_factor >= 0 && coarsening_factor < 1, s + "Coarsening factor", "must be in [0, 1)");
+    require_input(min_element_size >= 0, s + "Minimum element size", "must be ≥ 0");
+    require_input(max_element_size > min_element_size, s + "Maximum element size",
+                  "must exceed Minimum element size (" + std::to_string(min_element_size) + ")");
+    require_input(max_measure_change > 0 && max_measure_change < 1, s + "Maximum volume loss fraction",
+                  "must be in (0, 1)");
+  }
+
+  std::string
+  RemeshReport::summary() const
+  {
+    std::ostringstream o;
+    o << (success ? "remesh ok" : "remesh FAILED") << ": particles " << particles_in << " -> " << particles_out
+      << " (removed: short edge " << removed_short_edge << ", sliver " << removed_sliver << ", duplicate "
+      << removed_duplicate << ", isolated " << removed_isolated << ", coarsening " << removed_coarsening
+      << ", small body " << removed_small_body << "; inserted " << inserted
+      << (inserted_preserving ? " (" + std::to_string(inserted_preserving) + " preserving material)" : std::string())
+      << "), cells " << cells
+      << " (alpha removed " << alpha_removed_cells
+      << (flipped_sliver ? ", slivers flipped " + std::to_string(flipped_sliver) : std::string()) << "), bodies "
+      << bodies << (bodies_merged ? " (" + std::to_string(bodies_merged) + " merged)" : std::string())
+      << ", measure " << measure_before
+      << " -> " << measure_after << " (rel. change " << relative_change << "), " << seconds_total << " s";
+    if (!success)
+      o << ": " << message;
+    return o.str();
+  }
+} // namespace pfem_cut

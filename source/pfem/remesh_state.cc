@@ -1,0 +1,61 @@
+// The working state of one mesh regeneration: triangulation and insertion.
+#include <pfem_cut/pfem/remesh_state.h>
+
+namespace pfem_cut::remeshing
+{
+  template <int dim>
+  RemeshState<dim>::RemeshState(const ParticleCloud<dim>                        &input,
+                                const RemeshParameters                          &parameters,
+                                const std::function<double(const Point<dim> &)> &obstacle,
+                                RemeshReport                                    &report)
+    : input(input)
+    , parameters(parameters)
+    , obstacle(obstacle)
+    , report(report)
+    , cloud(input)
+    , alive(input.size(), 1)
+  {
+    cloud.boundary_tags.resize(cloud.size(), 0);
+  }
+
+  template <int dim>
+  Simplex<dim>
+  RemeshState<dim>::simplex(const Cell &cell) const
+  {
+    Simplex<dim> x;
+    for (unsigned int v = 0; v <= dim; ++v)
+      x[v] = cloud.positions[cell[v]];
+    return x;
+  }
+
+  template <int dim>
+  void
+  RemeshState<dim>::triangulate(unsigned int first_new)
+  {
+    const auto t = Clock::now();
+    delaunay.build(cloud.positions, alive);
+    for (unsigned int p = first_new; p < cloud.size(); ++p)
+      {
+        alive[p] = delaunay.has(p);
+        report.removed_duplicate += !alive[p];
+      }
+    report.seconds_delaunay += seconds_since(t);
+  }
+
+  template <int dim>
+  unsigned int
+  RemeshState<dim>::insert(const NewParticles<dim> &particles)
+  {
+    const unsigned int first = cloud.size();
+    const unsigned int nf    = cloud.n_fields();
+    for (unsigned int k = 0; k < particles.points.size(); ++k)
+      cloud.add_particle(particles.points[k], particles.tags[k], particles.values.data() + std::size_t(k) * nf);
+    alive.resize(cloud.size(), 1);
+    triangulate(first);
+    report.inserted += cloud.size() - first;
+    return cloud.size() - first;
+  }
+
+  template struct RemeshState<2>;
+  template struct RemeshState<3>;
+} // namespace pfem_cut::remeshing
