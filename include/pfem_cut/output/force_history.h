@@ -1,0 +1,61 @@
+#pragma once
+
+#include <pfem_cut/contact/penalty_contact.h>
+#include <pfem_cut/contact/rigid_tool.h>
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+namespace pfem_cut
+{
+  /// The rest of a forces.csv row: what the time loop knows of the step.
+  struct ForceRowContext
+  {
+    unsigned int step = 0, newton_iterations = 0, n_nodes = 0, n_cells = 0;
+    double       time = 0, dt = 0, max_temperature = 0;
+  };
+
+  /// Mean and standard deviation of a force over the steady part of a cut.
+  struct SteadyForce
+  {
+    double mean = 0, std = 0;
+  };
+
+  /**
+   * The tool forces of a cutting run: forces.csv (one row per accepted
+   * step), forces.h5 (the same history as HDF5 datasets) and the
+   * steady-state statistics of summary.json.
+   */
+  template <int dim>
+  class ForceHistory
+  {
+  public:
+    /// Writes the forces.csv header into `directory`. `force_scale`
+    /// multiplies the contact forces (the 2D thickness, 1 in 3D).
+    ForceHistory(const std::filesystem::path &directory, const RigidTool<dim> &tool,
+                 const PenaltyContact<dim> &contact, double force_scale);
+
+    /// Records the contact forces of the step just accepted.
+    void write_row(const ForceRowContext &step);
+    /// forces.h5: tool displacement, cutting force and feed force.
+    void write_hdf5(const std::filesystem::path &file) const;
+
+    bool   empty() const { return history.empty(); }
+    /// Tool travel at the last row [m].
+    double travel() const { return history.back()[0]; }
+    double max_penetration() const { return max_depth; }
+    /// Over the last third of the tool travel; `cutting` or else the feed force.
+    SteadyForce steady(bool cutting) const;
+
+  private:
+    const RigidTool<dim>      &tool;
+    const PenaltyContact<dim> &contact;
+    double                     force_scale;
+    std::ofstream              file;
+    /// (tool displacement, cutting force, feed force) per step [m, N, N].
+    std::vector<std::array<double, 3>> history;
+    double                             max_depth = 0;
+  };
+} // namespace pfem_cut

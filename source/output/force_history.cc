@@ -1,0 +1,69 @@
+#include <pfem_cut/output/force_history.h>
+
+#include <deal.II/base/hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+
+namespace pfem_cut
+{
+  template <int dim>
+  ForceHistory<dim>::ForceHistory(const std::filesystem::path &directory,
+                                  const RigidTool<dim>        &tool,
+                                  const PenaltyContact<dim>   &contact,
+                                  double                       force_scale)
+    : tool(tool)
+    , contact(contact)
+    , force_scale(force_scale)
+    , file(directory / "forces.csv")
+  {
+    file << "step,time,tool_displacement,cutting_force,feed_force,newton_iterations,n_nodes,n_cells,"
+            "dt,max_penetration,active_contact_nodes,max_temperature\n";
+  }
+
+  template <int dim>
+  void
+  ForceHistory<dim>::write_row(const ForceRowContext &s)
+  {
+    const double travel = tool.velocity().norm() * s.time;
+    const double fc = contact.cutting_force(force_scale), ff = contact.feed_force(force_scale);
+    const auto  &rec = contact.record();
+    history.push_back({{travel, fc, ff}});
+    max_depth = std::max(max_depth, rec.max_penetration);
+    file << s.step << "," << std::setprecision(10) << std::scientific << s.time << "," << travel << "," << fc << ","
+         << ff << "," << s.newton_iterations << "," << s.n_nodes << "," << s.n_cells << "," << s.dt << ","
+         << rec.max_penetration << "," << rec.n_active << "," << s.max_temperature << std::endl;
+  }
+
+  template <int dim>
+  void
+  ForceHistory<dim>::write_hdf5(const std::filesystem::path &path) const
+  {
+    HDF5::File          h5(path.string(), HDF5::File::FileAccessMode::create, MPI_COMM_SELF);
+    std::vector<double> d, fc, ff;
+    for (const auto &f : history)
+      d.push_back(f[0]), fc.push_back(f[1]), ff.push_back(f[2]);
+    h5.write_dataset("tool_displacement", d);
+    h5.write_dataset("cutting_force", fc);
+    h5.write_dataset("feed_force", ff);
+  }
+
+  template <int dim>
+  SteadyForce
+  ForceHistory<dim>::steady(bool cutting) const
+  {
+    const unsigned int k   = cutting ? 1 : 2;
+    const double       end = travel();
+    double             sum = 0, sum2 = 0;
+    unsigned int       n = 0;
+    for (const auto &f : history)
+      if (f[0] >= 2.0 / 3.0 * end)
+        sum += f[k], sum2 += f[k] * f[k], ++n;
+    const double mean = sum / std::max(n, 1u);
+    return {mean, std::sqrt(std::max(sum2 / std::max(n, 1u) - mean * mean, 0.0))};
+  }
+
+  template class ForceHistory<2>;
+  template class ForceHistory<3>;
+} // namespace pfem_cut

@@ -1,0 +1,132 @@
+#include <pfem_cut/contact/chip_thickness.h>
+#include <pfem_cut/output/scene_quantities.h>
+#include <pfem_cut/output/summary_writer.h>
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+
+namespace pfem_cut
+{
+  template <int dim>
+  SummaryWriter<dim>::SummaryWriter(const std::filesystem::path &file, const SummarySources<dim> &sources)
+    : file(file)
+    , in(sources)
+  {}
+
+  template <int dim>
+  void
+  SummaryWriter<dim>::write(const std::string &status, const RunTotals &totals, double time) const
+  {
+    std::ofstream s(file);
+    s << std::setprecision(12);
+    s << "{\n  \"status\": \"" << status << "\",\n";
+    write_validation(s);
+    s << "  \"pressure_roughness\": " << pressure_roughness(in.tria, in.mechanics.vertex_pressure()) << ",\n";
+    s << "  \"time_step_cut_backs\": " << totals.cut_backs << ",\n";
+    write_remeshing(s);
+    write_thermal(s);
+    write_forces(s, time);
+    write_phases(s);
+    write_totals(s, totals);
+  }
+
+  template <int dim>
+  void
+  SummaryWriter<dim>::write_validation(std::ostream &s) const
+  {
+    const ValidationParameters &validation = in.validation;
+    if (validation.quantity == "none")
+      return;
+    const double v = validation_value(validation, in.tria, in.displacement, in.mechanics);
+    s << "  \"quantity\": \"" << validation.quantity << "\",\n  \"value\": " << v << ",\n";
+    if (validation.has_reference)
+      s << "  \"reference\": " << validation.reference << ",\n  \"relative_error\": "
+        << std::abs(v - validation.reference) / std::abs(validation.reference) << ",\n";
+  }
+
+  template <int dim>
+  void
+  SummaryWriter<dim>::write_remeshing(std::ostream &s) const
+  {
+    if (!in.pfem)
+      return;
+    const PfemStatistics &r = in.pfem->statistics();
+    s << "  \"remeshes\": " << r.remeshes << ",\n  \"remeshes_undone\": " << r.remeshes_undone
+      << ",\n  \"particles_inserted\": " << r.particles_inserted
+      << ",\n  \"particles_inserted_preserving_material\": " << r.particles_inserted_preserving
+      << ",\n  \"particles_removed\": " << r.particles_removed << ",\n  \"bodies_merged\": " << r.bodies_merged
+      << ",\n  \"max_remesh_measure_change\": " << r.max_measure_change << ",\n  \"bodies\": " << in.pfem->n_bodies()
+      << ",\n";
+  }
+
+  template <int dim>
+  void
+  SummaryWriter<dim>::write_thermal(std::ostream &s) const
+  {
+    if (!in.thermal.enabled())
+      return;
+    s << "  \"max_temperature\": " << in.thermal.max_temperature() << ",\n"
+      << "  \"heat_linear_solves_iterative\": " << in.thermal.heat_equation()->iterative_solves << ",\n"
+      << "  \"heat_linear_solves_direct\": " << in.thermal.heat_equation()->direct_solves << ",\n";
+  }
+
+  template <int dim>
+  void
+  SummaryWriter<dim>::write_forces(std::ostream &s, double time) const
+  {
+    if (!in.tool || !in.forces || in.forces->empty())
+      return;
+    // Steady state: mean and standard deviation over the last third of the
+    // tool travel.
+    for (const bool cutting : {true, false})
+      {
+        const SteadyForce f    = in.forces->steady(cutting);
+        const char       *name = cutting ? "cutting_force" : "feed_force";
+        s << "  \"steady_" << name << "_mean\": " << f.mean << ",\n  \"steady_" << name << "_std\": " << f.std
+          << ",\n";
+      }
+    s << "  \"tool_travel\": " << in.forces->travel() << ",\n  \"max_penetration\": " << in.forces->max_penetration()
+      << ",\n";
+    // Deformed chip thickness on the final mesh (2D; null if no chip touches
+    // the rake face one uncut thickness above the surface).
+    const double t_c = chip_thickness(in.tria, *in.tool, time, in.surface_y);
+    const double t_u = in.surface_y - in.tool->position(time)[1];
+    if (std::isfinite(t_c))
+      s << "  \"chip_thickness\": " << t_c << ",\n  \"uncut_chip_thickness\": " << t_u
+        << ",\n  \"chip_compression_ratio\": " << t_c / t_u << ",\n";
+    else
+      s << "  \"chip_thickness\": null,\n  \"uncut_chip_thickness\": " << t_u << ",\n";
+  }
+
+  template <int dim>
+  void
+  SummaryWriter<dim>::write_phases(std::ostream &s) const
+  {
+    const std::array<double, 3> remesh = in.pfem ? in.pfem->statistics().seconds : std::array<double, 3>{};
+    const auto                  phases = in.timer.get_summary_data(TimerOutput::total_wall_time);
+    s << "  \"phase_seconds\": {";
+    for (const auto &[name, seconds] : phases)
+      s << "\"" << name << "\": " << seconds << ", ";
+    s << "\"assembly\": " << in.mechanics.assembly_seconds << ", \"linear solve\": " << in.mechanics.solve_seconds
+      << ", \"contact\": " << in.mechanics.contact_seconds << ", \"Delaunay\": " << remesh[0]
+      << ", \"alpha-shape and quality\": " << remesh[1] << ", \"refinement and bodies\": " << remesh[2] << "},\n";
+  }
+
+  template <int dim>
+  void
+  SummaryWriter<dim>::write_totals(std::ostream &s, const RunTotals &totals) const
+  {
+    s << "  \"steps\": " << totals.steps << ",\n  \"newton_iterations_total\": " << totals.newton_iterations
+      << ",\n  \"line_search_cuts_total\": " << totals.line_search_cuts
+      << ",\n  \"residual_only_assemblies_repeated\": " << totals.extra_assemblies
+      << ",\n  \"layout_predictions_used\": " << in.mechanics.layout_predictions_used
+      << ",\n  \"layout_predictions_failed\": " << in.mechanics.layout_predictions_failed
+      << ",\n  \"wall_seconds\": " << totals.wall_seconds << ",\n  \"n_nodes\": " << in.tria.n_vertices()
+      << ",\n  \"n_cells\": " << in.tria.n_active_cells() << ",\n  \"n_dofs\": " << in.mechanics.n_dofs()
+      << "\n}\n";
+  }
+
+  template class SummaryWriter<2>;
+  template class SummaryWriter<3>;
+} // namespace pfem_cut
