@@ -2,7 +2,8 @@
 // and registered in this file only (one class + one macro line), chosen by
 // name through --set, and runs the plane-strain uniaxial scene. The result
 // must equal the same model integrated at one point (1e-8 relative), and
-// the model's own parameter subsection must be parsed and checked.
+// the model's own parameter subsection must be parsed and checked, and the
+// von Mises stress from the model's deviatoric stress must be σ0 at the end.
 //
 // The worked example of doc/adding_a_constitutive_model.md.
 #include <pfem_cut/constitutive/constitutive_model.h>
@@ -105,6 +106,15 @@ main(int argc, char **argv)
   std::cout << (ok ? "PASS" : "FAIL") << ": custom model, " << time.size()
             << " steps, max relative stress error vs one point " << worst << " (tolerance 1e-8); final |σ| "
             << final << " vs plane-strain limit 2/√3 σ0 = " << limit << " (2%)" << std::endl;
+
+  // The model's stress output (ConstitutiveModel::deviatoric_stress, the
+  // default s = μ dev b̄ᵉ here): on the yield surface of perfect plasticity
+  // the Kirchhoff von Mises stress √(3/2)|s| is σ0.
+  const double von_mises = std::sqrt(1.5) * model.deviatoric_stress(point.state).norm();
+  const bool   vm_ok     = point.state.xi > 0 && std::abs(von_mises - 400e6) / 400e6 < 1e-12;
+  std::cout << (vm_ok ? "PASS" : "FAIL") << ": von Mises of the model's deviatoric stress " << von_mises
+            << " Pa = σ0 on the yield surface (1e-12)" << std::endl;
+  ok = ok && vm_ok;
 
   // Its parameters are checked like the built-in ones: exit code 2.
   const int rc = testing::run_scene(scene, "custom_model_bad",

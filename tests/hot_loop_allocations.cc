@@ -576,16 +576,15 @@ namespace
     ParticleCloud<dim> cloud = make_particle_cloud(mesh);
     update_positions(cloud, tria);
     const Quadrature<dim> &quadrature = mech.get_quadrature();
-    unsigned int           first      = 0;
     out.add("transfer::smooth_to_vertices", Row::constant,
-            [&]() { first = transfer::smooth_to_vertices(tria, quadrature, mech.states(), cloud); });
+            [&]() { transfer::smooth_to_vertices(tria, quadrature, mech.states(), j2, cloud); });
     double measure_before = 0;
     for (const auto &cell : tria.active_cell_iterators())
       measure_before += cell->measure();
     const Remesher<dim> remesher{RemeshParameters()};
     RemeshResult<dim>   remeshed;
     out.add("Remesher::remesh", Row::linear, [&]() {
-      remeshed = remesher.remesh(cloud, measure_before, 1, first + transfer::plastic_power_offset);
+      remeshed = remesher.remesh(cloud, measure_before, 1, transfer::plastic_power_field(cloud));
     });
     out.particles = cloud.size();
     if (!remeshed.report.success)
@@ -599,7 +598,7 @@ namespace
     build_triangulation(remeshed.mesh, new_tria);
     std::vector<MaterialState> new_states;
     out.add("transfer::interpolate_to_quadrature", Row::constant,
-            [&]() { transfer::interpolate_to_quadrature(new_tria, quadrature, remeshed.cloud, new_states); });
+            [&]() { transfer::interpolate_to_quadrature(new_tria, quadrature, remeshed.cloud, j2, new_states); });
     return out;
   }
 

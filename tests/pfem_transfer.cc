@@ -5,6 +5,7 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/grid/tria.h>
 
+#include <pfem_cut/constitutive/j2_plasticity.h>
 #include <pfem_cut/pfem/remesher.h>
 #include <pfem_cut/pfem/transfer.h>
 
@@ -74,6 +75,9 @@ namespace
     build_triangulation(mesh, tria);
     const QGaussSimplex<dim> quadrature(2);
     const auto               xq = transfer::quadrature_points(tria, quadrature);
+    // The standard state layout (b̄ᵉ, J, ξ, ξ̇, σ_y, plastic power), which the
+    // indices first + 0 … first + 10 below follow.
+    const NeoHooke model;
 
     // Material states: ξ, ξ̇, J, σ_y linear in x; b̄ᵉ a smooth SPD field.
     std::vector<MaterialState> states(xq.size());
@@ -88,7 +92,7 @@ namespace
 
     // 1. Gauss → nodes.
     ParticleCloud<dim> cloud = make_particle_cloud(mesh, {"marker"});
-    const unsigned int first = transfer::smooth_to_vertices(tria, quadrature, states, cloud);
+    const unsigned int first = transfer::smooth_to_vertices(tria, quadrature, states, model, cloud);
     double             err_v = 0, det_err = 0;
     for (unsigned int v = 0; v < cloud.size(); ++v)
       {
@@ -127,11 +131,11 @@ namespace
       {
         double s = 0;
         for (const unsigned int v : moved.cells[c2])
-          s += cloud.field(v, first + transfer::plastic_power_offset) / (dim + 1);
+          s += cloud.field(v, transfer::plastic_power_field(cloud)) / (dim + 1);
         mean_power += moved.cell_measure(c2) * s / moved.cells.size();
       }
     prm.refinement_tolerance = mean_power;
-    const auto r = Remesher<dim>(prm).remesh(cloud, moved.total_measure(), 1, first + transfer::plastic_power_offset);
+    const auto r = Remesher<dim>(prm).remesh(cloud, moved.total_measure(), 1, transfer::plastic_power_field(cloud));
     std::printf("[%s remesh] %s\n", D.c_str(), r.report.summary().c_str());
     check(r.report.success && r.report.inserted > 0, D + " remesh with refinement succeeded, particles inserted",
           r.report.inserted, 1);
@@ -140,7 +144,7 @@ namespace
     Triangulation<dim> tria2;
     build_triangulation(r.mesh, tria2);
     std::vector<MaterialState> states2;
-    transfer::interpolate_to_quadrature(tria2, quadrature, r.cloud, states2);
+    transfer::interpolate_to_quadrature(tria2, quadrature, r.cloud, model, states2);
     const auto xq2     = transfer::quadrature_points(tria2, quadrature);
     double     err_q   = 0, det_q = 0, min_xi = 1e300, min_eig = 1e300;
     for (unsigned int i = 0; i < xq2.size(); ++i)
@@ -171,7 +175,7 @@ namespace
     for (const auto method : {transfer::Smoothing::volume_weighted_linear_fit, transfer::Smoothing::volume_weighted_average})
       {
         ParticleCloud<dim> c2 = make_particle_cloud(mesh);
-        const unsigned int f2 = transfer::smooth_to_vertices(tria, quadrature, states, c2, method);
+        const unsigned int f2 = transfer::smooth_to_vertices(tria, quadrature, states, model, c2, method);
         double             mn = 1e300, dt = 0, mn_rate = 1e300;
         for (unsigned int v = 0; v < c2.size(); ++v)
           {
@@ -186,7 +190,7 @@ namespace
         check(mn >= 0 && mn_rate >= 0, D + " kinked xi, " + m + ": min nodal xi, xi_rate >= 0", std::min(mn, mn_rate), 0);
         check(dt < 1e-12, D + " strongly varying b_e, " + m + ": |det b_e - 1| at vertices", dt, 1e-12);
         std::vector<MaterialState> s3;
-        transfer::interpolate_to_quadrature(tria, quadrature, c2, s3);
+        transfer::interpolate_to_quadrature(tria, quadrature, c2, model, s3);
         double dq = 0, mq = 1e300;
         for (const auto &s : s3)
           {

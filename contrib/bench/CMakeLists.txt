@@ -13,3 +13,9 @@ target_include_directories(remesh_scaling PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..
 target_link_libraries(remesh_scaling ${PFEM_CUT_BUILD}/libpfem_cut_core.so)
 set_target_properties(remesh_scaling PROPERTIES BUILD_RPATH ${PFEM_CUT_BUILD})
 deal_ii_setup_target(remesh_scaling)
+
+# Least-squares solve of the Gauss -> node smoothing: hand-written vs Eigen
+# (needs only Eigen): build-bench/transfer_fit
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+add_executable(transfer_fit transfer_fit.cc)
+target_link_libraries(transfer_fit Eigen3::Eigen)

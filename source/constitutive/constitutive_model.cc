@@ -4,6 +4,38 @@
 
 namespace pfem_cut
 {
+  void
+  ConstitutiveModel::pack_state(const MaterialState &s, double *v) const
+  {
+    // StateLayout::standard() order; b̄ᵉ in the order xx yy zz xy xz yz.
+    v[0]  = s.be_bar[0][0];
+    v[1]  = s.be_bar[1][1];
+    v[2]  = s.be_bar[2][2];
+    v[3]  = s.be_bar[0][1];
+    v[4]  = s.be_bar[0][2];
+    v[5]  = s.be_bar[1][2];
+    v[6]  = s.J;
+    v[7]  = s.xi;
+    v[8]  = s.xi_rate;
+    v[9]  = s.yield_stress;
+    v[10] = s.plastic_power();
+  }
+
+  void
+  ConstitutiveModel::unpack_state(const double *v, MaterialState &s) const
+  {
+    s.be_bar[0][0] = v[0];
+    s.be_bar[1][1] = v[1];
+    s.be_bar[2][2] = v[2];
+    s.be_bar[0][1] = v[3];
+    s.be_bar[0][2] = v[4];
+    s.be_bar[1][2] = v[5];
+    s.J            = v[6];
+    s.xi           = v[7];
+    s.xi_rate      = v[8];
+    s.yield_stress = v[9];
+  }
+
   std::map<std::string, ConstitutiveModelFactory::Entry> &
   ConstitutiveModelFactory::registry()
   {

@@ -176,7 +176,7 @@ namespace pfem_cut
   J2Plasticity::declare_parameters(ParameterHandler &prm)
   {
     ElasticConstants::declare_parameters(prm);
-    HardeningLaw::declare_parameters(prm);
+    HardeningLawFactory::declare_parameters(prm);
   }
 
   void
@@ -185,7 +185,7 @@ namespace pfem_cut
     try
       {
         elastic.parse_parameters(prm);
-        hardening = HardeningLaw::create(prm);
+        hardening = HardeningLawFactory::create(prm);
       }
     catch (const InputError &e)
       {
@@ -257,11 +257,11 @@ namespace pfem_cut
     //    decades).
     //  * Converged when |g| ≤ 1e-14‖s_tr‖ or the bracket has collapsed to
     //    round-off; a short Newton step is not a criterion (an unbounded
-    //    slope makes every step short: the former test accepted γ ≈ 1e-23 at
-    //    the first yield of a virgin point, leaving its stress off the
+    //    slope makes every step short: a step-length test accepts γ ≈ 1e-23
+    //    at the first yield of a virgin point, leaving its stress off the
     //    yield surface for that step).
     // In cut2d this takes 5.9 flow-stress evaluations per plastic point from
-    // γ₀, against 9.1 of the former Newton-in-γ iteration from γ = 0.
+    // γ₀, against 9.1 for a Newton iteration in γ from γ = 0.
     const double mu_bar = pred.mu_bar;
     double       lo = 0.0, hi = norm_s_tr / (2.0 * mu_bar);
     const double gamma0 = std::min((norm_s_tr - sqrt_2_3 * y0) / (2.0 * mu_bar), hi);
@@ -298,7 +298,7 @@ namespace pfem_cut
       inc.memo->gamma = gamma;
     const double xi   = committed.xi + sqrt_2_3 * gamma;
     const double rate = sqrt_2_3 * gamma / inc.dt;
-    // Total derivative of σ_y along the return (rate term included, issue 5).
+    // Total derivative of σ_y along the return (rate term included).
     const double dsy_dxi = y.d_xi + y.d_xi_rate / inc.dt;
 
     const SymmetricTensor<2, 3> n = pred.s / norm_s_tr;

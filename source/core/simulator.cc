@@ -154,10 +154,9 @@ namespace pfem_cut
         if (thermal->enabled())
           f[2 * dim + 1] = thermal->vertex_temperature()[v];
       }
-    unsigned int first_material = 0;
     {
       TimerOutput::Scope sub(timer, "remeshing: smoothing Gauss -> nodes");
-      first_material = transfer::smooth_to_vertices(tria, mechanics->get_quadrature(), mechanics->states(), cloud);
+      transfer::smooth_to_vertices(tria, mechanics->get_quadrature(), mechanics->states(), *model, cloud);
     }
 
     // Points 4–5: Delaunay, α-shape, quality control, refinement.
@@ -168,7 +167,7 @@ namespace pfem_cut
       remesher->set_obstacle([this](const Point<dim> &x) { return tool->signed_distance(x, time); });
     TimerOutput::Scope      sub_remesh(timer, "remeshing: Delaunay + alpha-shape + quality + refinement");
     const RemeshResult<dim> result =
-      remesher->remesh(cloud, measure, n_bodies, first_material + transfer::plastic_power_offset);
+      remesher->remesh(cloud, measure, n_bodies, transfer::plastic_power_field(cloud));
     sub_remesh.stop();
     remesh_seconds[0] += result.report.seconds_delaunay;
     remesh_seconds[1] += result.report.seconds_alpha;
@@ -233,7 +232,8 @@ namespace pfem_cut
       heat_setup.join();
     sub_rebuild.stop();
     TimerOutput::Scope sub_transfer(timer, "remeshing: transfer nodes -> Gauss");
-    transfer::interpolate_to_quadrature(tria, mechanics->get_quadrature(), result.cloud, mechanics->states());
+    transfer::interpolate_to_quadrature(tria, mechanics->get_quadrature(), result.cloud, *model,
+                                        mechanics->states());
     std::vector<Tensor<1, dim>> du(n);
     std::vector<double>         p(n);
     displacement.assign(n, Tensor<1, dim>());
@@ -667,8 +667,8 @@ namespace pfem_cut
           const MaterialState &s = states[c * nq + q];
           xi(c) += s.xi / nq;
           xi_rate(c) += s.xi_rate / nq;
-          // von Mises of the Cauchy stress: √(3/2)|s|/J with s = μ dev b̄ᵉ.
-          von_mises(c) += std::sqrt(1.5) * model->shear_modulus() * deviator(s.be_bar).norm() / s.J / nq;
+          // von Mises of the Cauchy stress: √(3/2)|s|/J, s the model's deviatoric Kirchhoff stress.
+          von_mises(c) += std::sqrt(1.5) * model->deviatoric_stress(s).norm() / s.J / nq;
         }
     // Nodal fields through the vertex→dof table.
     const auto            &dh = mechanics->get_dof_handler();

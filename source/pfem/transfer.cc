@@ -12,15 +12,6 @@ namespace pfem_cut
 {
   namespace transfer
   {
-    const std::vector<std::string> &
-    material_field_names()
-    {
-      static const std::vector<std::string> names = {"be_xx", "be_yy",   "be_zz",        "be_xy",
-                                                     "be_xz", "be_yz",   "J",            "xi",
-                                                     "xi_rate", "yield_stress", "plastic_power"};
-      return names;
-    }
-
     SymmetricTensor<2, 3>
     unimodular(const SymmetricTensor<2, 3> &b)
     {
@@ -31,26 +22,9 @@ namespace pfem_cut
 
     namespace
     {
-      constexpr unsigned int nf = n_material_fields;
-
-      void
-      state_to_values(const MaterialState &s, double *v)
-      {
-        v[0]  = s.be_bar[0][0];
-        v[1]  = s.be_bar[1][1];
-        v[2]  = s.be_bar[2][2];
-        v[3]  = s.be_bar[0][1];
-        v[4]  = s.be_bar[0][2];
-        v[5]  = s.be_bar[1][2];
-        v[6]  = s.J;
-        v[7]  = s.xi;
-        v[8]  = s.xi_rate;
-        v[9]  = s.yield_stress;
-        v[10] = s.plastic_power();
-      }
-
+      /// Six values xx yy zz xy xz yz (StateFieldKind::unimodular_spd_tensor).
       SymmetricTensor<2, 3>
-      values_to_be(const double *v)
+      values_to_tensor(const double *v)
       {
         SymmetricTensor<2, 3> b;
         b[0][0] = v[0];
@@ -60,6 +34,17 @@ namespace pfem_cut
         b[0][2] = v[4];
         b[1][2] = v[5];
         return b;
+      }
+
+      void
+      tensor_to_values(const SymmetricTensor<2, 3> &b, double *v)
+      {
+        v[0] = b[0][0];
+        v[1] = b[1][1];
+        v[2] = b[2][2];
+        v[3] = b[0][1];
+        v[4] = b[0][2];
+        v[5] = b[1][2];
       }
 
       bool
@@ -83,6 +68,14 @@ namespace pfem_cut
 
       /// Solves A y = e_0 for a small SPD-ish matrix by Gaussian elimination
       /// with partial pivoting; false if (numerically) singular.
+      /// Hand-written rather than Eigen's fixed-size PartialPivLU or LDLT:
+      /// those give solutions that differ in the last bits for 24 % (LU) and
+      /// 84 % (LDLT) of random 3x3 patch matrices, 62 % and 97 % of 4x4 ones
+      /// (contrib/bench/transfer_fit.cc, which also times the three), and
+      /// the stored histories (cut2d_short, cut2d_rake6_short, cut3d_short)
+      /// and the cut2d forces depend on these bits. Eigen's LU also has no
+      /// singularity test: here a pivot ≤ 1e-12 × the largest diagonal entry
+      /// makes the caller fall back to the patch average.
       template <int n>
       bool
       solve_e0(std::array<std::array<double, n>, n> A, std::array<double, n> &y)
@@ -120,25 +113,187 @@ namespace pfem_cut
         return true;
       }
 
-      /// Restores the bounds of the internal variables at one vertex; `avg`
+      /// Restores the bounds of every field of `layout` at one vertex; `avg`
       /// holds the (bounded) volume-weighted means used as fallback.
       void
-      enforce_bounds(double *v, const double *avg)
+      enforce_vertex_bounds(const StateLayout &layout, double *v, const double *avg)
       {
-        SymmetricTensor<2, 3> b = values_to_be(v);
-        if (!is_spd(b))
-          b = values_to_be(avg); // a convex combination of SPD tensors is SPD
-        b    = unimodular(b);
-        v[0] = b[0][0];
-        v[1] = b[1][1];
-        v[2] = b[2][2];
-        v[3] = b[0][1];
-        v[4] = b[0][2];
-        v[5] = b[1][2];
-        if (!(v[6] > 0))
-          v[6] = avg[6];
-        for (unsigned int f = 7; f < nf; ++f)
-          v[f] = std::max(v[f], 0.0);
+        for (unsigned int i = 0; i < layout.fields().size(); ++i)
+          {
+            const unsigned int o = layout.offset(i);
+            switch (layout.fields()[i].kind)
+              {
+                case StateFieldKind::unimodular_spd_tensor:
+                  {
+                    SymmetricTensor<2, 3> b = values_to_tensor(v + o);
+                    if (!is_spd(b))
+                      b = values_to_tensor(avg + o); // a convex combination of SPD tensors is SPD
+                    tensor_to_values(unimodular(b), v + o);
+                    break;
+                  }
+                case StateFieldKind::positive_scalar:
+                  if (!(v[o] > 0))
+                    v[o] = avg[o];
+                  break;
+                case StateFieldKind::non_negative_scalar:
+                  v[o] = std::max(v[o], 0.0);
+                  break;
+                case StateFieldKind::free_scalar:
+                  break;
+              }
+          }
+      }
+
+      /// The bounds after the P1 interpolation: its weights are in [0, 1]
+      /// and sum to 1, a convex combination, so SPD tensors stay SPD and
+      /// positive scalars positive; only det = 1 is lost, and a non-negative
+      /// scalar may come out as -0 or a round-off below 0.
+      void
+      enforce_interpolated_bounds(const StateLayout &layout, double *v)
+      {
+        for (unsigned int i = 0; i < layout.fields().size(); ++i)
+          {
+            const unsigned int o = layout.offset(i);
+            if (layout.fields()[i].kind == StateFieldKind::unimodular_spd_tensor)
+              tensor_to_values(unimodular(values_to_tensor(v + o)), v + o);
+            else if (layout.fields()[i].kind == StateFieldKind::non_negative_scalar)
+              v[o] = std::max(v[o], 0.0);
+          }
+      }
+
+      /// Cell data of the smoothing computed once per call: vertex ids,
+      /// physical Gauss points, JxW, and the vertex → cells patches (CSR,
+      /// counting sort: no per-vertex allocation).
+      template <int dim>
+      struct VertexPatches
+      {
+        std::vector<std::array<unsigned int, dim + 1>> cell_vertices;
+        std::vector<Point<dim>>                       xq;
+        std::vector<double>                           jxw;
+        std::vector<unsigned int>                     start, patch;
+
+        VertexPatches(const Triangulation<dim> &tria, const Quadrature<dim> &quadrature);
+      };
+
+      template <int dim>
+      VertexPatches<dim>::VertexPatches(const Triangulation<dim> &tria, const Quadrature<dim> &quadrature)
+      {
+        const unsigned int nq = quadrature.size(), nv = tria.n_vertices(), nc = tria.n_active_cells();
+        const auto         N  = p1_shape_table(quadrature);
+        double             ref_measure = 0;
+        for (unsigned int q = 0; q < nq; ++q)
+          ref_measure += quadrature.weight(q);
+        cell_vertices.resize(nc);
+        xq.resize(std::size_t(nc) * nq);
+        jxw.resize(std::size_t(nc) * nq);
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            const unsigned int              c = cell->active_cell_index();
+            std::array<Point<dim>, dim + 1> x;
+            for (unsigned int v = 0; v <= dim; ++v)
+              {
+                cell_vertices[c][v] = cell->vertex_index(v);
+                x[v]                = cell->vertex(v);
+              }
+            const double m = simplex_measure<dim>(x);
+            for (unsigned int q = 0; q < nq; ++q)
+              {
+                Point<dim> p;
+                for (unsigned int v = 0; v <= dim; ++v)
+                  p += N[q][v] * x[v];
+                xq[c * nq + q]  = p;
+                jxw[c * nq + q] = quadrature.weight(q) * m / ref_measure;
+              }
+          }
+        start.assign(nv + 1, 0);
+        patch.resize(std::size_t(nc) * (dim + 1));
+        for (const auto &cv : cell_vertices)
+          for (const unsigned int v : cv)
+            ++start[v + 1];
+        for (unsigned int v = 0; v < nv; ++v)
+          start[v + 1] += start[v];
+        std::vector<unsigned int> fill(start.begin(), start.end() - 1);
+        for (unsigned int c = 0; c < nc; ++c)
+          for (const unsigned int v : cell_vertices[c])
+            patch[fill[v]++] = c;
+      }
+
+      /// Work arrays of the per-vertex fit, sized once per call for nf values.
+      template <int dim>
+      struct FitBuffers
+      {
+        static constexpr int n = dim + 1;
+        std::vector<double>  s, avg, val, B;
+        explicit FitBuffers(unsigned int nf) : s(nf), avg(nf), val(nf), B(std::size_t(nf) * n) {}
+      };
+
+      /// The smoothed, bounded values at vertex v (patch non-empty) into `out`.
+      template <int dim>
+      void
+      fit_vertex(const VertexPatches<dim> &p, unsigned int v, const Point<dim> &xv, unsigned int nq,
+                 const std::vector<MaterialState> &states, const ConstitutiveModel &model, Smoothing method,
+                 FitBuffers<dim> &buf, double *out)
+      {
+        constexpr int      n  = dim + 1;
+        const StateLayout &layout = model.state_layout();
+        const unsigned int nf     = layout.n_values();
+        // Length scale for conditioning only (the result does not depend on it).
+        const double ell = std::max(p.xq[p.patch[p.start[v]] * nq].distance(xv), 1e-300);
+        std::array<std::array<double, n>, n> A{};
+        std::fill(buf.B.begin(), buf.B.end(), 0.0);
+        std::fill(buf.avg.begin(), buf.avg.end(), 0.0);
+        double *const s = buf.s.data(), *const avg = buf.avg.data(), *const val = buf.val.data(),
+                      *const B = buf.B.data();
+        double wsum = 0;
+        for (unsigned int k = p.start[v]; k < p.start[v + 1]; ++k)
+          for (unsigned int q = 0; q < nq; ++q)
+            {
+              const std::size_t i = std::size_t(p.patch[k]) * nq + q;
+              const double      w = p.jxw[i];
+              model.pack_state(states[i], s);
+              std::array<double, n> phi;
+              phi[0] = 1.0;
+              for (unsigned int d = 0; d < dim; ++d)
+                phi[d + 1] = (p.xq[i][d] - xv[d]) / ell;
+              for (int a = 0; a < n; ++a)
+                for (int b = 0; b < n; ++b)
+                  A[a][b] += w * phi[a] * phi[b];
+              for (unsigned int f = 0; f < nf; ++f)
+                {
+                  avg[f] += w * s[f];
+                  for (int a = 0; a < n; ++a)
+                    B[f * n + a] += w * phi[a] * s[f];
+                }
+              wsum += w;
+            }
+        for (unsigned int f = 0; f < nf; ++f)
+          avg[f] /= wsum;
+
+        std::array<double, n> y;
+        if (method == Smoothing::volume_weighted_linear_fit && solve_e0<n>(A, y))
+          for (unsigned int f = 0; f < nf; ++f)
+            {
+              val[f] = 0;
+              for (int a = 0; a < n; ++a)
+                val[f] += y[a] * B[f * n + a];
+            }
+        else
+          std::copy(avg, avg + nf, val);
+        enforce_vertex_bounds(layout, val, avg);
+        std::copy(val, val + nf, out);
+      }
+
+      /// Adds the layout's value fields to `cloud`; returns the first index.
+      template <int dim>
+      unsigned int
+      add_state_fields(const StateLayout &layout, ParticleCloud<dim> &cloud)
+      {
+        const std::vector<std::string> &names = layout.value_names();
+        const unsigned int              first = cloud.add_field(names[0]);
+        for (unsigned int f = 1; f < names.size(); ++f)
+          AssertThrow(cloud.add_field(names[f]) == first + f,
+                      ExcMessage("smooth_to_vertices: the state fields must be contiguous in the cloud"));
+        return first;
       }
     } // namespace
 
@@ -165,6 +320,7 @@ namespace pfem_cut
     smooth_to_vertices(const Triangulation<dim>         &tria,
                        const Quadrature<dim>            &quadrature,
                        const std::vector<MaterialState> &states,
+                       const ConstitutiveModel          &model,
                        ParticleCloud<dim>               &cloud,
                        Smoothing                         method)
     {
@@ -175,111 +331,17 @@ namespace pfem_cut
       AssertThrow(states.size() == std::size_t(nc) * nq,
                   ExcMessage("smooth_to_vertices: expected " + std::to_string(nc * nq) + " states, got " +
                              std::to_string(states.size())));
-      const unsigned int first = cloud.add_field(material_field_names()[0]);
-      for (unsigned int f = 1; f < nf; ++f)
-        AssertThrow(cloud.add_field(material_field_names()[f]) == first + f,
-                    ExcMessage("smooth_to_vertices: the material fields must be contiguous in the cloud"));
-
-      // Per-cell data computed once: vertex ids, physical Gauss points, JxW.
-      const auto N = p1_shape_table(quadrature);
-      double     ref_measure = 0;
-      for (unsigned int q = 0; q < nq; ++q)
-        ref_measure += quadrature.weight(q);
-      std::vector<std::array<unsigned int, dim + 1>> cell_vertices(nc);
-      std::vector<Point<dim>>                       xq(std::size_t(nc) * nq);
-      std::vector<double>                           jxw(std::size_t(nc) * nq);
-      for (const auto &cell : tria.active_cell_iterators())
-        {
-          const unsigned int            c = cell->active_cell_index();
-          std::array<Point<dim>, dim + 1> x;
-          for (unsigned int v = 0; v <= dim; ++v)
-            {
-              cell_vertices[c][v] = cell->vertex_index(v);
-              x[v]                = cell->vertex(v);
-            }
-          const double m = simplex_measure<dim>(x);
-          for (unsigned int q = 0; q < nq; ++q)
-            {
-              Point<dim> p;
-              for (unsigned int v = 0; v <= dim; ++v)
-                p += N[q][v] * x[v];
-              xq[c * nq + q]  = p;
-              jxw[c * nq + q] = quadrature.weight(q) * m / ref_measure;
-            }
-        }
-
-      // Vertex → cells (CSR, counting sort: no per-vertex allocation).
-      std::vector<unsigned int> start(nv + 1, 0), patch(std::size_t(nc) * (dim + 1));
-      for (const auto &cv : cell_vertices)
-        for (const unsigned int v : cv)
-          ++start[v + 1];
-      for (unsigned int v = 0; v < nv; ++v)
-        start[v + 1] += start[v];
-      {
-        std::vector<unsigned int> fill(start.begin(), start.end() - 1);
-        for (unsigned int c = 0; c < nc; ++c)
-          for (const unsigned int v : cell_vertices[c])
-            patch[fill[v]++] = c;
-      }
-
-      constexpr int n = dim + 1;
-      double        s[nf], avg[nf], val[nf];
-      std::array<double, nf * n> B;
+      const StateLayout &layout = model.state_layout();
+      const unsigned int first  = add_state_fields(layout, cloud);
+      const VertexPatches<dim> patches(tria, quadrature);
+      FitBuffers<dim>          buffers(layout.n_values());
       for (unsigned int v = 0; v < nv; ++v)
         {
           double *out = cloud.fields_of(v) + first;
-          if (start[v] == start[v + 1])
-            {
-              // Unused vertex: virgin state.
-              state_to_values(MaterialState(), out);
-              continue;
-            }
-          const Point<dim> &xv = tria.get_vertices()[v];
-          // Length scale for conditioning only (the result does not depend on it).
-          const double ell = std::max(xq[patch[start[v]] * nq].distance(xv), 1e-300);
-          std::array<std::array<double, n>, n> A{};
-          B.fill(0.0);
-          double wsum = 0;
-          std::fill(avg, avg + nf, 0.0);
-          for (unsigned int k = start[v]; k < start[v + 1]; ++k)
-            {
-              const unsigned int c = patch[k];
-              for (unsigned int q = 0; q < nq; ++q)
-                {
-                  const std::size_t i = std::size_t(c) * nq + q;
-                  const double      w = jxw[i];
-                  state_to_values(states[i], s);
-                  std::array<double, n> phi;
-                  phi[0] = 1.0;
-                  for (unsigned int d = 0; d < dim; ++d)
-                    phi[d + 1] = (xq[i][d] - xv[d]) / ell;
-                  for (int a = 0; a < n; ++a)
-                    for (int b = 0; b < n; ++b)
-                      A[a][b] += w * phi[a] * phi[b];
-                  for (unsigned int f = 0; f < nf; ++f)
-                    {
-                      avg[f] += w * s[f];
-                      for (int a = 0; a < n; ++a)
-                        B[f * n + a] += w * phi[a] * s[f];
-                    }
-                  wsum += w;
-                }
-            }
-          for (unsigned int f = 0; f < nf; ++f)
-            avg[f] /= wsum;
-
-          std::array<double, n> y;
-          if (method == Smoothing::volume_weighted_linear_fit && solve_e0<n>(A, y))
-            for (unsigned int f = 0; f < nf; ++f)
-              {
-                val[f] = 0;
-                for (int a = 0; a < n; ++a)
-                  val[f] += y[a] * B[f * n + a];
-              }
+          if (patches.start[v] == patches.start[v + 1])
+            model.pack_state(MaterialState(), out); // unused vertex: virgin state
           else
-            std::copy(avg, avg + nf, val);
-          enforce_bounds(val, avg);
-          std::copy(val, val + nf, out);
+            fit_vertex(patches, v, tria.get_vertices()[v], nq, states, model, method, buffers, out);
         }
       return first;
     }
@@ -312,19 +374,23 @@ namespace pfem_cut
     interpolate_to_quadrature(const Triangulation<dim>   &tria,
                               const Quadrature<dim>      &quadrature,
                               const ParticleCloud<dim>   &cloud,
+                              const ConstitutiveModel    &model,
                               std::vector<MaterialState> &states)
     {
       AssertThrow(cloud.size() == tria.n_vertices(),
                   ExcMessage("interpolate_to_quadrature: cloud has " + std::to_string(cloud.size()) +
                              " particles, the triangulation " + std::to_string(tria.n_vertices()) + " vertices"));
-      const unsigned int first = cloud.field_index(material_field_names()[0]);
+      const StateLayout              &layout = model.state_layout();
+      const std::vector<std::string> &names  = layout.value_names();
+      const unsigned int              nf     = layout.n_values();
+      const unsigned int              first  = cloud.field_index(names[0]);
       for (unsigned int f = 1; f < nf; ++f)
-        AssertThrow(cloud.find_field(material_field_names()[f]) == first + f,
-                    ExcMessage("interpolate_to_quadrature: material fields missing or not contiguous"));
+        AssertThrow(cloud.find_field(names[f]) == first + f,
+                    ExcMessage("interpolate_to_quadrature: state fields missing or not contiguous"));
       const auto         N  = p1_shape_table(quadrature);
       const unsigned int nq = quadrature.size();
       states.assign(tria.n_active_cells() * nq, MaterialState());
-      double v[nf];
+      std::vector<double> v(nf);
       for (const auto &cell : tria.active_cell_iterators())
         {
           std::array<const double *, dim + 1> node;
@@ -338,26 +404,24 @@ namespace pfem_cut
                   for (unsigned int k = 0; k <= dim; ++k)
                     v[f] += N[q][k] * node[k][f];
                 }
-              // P1 weights are in [0,1] and sum to 1: a convex combination, so
-              // b̄ᵉ stays SPD, J > 0 and ξ ≥ 0; only det b̄ᵉ = 1 is lost.
-              MaterialState &s = states[cell->active_cell_index() * nq + q];
-              s.be_bar         = unimodular(values_to_be(v));
-              s.J              = v[6];
-              s.xi             = std::max(v[7], 0.0);
-              s.xi_rate        = std::max(v[8], 0.0);
-              s.yield_stress   = std::max(v[9], 0.0);
+              enforce_interpolated_bounds(layout, v.data());
+              model.unpack_state(v.data(), states[cell->active_cell_index() * nq + q]);
             }
         }
     }
 
     template unsigned int smooth_to_vertices(const Triangulation<2> &, const Quadrature<2> &,
-                                             const std::vector<MaterialState> &, ParticleCloud<2> &, Smoothing);
+                                             const std::vector<MaterialState> &, const ConstitutiveModel &,
+                                             ParticleCloud<2> &, Smoothing);
     template unsigned int smooth_to_vertices(const Triangulation<3> &, const Quadrature<3> &,
-                                             const std::vector<MaterialState> &, ParticleCloud<3> &, Smoothing);
+                                             const std::vector<MaterialState> &, const ConstitutiveModel &,
+                                             ParticleCloud<3> &, Smoothing);
     template void interpolate_to_quadrature(const Triangulation<2> &, const Quadrature<2> &,
-                                            const ParticleCloud<2> &, std::vector<MaterialState> &);
+                                            const ParticleCloud<2> &, const ConstitutiveModel &,
+                                            std::vector<MaterialState> &);
     template void interpolate_to_quadrature(const Triangulation<3> &, const Quadrature<3> &,
-                                            const ParticleCloud<3> &, std::vector<MaterialState> &);
+                                            const ParticleCloud<3> &, const ConstitutiveModel &,
+                                            std::vector<MaterialState> &);
     template std::vector<double> interpolate_field(const Triangulation<2> &, const Quadrature<2> &,
                                                    const ParticleCloud<2> &, unsigned int);
     template std::vector<double> interpolate_field(const Triangulation<3> &, const Quadrature<3> &,

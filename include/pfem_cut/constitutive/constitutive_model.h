@@ -4,6 +4,7 @@
 #include <deal.II/base/tensor.h>
 
 #include <pfem_cut/constitutive/material_state.h>
+#include <pfem_cut/constitutive/state_layout.h>
 
 #include <functional>
 #include <map>
@@ -86,6 +87,31 @@ namespace pfem_cut
       (void)temperature;
       d_temperature = 0.0;
       return state.plastic_power();
+    }
+
+    /**
+     * The history the remeshing transfer carries for this model, as named
+     * fields with the bounds each must keep (StateLayout). Default:
+     * StateLayout::standard(), the members of MaterialState. A model with
+     * history of its own returns StateLayout::standard().with({...}) (a
+     * static object: the transfer keeps a reference during a call) and
+     * overrides pack_state and unpack_state to match.
+     */
+    virtual const StateLayout &state_layout() const { return StateLayout::standard(); }
+
+    /// Writes the state_layout().n_values() values of `state`, in layout order.
+    virtual void pack_state(const MaterialState &state, double *values) const;
+
+    /// Sets `state` from values in layout order, as the transfer has bounded
+    /// them (derived values such as plastic_power are not read back).
+    virtual void unpack_state(const double *values, MaterialState &state) const;
+
+    /// Deviatoric Kirchhoff stress s of a committed state (the output's von
+    /// Mises stress is √(3/2)|s|/J). Default: s = μ dev b̄ᵉ (Table 1), the
+    /// stress of every model whose W̄ is Neo-Hookean in b̄ᵉ.
+    virtual SymmetricTensor<2, 3> deviatoric_stress(const MaterialState &state) const
+    {
+      return shear_modulus() * deviator(state.be_bar);
     }
   };
 

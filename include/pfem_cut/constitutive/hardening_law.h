@@ -2,6 +2,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -20,8 +22,8 @@ namespace pfem_cut
 
   /**
    * An isotropic hardening law σ_y(ξ, ξ̇, θ) (Table 1 (iii)). Small classes,
-   * one per law, chosen by name in "Constitutive model/J2 plasticity/Hardening
-   * law".
+   * one per law, each registered with PFEM_CUT_REGISTER_HARDENING_LAW and
+   * chosen by name in "Constitutive model/J2 plasticity/Hardening law".
    */
   class HardeningLaw
   {
@@ -30,57 +32,57 @@ namespace pfem_cut
     virtual FlowStress flow_stress(double xi, double xi_rate, double temperature) const = 0;
     /// Initial yield stress at the reference rate and temperature, for scales.
     virtual double initial_yield_stress() const = 0;
-
-    /// Declares every law's subsection inside the current subsection.
-    static void declare_parameters(ParameterHandler &prm);
-    /// Creates the law named by "Hardening law" and parses its subsection.
-    static std::unique_ptr<HardeningLaw> create(ParameterHandler &prm);
-  };
-
-  /// σ_y = σ0 + H ξ.
-  class LinearHardening : public HardeningLaw
-  {
-  public:
-    LinearHardening(double sigma0, double H);
-    FlowStress flow_stress(double xi, double, double) const override;
-    double initial_yield_stress() const override { return sigma0; }
-
-  private:
-    double sigma0, H;
-  };
-
-  /// Simo's saturation law: σ_y = σ0 + (σ∞ − σ0)(1 − e^{−δξ}) + H ξ.
-  class SaturationHardening : public HardeningLaw
-  {
-  public:
-    SaturationHardening(double sigma0, double sigma_inf, double H, double delta);
-    FlowStress flow_stress(double xi, double, double) const override;
-    double initial_yield_stress() const override { return sigma0; }
-
-  private:
-    double sigma0, sigma_inf, H, delta;
   };
 
   /**
-   * Johnson–Cook (Table 1, with the rate constant C of Table 4):
-   *   σ_y = (A + B ξⁿ)(1 + C ln(ξ̇/ξ̇_ref))(1 − θ*ᵐ),  θ* = (θ − T0)/(Tmelt − T0).
-   * Conventions (doc/theory.md): the rate factor is floored at 1, i.e.
-   * ξ̇ < ξ̇_ref gives no rate term (no negative logarithm); θ* is clamped to
-   * [0, 1], so at and above Tmelt the flow stress is zero.
+   * Registry of hardening laws, like ConstitutiveModelFactory: each law
+   * registers its name (the value of "Hardening law"), a description, the
+   * name of its parameter subsection, a static declare_parameters and a
+   * static create that parses that subsection.
    */
-  class JohnsonCookHardening : public HardeningLaw
+  class HardeningLawFactory
   {
   public:
-    struct Constants
+    using Declare = std::function<void(ParameterHandler &)>;
+    using Create  = std::function<std::unique_ptr<HardeningLaw>(ParameterHandler &)>;
+
+    struct Entry
     {
-      double A, B, n, C, reference_rate, m, T0, Tmelt;
+      std::string subsection;
+      std::string description;
+      Declare     declare;
+      Create      create;
     };
-    explicit JohnsonCookHardening(const Constants &c);
-    FlowStress flow_stress(double xi, double xi_rate, double temperature) const override;
-    double initial_yield_stress() const override { return c.A; }
-    const Constants &constants() const { return c; }
+
+    static bool register_law(const std::string &name,
+                             const std::string &subsection,
+                             const std::string &description,
+                             Declare            declare,
+                             Create             create);
+
+    /// Declares "Hardening law" (a selection of the registered names) and
+    /// every law's subsection inside the current subsection.
+    static void declare_parameters(ParameterHandler &prm);
+
+    /// Creates the law named by "Hardening law" and parses its subsection.
+    /// Input errors name the parameter as "<subsection>/<name>".
+    static std::unique_ptr<HardeningLaw> create(ParameterHandler &prm);
+
+    static std::string names_pattern();
 
   private:
-    Constants c;
+    static std::map<std::string, Entry> &registry();
   };
 } // namespace pfem_cut
+
+/// Registers CLASS under NAME. CLASS needs a static
+/// `const char *const parameter_subsection` (its subsection's name), a static
+/// declare_parameters(ParameterHandler&) and a static
+/// create(ParameterHandler&) returning std::unique_ptr<HardeningLaw>; both
+/// are called inside that subsection.
+#define PFEM_CUT_REGISTER_HARDENING_LAW(CLASS, NAME, DESCRIPTION)                                          \
+  namespace                                                                                                \
+  {                                                                                                        \
+    const bool pfem_cut_registered_hardening_##CLASS = ::pfem_cut::HardeningLawFactory::register_law(      \
+      NAME, CLASS::parameter_subsection, DESCRIPTION, &CLASS::declare_parameters, &CLASS::create);          \
+  }

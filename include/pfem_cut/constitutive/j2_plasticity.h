@@ -2,6 +2,10 @@
 
 #include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/constitutive/hardening_law.h>
+// The built-in laws, for code that builds a J2Plasticity directly.
+#include <pfem_cut/constitutive/hardening/johnson_cook.h>
+#include <pfem_cut/constitutive/hardening/linear.h>
+#include <pfem_cut/constitutive/hardening/saturation.h>
 
 namespace pfem_cut
 {

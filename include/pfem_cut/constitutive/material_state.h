@@ -9,7 +9,8 @@ namespace pfem_cut
   /**
    * The history of one material point: everything the return mapping needs
    * from the last converged step, and everything PFEM must carry between
-   * meshes (Section 3, point 2). Tensors are always 3x3; in plane strain the
+   * meshes (Section 3, point 2), as the model's state layout names it
+   * (ConstitutiveModel::state_layout). Tensors are always 3x3; in plane strain the
    * out-of-plane components are carried too.
    */
   struct MaterialState
@@ -24,6 +25,14 @@ namespace pfem_cut
     double xi_rate = 0.0;
     /// Yield stress σ_y at the end of the step (for D = χ σ_y ξ̇, Eq. 5).
     double yield_stress = 0.0;
+
+    /// Room for the history of a model beyond the members above: up to
+    /// n_history scalars, which the model names in its state layout and
+    /// packs and unpacks itself (ConstitutiveModel::state_layout). A fixed
+    /// array, so that states are copied in the hot loops without any
+    /// allocation; the built-in models use none of it.
+    static constexpr unsigned int n_history = 4;
+    double                        history[n_history] = {};
 
     /// Plastic power per unit volume, σ_y ξ̇ (the refinement indicator of
     /// Section 3.2 and, times χ, the heat source of Eq. 5).

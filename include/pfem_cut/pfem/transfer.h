@@ -3,7 +3,7 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/grid/tria.h>
 
-#include <pfem_cut/constitutive/material_state.h>
+#include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/pfem/particle_cloud.h>
 
 #include <string>
@@ -36,39 +36,47 @@ namespace pfem_cut
       volume_weighted_average
     };
 
-    /// Nodal field names written by smooth_to_vertices(), in this order:
-    /// be_xx be_yy be_zz be_xy be_xz be_yz J xi xi_rate yield_stress
-    /// plastic_power. The last one is σ_y ξ̇ smoothed as such (the
-    /// refinement indicator of Section 3.2).
-    const std::vector<std::string> &material_field_names();
-    constexpr unsigned int n_material_fields = 11;
-    /// Index of plastic_power within material_field_names().
-    constexpr unsigned int plastic_power_offset = 10;
+    /// Name of the nodal field with the plastic power σ_y ξ̇ (the refinement
+    /// indicator of Section 3.2), where the model's state layout has it.
+    inline const std::string plastic_power_name = "plastic_power";
+
+    /// Index of the plastic power field in `cloud`, or
+    /// numbers::invalid_unsigned_int (no refinement indicator).
+    template <int dim>
+    unsigned int plastic_power_field(const ParticleCloud<dim> &cloud)
+    {
+      return cloud.find_field(plastic_power_name);
+    }
 
     /**
      * Smooths the states to the vertices of `tria` and stores them in
-     * `cloud` (fields added if missing; cloud.size() must equal
-     * tria.n_vertices()). Afterwards b̄ᵉ is symmetric positive definite with
-     * det b̄ᵉ = 1 (a fitted b̄ᵉ that is not SPD falls back to the average),
-     * ξ, ξ̇, σ_y, plastic power ≥ 0 and J > 0.
-     * Returns the index of the first field (be_xx).
+     * `cloud` as the values of `model.state_layout()`, one nodal field per
+     * value, named by StateLayout::value_names() (fields added if missing,
+     * contiguous; cloud.size() must equal tria.n_vertices()). Afterwards
+     * every field keeps the bounds of its StateFieldKind: an SPD tensor with
+     * det = 1 (a fitted tensor that is not SPD falls back to the average),
+     * positive scalars > 0 (else the average), non-negative scalars ≥ 0.
+     * Returns the index of the first field.
      */
     template <int dim>
     unsigned int smooth_to_vertices(const Triangulation<dim>         &tria,
                                     const Quadrature<dim>            &quadrature,
                                     const std::vector<MaterialState> &states,
+                                    const ConstitutiveModel          &model,
                                     ParticleCloud<dim>               &cloud,
                                     Smoothing method = Smoothing::volume_weighted_linear_fit);
 
     /**
-     * P1 interpolation of the material fields of `cloud` (vertex k of the new
-     * `tria` = particle k) to the quadrature points of the new mesh; b̄ᵉ
-     * renormalised to det = 1. `states` is resized.
+     * P1 interpolation of the state-layout fields of `cloud` (vertex k of
+     * the new `tria` = particle k) to the quadrature points of the new mesh,
+     * unpacked by `model`; tensors renormalised to det = 1, non-negative
+     * scalars clipped at 0. `states` is resized.
      */
     template <int dim>
     void interpolate_to_quadrature(const Triangulation<dim>   &tria,
                                    const Quadrature<dim>      &quadrature,
                                    const ParticleCloud<dim>   &cloud,
+                                   const ConstitutiveModel    &model,
                                    std::vector<MaterialState> &states);
 
     /// Generic P1 interpolation of nodal field f to every quadrature point.
