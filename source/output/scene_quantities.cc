@@ -59,10 +59,10 @@ namespace pfem_cut
   float
   cell_von_mises(const ConstitutiveModel &model, const MaterialState *states, unsigned int n_q_points)
   {
-    // von Mises of the Cauchy stress: √(3/2)|s|/J with s = μ dev b̄ᵉ.
+    // von Mises of the Cauchy stress: √(3/2)|s|/J, s the model's own deviatoric Kirchhoff stress.
     float von_mises = 0;
     for (unsigned int q = 0; q < n_q_points; ++q)
-      von_mises += std::sqrt(1.5) * model.shear_modulus() * deviator(states[q].be_bar).norm() / states[q].J / n_q_points;
+      von_mises += std::sqrt(1.5) * model.deviatoric_stress(states[q]).norm() / states[q].J / n_q_points;
     return von_mises;
   }
 

@@ -108,10 +108,10 @@ namespace pfem_cut
     ParticleCloud<dim> cloud = particles_of_current_mesh();
     if (before_remesh)
       save_state_before_remesh(cloud);
-    unsigned int first_material = 0;
     {
       TimerOutput::Scope sub(timer, "remeshing: smoothing Gauss -> nodes");
-      first_material = transfer::smooth_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(), cloud);
+      transfer::smooth_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(),
+                                   mechanics.constitutive_model(), cloud);
     }
 
     // Points 4–5: Delaunay, α-shape, quality control, refinement.
@@ -120,7 +120,7 @@ namespace pfem_cut
       measure += cell->measure();
     TimerOutput::Scope      sub_remesh(timer, "remeshing: Delaunay + alpha-shape + quality + refinement");
     const RemeshResult<dim> result =
-      remesher.remesh(cloud, measure, bodies, first_material + transfer::plastic_power_offset);
+      remesher.remesh(cloud, measure, bodies, transfer::plastic_power_field(cloud));
     sub_remesh.stop();
     record(result.report);
     if (!result.report.success)
@@ -225,7 +225,8 @@ namespace pfem_cut
   PfemStep<dim>::transfer_to_new_mesh(const ParticleCloud<dim> &particles)
   {
     TimerOutput::Scope sub_transfer(timer, "remeshing: transfer nodes -> Gauss");
-    transfer::interpolate_to_quadrature(tria, mechanics.get_quadrature(), particles, mechanics.states());
+    transfer::interpolate_to_quadrature(tria, mechanics.get_quadrature(), particles, mechanics.constitutive_model(),
+                                        mechanics.states());
     for (auto *carrier : carriers)
       if (!carrier->unpacks_concurrently())
         carrier->unpack(particles);
