@@ -216,106 +216,121 @@ namespace pfem_cut
                 }
             }
     }
+
+    /// The cells and vertices of the initial workpiece: Cook's panel or a
+    /// (graded, possibly jittered) box.
+    template <int dim>
+    SimplexMesh<dim>
+    lattice_mesh(const GeometryParameters &p)
+    {
+      SimplexMesh<dim> mesh;
+      if (p.shape == "cook membrane")
+        {
+          if constexpr (dim == 2)
+            mesh = structured_simplices<2>(
+              p.subdivisions,
+              [](const Point<2> &t) {
+                // Bilinear map of the unit square to Cook's panel [mm → m].
+                const double x = 48.0 * t[0];
+                const double y = 44.0 * t[0] + t[1] * (44.0 + t[0] * (16.0 - 44.0));
+                return Point<2>(1e-3 * x, 1e-3 * y);
+              },
+              p.grading);
+        }
+      else
+        {
+          // Grading about the cluster point c: the unit parameter s ∈ [0,1]
+          // is split at s_c = (c − lower)/(upper − lower), and on each side the
+          // distance from c grows like ((s − s_c)/(side length))^g.
+          std::vector<double> uniform(dim, 1.0);
+          mesh = structured_simplices<dim>(
+            p.subdivisions,
+            [&](const Point<dim> &s) {
+              Point<dim> x;
+              for (unsigned int d = 0; d < dim; ++d)
+                {
+                  const double lo = p.lower[d], hi = p.upper[d];
+                  const double c  = p.cluster_point.empty() ? lo : p.cluster_point[d];
+                  const double sc = (c - lo) / (hi - lo), g = p.grading.empty() ? 1.0 : p.grading[d];
+                  if (s[d] < sc)
+                    x[d] = c - (c - lo) * std::pow((sc - s[d]) / sc, g);
+                  else if (s[d] > sc)
+                    x[d] = c + (hi - c) * std::pow((s[d] - sc) / (1 - sc), g);
+                  else
+                    x[d] = c;
+                }
+              return x;
+            },
+            uniform);
+          if (p.jitter > 0)
+            {
+              jitter_lattice<dim>(mesh, p.subdivisions, p.jitter, p.jitter_seed);
+              mesh.orient_positively();
+            }
+        }
+      return mesh;
+    }
+
+    /// Boundary ids: by the side of the bounding box (box) or of the unit
+    /// square (Cook) a face lies on, then the Geometry/Boundary regions.
+    template <int dim>
+    void
+    assign_boundary_ids(SimplexMesh<dim> &mesh, const GeometryParameters &p)
+    {
+      Point<dim> lo = mesh.vertices[0], hi = mesh.vertices[0];
+      for (const auto &v : mesh.vertices)
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            lo[d] = std::min(lo[d], v[d]);
+            hi[d] = std::max(hi[d], v[d]);
+          }
+      const double tol = 1e-9 * lo.distance(hi);
+      std::vector<std::pair<unsigned int, std::unique_ptr<FunctionParser<3>>>> regions;
+      for (const auto &[id, expr] : parse_id_list(p.boundary_regions, "Geometry/Boundary regions"))
+        {
+          auto f = std::make_unique<FunctionParser<3>>(1);
+          f->initialize("x,y,z", expr, {});
+          regions.emplace_back(id, std::move(f));
+        }
+      for (auto &face : mesh.boundary_faces)
+        {
+          Point<dim> c;
+          for (const unsigned int v : face.vertices)
+            c += mesh.vertices[v] / double(dim);
+          face.id = 0;
+          if (p.shape == "cook membrane")
+            {
+              // Sides of the unit square in the map's parameters.
+              const bool left = std::abs(c[0]) < tol, right = std::abs(c[0] - 48e-3) < tol;
+              const bool bottom = std::abs(c[1] - 44.0 / 48.0 * c[0]) < tol;
+              face.id = left ? 0 : right ? 1 : bottom ? 2 : 3;
+            }
+          else
+            for (unsigned int d = 0; d < dim; ++d)
+              {
+                if (std::abs(c[d] - lo[d]) < tol)
+                  face.id = 2 * d;
+                else if (std::abs(c[d] - hi[d]) < tol)
+                  face.id = 2 * d + 1;
+              }
+          Point<3> c3;
+          for (unsigned int d = 0; d < dim; ++d)
+            c3[d] = c[d];
+          for (const auto &[id, f] : regions)
+            if (f->value(c3) != 0.0)
+              face.id = id;
+        }
+    }
   } // namespace
 
   template <int dim>
   SimplexMesh<dim>
   make_initial_mesh(const GeometryParameters &p)
   {
-    SimplexMesh<dim> mesh;
-    if (p.shape == "cook membrane")
-      {
-        if constexpr (dim == 2)
-          mesh = structured_simplices<2>(
-            p.subdivisions,
-            [](const Point<2> &t) {
-              // Bilinear map of the unit square to Cook's panel [mm → m].
-              const double x = 48.0 * t[0];
-              const double y = 44.0 * t[0] + t[1] * (44.0 + t[0] * (16.0 - 44.0));
-              return Point<2>(1e-3 * x, 1e-3 * y);
-            },
-            p.grading);
-      }
-    else
-      {
-        // Grading about the cluster point c: the unit parameter s ∈ [0,1]
-        // is split at s_c = (c − lower)/(upper − lower), and on each side the
-        // distance from c grows like ((s − s_c)/(side length))^g.
-        std::vector<double> uniform(dim, 1.0);
-        mesh = structured_simplices<dim>(
-          p.subdivisions,
-          [&](const Point<dim> &s) {
-            Point<dim> x;
-            for (unsigned int d = 0; d < dim; ++d)
-              {
-                const double lo = p.lower[d], hi = p.upper[d];
-                const double c  = p.cluster_point.empty() ? lo : p.cluster_point[d];
-                const double sc = (c - lo) / (hi - lo), g = p.grading.empty() ? 1.0 : p.grading[d];
-                if (s[d] < sc)
-                  x[d] = c - (c - lo) * std::pow((sc - s[d]) / sc, g);
-                else if (s[d] > sc)
-                  x[d] = c + (hi - c) * std::pow((s[d] - sc) / (1 - sc), g);
-                else
-                  x[d] = c;
-              }
-            return x;
-          },
-          uniform);
-        if (p.jitter > 0)
-          {
-            jitter_lattice<dim>(mesh, p.subdivisions, p.jitter, p.jitter_seed);
-            mesh.orient_positively();
-          }
-      }
-
+    SimplexMesh<dim> mesh = lattice_mesh<dim>(p);
     // Boundary faces: the faces that belong to exactly one cell.
     mesh.boundary_faces = boundary_faces_of(mesh);
-
-    // Default ids by the side of the bounding box (box) or of the unit square
-    // (Cook) the face lies on.
-    Point<dim> lo = mesh.vertices[0], hi = mesh.vertices[0];
-    for (const auto &v : mesh.vertices)
-      for (unsigned int d = 0; d < dim; ++d)
-        {
-          lo[d] = std::min(lo[d], v[d]);
-          hi[d] = std::max(hi[d], v[d]);
-        }
-    const double tol = 1e-9 * lo.distance(hi);
-    std::vector<std::pair<unsigned int, std::unique_ptr<FunctionParser<3>>>> regions;
-    for (const auto &[id, expr] : parse_id_list(p.boundary_regions, "Geometry/Boundary regions"))
-      {
-        auto f = std::make_unique<FunctionParser<3>>(1);
-        f->initialize("x,y,z", expr, {});
-        regions.emplace_back(id, std::move(f));
-      }
-    for (auto &face : mesh.boundary_faces)
-      {
-        Point<dim> c;
-        for (const unsigned int v : face.vertices)
-          c += mesh.vertices[v] / double(dim);
-        face.id = 0;
-        if (p.shape == "cook membrane")
-          {
-            // Sides of the unit square in the map's parameters.
-            const bool left = std::abs(c[0]) < tol, right = std::abs(c[0] - 48e-3) < tol;
-            const bool bottom = std::abs(c[1] - 44.0 / 48.0 * c[0]) < tol;
-            face.id = left ? 0 : right ? 1 : bottom ? 2 : 3;
-          }
-        else
-          for (unsigned int d = 0; d < dim; ++d)
-            {
-              if (std::abs(c[d] - lo[d]) < tol)
-                face.id = 2 * d;
-              else if (std::abs(c[d] - hi[d]) < tol)
-                face.id = 2 * d + 1;
-            }
-        Point<3> c3;
-        for (unsigned int d = 0; d < dim; ++d)
-          c3[d] = c[d];
-        for (const auto &[id, f] : regions)
-          if (f->value(c3) != 0.0)
-            face.id = id;
-      }
+    assign_boundary_ids(mesh, p);
     return mesh;
   }
 

@@ -99,10 +99,21 @@ namespace pfem_cut
                           const std::vector<unsigned int> &node,
                           bool                             with_gather)
   {
-    constexpr auto     invalid = numbers::invalid_dof_index;
+    dofs_per_cell                 = nc * vertices_per_cell;
+    const Adjacency    adjacency  = vertex_adjacency(n_vertices);
+    const unsigned int n_dofs     = build_rows(n_vertices, nc, adjacency);
+    build_positions(nc, component, node, adjacency);
+    entry_start.clear();
+    row_start.clear();
+    if (with_gather)
+      build_gathers(n_dofs, component, node);
+  }
+
+  P1CsrLayout::Adjacency
+  P1CsrLayout::vertex_adjacency(unsigned int n_vertices) const
+  {
     const unsigned int nv      = vertices_per_cell;
     const unsigned int n_cells = cell_vertices.size() / nv;
-    dofs_per_cell              = nc * nv;
     std::vector<unsigned int> count(n_vertices + 1, 0);
     for (const unsigned int v : cell_vertices)
       count[v + 1] += nv;
@@ -111,25 +122,33 @@ namespace pfem_cut
     // vertex, sorted, so that a row's columns come out sorted.
     for (unsigned int v = 0; v < n_vertices; ++v)
       count[v + 1] += count[v];
-    std::vector<unsigned int> neighbours(count[n_vertices]);
+    Adjacency adjacency;
+    adjacency.first_dofs.resize(count[n_vertices]);
     {
       std::vector<unsigned int> fill(count.begin(), count.end() - 1);
       for (unsigned int c = 0; c < n_cells; ++c)
         for (unsigned int a = 0; a < nv; ++a)
           for (unsigned int b = 0; b < nv; ++b)
-            neighbours[fill[cell_vertices[c * nv + a]]++] = first[cell_vertices[c * nv + b]];
+            adjacency.first_dofs[fill[cell_vertices[c * nv + a]]++] = first[cell_vertices[c * nv + b]];
     }
-    std::vector<unsigned int> nb_begin(n_vertices), nb_size(n_vertices, 0);
+    adjacency.begin.resize(n_vertices);
+    adjacency.size.assign(n_vertices, 0);
     for (unsigned int v = 0; v < n_vertices; ++v)
       {
-        const auto begin = neighbours.begin() + count[v], end = neighbours.begin() + count[v + 1];
+        const auto begin = adjacency.first_dofs.begin() + count[v], end = adjacency.first_dofs.begin() + count[v + 1];
         std::sort(begin, end);
-        nb_begin[v] = count[v];
-        nb_size[v]  = std::unique(begin, end) - begin;
+        adjacency.begin[v] = count[v];
+        adjacency.size[v]  = std::unique(begin, end) - begin;
       }
+    return adjacency;
+  }
 
+  unsigned int
+  P1CsrLayout::build_rows(unsigned int n_vertices, unsigned int nc, const Adjacency &adjacency)
+  {
     // Rows: the DoFs of vertex v all have the columns of v's neighbours.
-    unsigned int n_dofs = 0;
+    constexpr auto invalid = numbers::invalid_dof_index;
+    unsigned int   n_dofs  = 0;
     for (unsigned int v = 0; v < n_vertices; ++v)
       if (first[v] != invalid)
         n_dofs = std::max<unsigned int>(n_dofs, first[v] + nc);
@@ -140,7 +159,7 @@ namespace pfem_cut
         {
           ++n_used;
           for (unsigned int c = 0; c < nc; ++c)
-            row_ptr[first[v] + c + 1] = nb_size[v] * nc;
+            row_ptr[first[v] + c + 1] = adjacency.size[v] * nc;
         }
     AssertThrow(n_used * nc == n_dofs, ExcMessage("P1CsrLayout: DoFs that belong to no vertex"));
     std::vector<unsigned int> row_vertex(n_dofs);
@@ -156,18 +175,28 @@ namespace pfem_cut
       {
         const unsigned int v = row_vertex[r];
         unsigned int       p = row_ptr[r];
-        for (unsigned int k = 0; k < nb_size[v]; ++k)
+        for (unsigned int k = 0; k < adjacency.size[v]; ++k)
           {
-            const unsigned int n_first = neighbours[nb_begin[v] + k];
+            const unsigned int n_first = adjacency.first_dofs[adjacency.begin[v] + k];
             if (n_first == first[v])
               diagonal_position[r] = p + (r - first[v]);
             for (unsigned int e = 0; e < nc; ++e)
               cols[p++] = n_first + e;
           }
       }
+    return n_dofs;
+  }
 
+  void
+  P1CsrLayout::build_positions(unsigned int                     nc,
+                               const std::vector<unsigned int> &component,
+                               const std::vector<unsigned int> &node,
+                               const Adjacency                 &adjacency)
+  {
     // Local entry (i, j) of a cell: row of (node i, component i), block k of
     // node j among node i's neighbours, column offset = component j.
+    const unsigned int nv      = vertices_per_cell;
+    const unsigned int n_cells = cell_vertices.size() / nv;
     positions.resize(std::size_t(n_cells) * dofs_per_cell * dofs_per_cell);
     unsigned int block[4][4]; // nv ≤ 4 (tetrahedra)
     for (unsigned int c = 0; c < n_cells; ++c)
@@ -176,8 +205,8 @@ namespace pfem_cut
         for (unsigned int a = 0; a < nv; ++a)
           for (unsigned int b = 0; b < nv; ++b)
             {
-              const unsigned int *nb = &neighbours[nb_begin[cv[a]]];
-              block[a][b] = std::find(nb, nb + nb_size[cv[a]], first[cv[b]]) - nb;
+              const unsigned int *nb = &adjacency.first_dofs[adjacency.begin[cv[a]]];
+              block[a][b]            = std::find(nb, nb + adjacency.size[cv[a]], first[cv[b]]) - nb;
             }
         unsigned int *pos = &positions[std::size_t(c) * dofs_per_cell * dofs_per_cell];
         for (unsigned int i = 0; i < dofs_per_cell; ++i)
@@ -187,11 +216,13 @@ namespace pfem_cut
               pos[i * dofs_per_cell + j] = row_ptr[row] + block[node[i]][node[j]] * nc + component[j];
           }
       }
+  }
 
-    entry_start.clear();
-    row_start.clear();
-    if (!with_gather)
-      return;
+  void
+  P1CsrLayout::build_gathers(unsigned int                     n_dofs,
+                             const std::vector<unsigned int> &component,
+                             const std::vector<unsigned int> &node)
+  {
     // The inverse maps for the gathers, in cell order.
     auto invert = [](const std::vector<unsigned int> &target_of, unsigned int n_targets, std::vector<unsigned int> &start,
                      std::vector<unsigned int> &source) {
@@ -206,6 +237,8 @@ namespace pfem_cut
         source[fill[target_of[k]]++] = k;
     };
     invert(positions, cols.size(), entry_start, entry_source);
+    const unsigned int        nv      = vertices_per_cell;
+    const unsigned int        n_cells = cell_vertices.size() / nv;
     std::vector<unsigned int> row_of(std::size_t(n_cells) * dofs_per_cell);
     for (unsigned int c = 0; c < n_cells; ++c)
       for (unsigned int i = 0; i < dofs_per_cell; ++i)

@@ -107,198 +107,279 @@ namespace pfem_cut
     residual.reinit(dof_handler.n_dofs());
   }
 
+  /// The inputs and running sums of one assemble() call.
+  template <int dim>
+  struct HeatEquation<dim>::Assembly
+  {
+    Assembly(double dt, const std::vector<double> &source, const SourceModel *source_model,
+             const std::vector<double> *jacobian, bool with_matrix, bool lumped, const Quadrature<dim> &rule,
+             unsigned int n_dofs)
+      : dt(dt), inv_dt(1.0 / dt), source(source), source_model(source_model), jacobian(jacobian),
+        with_matrix(with_matrix), lumped(lumped), N_ref(p1_shape_table(rule)), scale(n_dofs), level(n_dofs)
+    {}
+    double                            dt, inv_dt;
+    const std::vector<double>        &source;
+    const SourceModel                *source_model;
+    const std::vector<double>        *jacobian;
+    bool                              with_matrix, lumped;
+    /// P1 shape values at the quadrature points of the reference simplex.
+    std::vector<std::array<double, dim + 1>> N_ref;
+    /// The CSR values of the matrix (with_matrix only).
+    double *values = nullptr;
+    /// Per DoF: the residual scale (Σ of the magnitudes of all terms) and
+    /// the capacity level ∫ρc|θ|N/Δt (round_off of assemble()).
+    dealii::Vector<double> scale, level;
+    double                 heat_generated = 0, heat_lost = 0;
+  };
+
+  /// One cell's (or face's) local system; allocated once per assemble().
+  template <int dim>
+  struct HeatEquation<dim>::CellScratch
+  {
+    CellScratch(unsigned int dpc, unsigned int n_face_points)
+      : cell_matrix(dpc, dpc), cell_rhs(dpc), cell_scale(dpc), cell_level(dpc), dofs(dpc), N(dpc), th(dpc),
+        th_old(dpc), D_node(dpc), dD_node(dpc), G(dpc), N_face(n_face_points), JxW_face(n_face_points)
+    {}
+    FullMatrix<double>                   cell_matrix;
+    dealii::Vector<double>               cell_rhs, cell_scale, cell_level;
+    std::vector<types::global_dof_index> dofs;
+    /// Shape values at the point; θ_{n+1}, θ_n and a nodal source D_i, ∂D_i/∂θ
+    /// at the cell's vertices; the constant ∇N_i.
+    std::vector<double>         N, th, th_old, D_node, dD_node;
+    std::vector<Tensor<1, dim>> G;
+    /// P1 shape values and JxW at the face quadrature points.
+    std::vector<std::array<double, dim + 1>> N_face;
+    std::vector<double>                      JxW_face;
+
+    void
+    reset()
+    {
+      cell_matrix = 0;
+      cell_rhs    = 0;
+      cell_scale  = 0;
+      cell_level  = 0;
+    }
+  };
+
+  /// What the volume terms need at one quadrature point.
+  template <int dim>
+  struct HeatEquation<dim>::PointValues
+  {
+    double         t = 0, t_old = 0; ///< θ_{n+1}, θ_n
+    Tensor<1, dim> grad_t;
+    double         w = 0, w0 = 0;    ///< dV on x_{n+1}; dV/J (or dV) for capacity and source
+    double         D = 0, dD = 0;    ///< heat source and ∂D/∂θ
+    bool           nodal_source = false;
+    double         c = 0, dc = 0, k = 0, dk = 0; ///< ρc, k and their θ-derivatives
+  };
+
   template <int dim>
   double
   HeatEquation<dim>::assemble(double dt, const std::vector<double> &source, const SourceModel *source_model,
                               const std::vector<double> *jacobian, bool with_matrix, double &heat_generated,
                               double &heat_lost, double &round_off)
   {
-    const unsigned int nq  = quadrature.size();
     const unsigned int dpc = fe.n_dofs_per_cell();
+    // Everything the loops touch is allocated here, once per assembly.
     // Affine P1 simplices: shape values are those of the reference cell,
     // gradients constant per cell (as in MixedMechanics); no FEValues.
-    const auto N_ref = p1_shape_table(quadrature);
-
-    // Everything the loops touch is allocated here, once per assembly.
-    FullMatrix<double>                   cell_matrix(dpc, dpc);
-    dealii::Vector<double>               cell_rhs(dpc), cell_scale(dpc), cell_level(dpc);
-    std::vector<types::global_dof_index> dofs(dpc);
-    std::vector<double>                  N(dpc), th(dpc), th_old(dpc), D_node(dpc), dD_node(dpc);
-    std::vector<Tensor<1, dim>>          G(dpc);
-    dealii::Vector<double>               scale(dof_handler.n_dofs()), level(dof_handler.n_dofs());
-
-    const bool   lumped = parameters.lumped_capacity;
-    const double inv_dt = 1.0 / dt;
-    heat_generated = heat_lost = 0.0;
+    Assembly    as(dt, source, source_model, jacobian, with_matrix, parameters.lumped_capacity, quadrature,
+                   dof_handler.n_dofs());
+    CellScratch scratch(dpc, face_quadrature.size());
     residual = 0;
-    double *values = nullptr;
     if (with_matrix)
       {
         matrix = 0;
         int *row_ptr = nullptr, *cols = nullptr;
-        const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix()).ExtractCrsDataPointers(row_ptr, cols, values);
+        const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix()).ExtractCrsDataPointers(row_ptr, cols, as.values);
       }
-    // A cell's (or its face's) matrix into the CSR values; a Dirichlet row
-    // or column gets only its diagonal, and its residual is zero, so the
-    // Newton correction vanishes there.
-    auto add_matrix = [&](const unsigned int cell_index) {
-      const unsigned int *position = layout.cell_positions(cell_index);
-      for (unsigned int i = 0; i < dpc; ++i)
-        for (unsigned int j = 0; j < dpc; ++j)
-          if (i == j || !(is_dirichlet[dofs[i]] || is_dirichlet[dofs[j]]))
-            values[position[i * dpc + j]] += cell_matrix(i, j);
-    };
 
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        cell->get_dof_indices(dofs);
-        // P1: DoF i is vertex i.
-        const double abs_det = std::abs(p1_shape_gradients<dim>(cell, G));
+        integrate_cell(cell, as, scratch);
+        add_local_system(cell->active_cell_index(), as, scratch);
         for (unsigned int i = 0; i < dpc; ++i)
-          {
-            th[i]     = theta(dofs[i]);
-            th_old[i] = theta_old(dofs[i]);
-          }
-        cell_matrix = 0;
-        cell_rhs    = 0;
-        cell_scale  = 0;
-        cell_level  = 0;
-        const unsigned int c0 = cell->active_cell_index() * nq;
-
-        for (unsigned int q = 0; q < nq; ++q)
-          {
-            double         t = 0, t_old = 0;
-            Tensor<1, dim> grad_t;
-            for (unsigned int i = 0; i < dpc; ++i)
-              {
-                N[i] = N_ref[q][i];
-                t += N[i] * th[i];
-                t_old += N[i] * th_old[i];
-                grad_t += G[i] * th[i];
-              }
-            // dV on the current mesh x_{n+1}; capacity and source per unit
-            // reference volume dV/J if J is given (ρ = ρ0/J).
-            const double w  = quadrature.weight(q) * abs_det;
-            const double w0 = jacobian ? w / (*jacobian)[c0 + q] : w;
-            // A temperature-dependent source is evaluated at θ_q, or, with
-            // the lumped capacity, at each row's own nodal θ_i (nodal
-            // quadrature of the reaction-like term, as for the capacity):
-            // then D_i → 0 as θ_i → T_melt bounds the nodal temperatures,
-            // not only those at the quadrature points.
-            double       dD = 0.0; // ∂D/∂θ of a temperature-dependent source
-            const double D  = source_model ? (*source_model)(c0 + q, t, dD) : source.empty() ? 0.0 : source[c0 + q];
-            const bool   nodal_source = lumped && source_model;
-            for (unsigned int i = 0; nodal_source && i < dpc; ++i)
-              D_node[i] = (*source_model)(c0 + q, th[i], dD_node[i]);
-            const double c  = material->capacity(t);
-            const double dc = material->capacity_derivative(t);
-            const double k  = material->conductivity(t);
-            const double dk = material->conductivity_derivative(t);
-            if (nodal_source)
-              for (unsigned int i = 0; i < dpc; ++i)
-                heat_generated += N[i] * D_node[i] * w0 * dt;
-            else
-              heat_generated += D * w0 * dt;
-
-            for (unsigned int i = 0; i < dpc; ++i)
-              {
-                // F_θ,dyn of Eq. 4 with θ̇ ≈ (θ − θ_n)/Δt (backward Euler).
-                const double cap = lumped ? N[i] * c * (th[i] - th_old[i]) * inv_dt * w0
-                                          : N[i] * c * (t - t_old) * inv_dt * w0;
-                // −F_θ,int of Eq. 4: ∫ ∇N·k∇θ (q = −k∇θ) and the plastic heat.
-                const double cond = k * (G[i] * grad_t) * w;
-                const double src  = N[i] * (nodal_source ? D_node[i] : D) * w0;
-                cell_rhs(i) += cap + cond - src;
-                cell_scale(i) += std::abs(cap) + std::abs(cond) + std::abs(src);
-                cell_level(i) += N[i] * c * std::abs(t) * inv_dt * w0;
-                if (!with_matrix)
-                  continue;
-                for (unsigned int j = 0; j < dpc; ++j)
-                  {
-                    // Exact dR_i/dθ_j, including the θ-dependence of ρc and k.
-                    double kij;
-                    if (lumped)
-                      kij = N[i] * ((i == j ? c : 0.0) + dc * N[j] * (th[i] - th_old[i])) * inv_dt * w0;
-                    else
-                      kij = N[i] * (c * N[j] + dc * N[j] * (t - t_old)) * inv_dt * w0;
-                    kij += (k * (G[i] * G[j]) + dk * N[j] * (G[i] * grad_t)) * w;
-                    kij -= nodal_source ? (i == j ? N[i] * dD_node[i] * w0 : 0.0) : N[i] * dD * N[j] * w0;
-                    cell_matrix(i, j) += kij;
-                  }
-              }
-          }
-        if (with_matrix)
-          add_matrix(cell->active_cell_index());
-        constraints.distribute_local_to_global(cell_rhs, dofs, residual);
-        for (unsigned int i = 0; i < dpc; ++i)
-          {
-            scale(dofs[i]) += cell_scale(i);
-            level(dofs[i]) += cell_level(i);
-          }
+          as.level(scratch.dofs[i]) += scratch.cell_level(i);
       }
-
     // F_θ,ext of Eq. 4 on Γ_Nθ: prescribed flux q̄ = q·n and convection
     // q·n = h(θ − T∞). Everything else is adiabatic (no term at all).
     if (!parameters.prescribed_flux.empty() || !parameters.convection.empty())
-      {
-        std::vector<std::array<double, dim + 1>> N_face(face_quadrature.size());
-        std::vector<double>                      JxW_face(face_quadrature.size());
-        for (const auto &cell : dof_handler.active_cell_iterators())
-          for (const unsigned int f : cell->face_indices())
-            {
-              if (!cell->face(f)->at_boundary())
-                continue;
-              const types::boundary_id id = cell->face(f)->boundary_id();
-              const auto qf = parameters.prescribed_flux.find(id);
-              const auto hc = parameters.convection.find(id);
-              const bool has_q = qf != parameters.prescribed_flux.end();
-              const bool has_h = hc != parameters.convection.end();
-              if (!has_q && !has_h)
-                continue;
-              p1_face_values<dim>(cell, f, face_quadrature, N_face, JxW_face);
-              cell->get_dof_indices(dofs);
-              cell_matrix = 0;
-              cell_rhs    = 0;
-              cell_scale  = 0;
-              for (unsigned int q = 0; q < face_quadrature.size(); ++q)
-                {
-                  double t = 0;
-                  for (unsigned int i = 0; i < dpc; ++i)
-                    {
-                      N[i] = N_face[q][i]; // FE_SimplexP(1): DoF i sits at vertex i
-                      t += N[i] * theta(dofs[i]);
-                    }
-                  const double w     = JxW_face[q];
-                  const double q_out = (has_q ? qf->second : 0.0) + (has_h ? hc->second.h * (t - hc->second.T_inf) : 0.0);
-                  heat_lost += q_out * w * dt;
-                  for (unsigned int i = 0; i < dpc; ++i)
-                    {
-                      cell_rhs(i) += N[i] * q_out * w;
-                      cell_scale(i) += std::abs(N[i] * q_out * w);
-                      if (with_matrix && has_h)
-                        for (unsigned int j = 0; j < dpc; ++j)
-                          cell_matrix(i, j) += hc->second.h * N[i] * N[j] * w;
-                    }
-                }
-              if (with_matrix)
-                add_matrix(cell->active_cell_index());
-              constraints.distribute_local_to_global(cell_rhs, dofs, residual);
-              for (unsigned int i = 0; i < dpc; ++i)
-                scale(dofs[i]) += cell_scale(i);
-            }
-      }
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && integrate_face(cell, f, as, scratch))
+            add_local_system(cell->active_cell_index(), as, scratch);
 
     // Γ_Dθ rows are satisfied exactly (θ = θ̄ there): they belong neither to
     // the residual nor to its scale.
     for (const auto &[d, value] : dirichlet)
       {
         (void)value;
-        scale(d)    = 0;
-        level(d)    = 0;
+        as.scale(d)  = 0;
+        as.level(d)  = 0;
         residual(d) = 0;
       }
-    round_off = 1e-14 * level.l2_norm();
-    return scale.l2_norm();
+    heat_generated = as.heat_generated;
+    heat_lost      = as.heat_lost;
+    round_off      = 1e-14 * as.level.l2_norm();
+    return as.scale.l2_norm();
+  }
+
+  template <int dim>
+  void
+  HeatEquation<dim>::add_local_system(unsigned int cell_index, Assembly &as, const CellScratch &scratch)
+  {
+    // The local matrix into the CSR values; a Dirichlet row or column gets
+    // only its diagonal, and its residual is zero, so the Newton correction
+    // vanishes there.
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    const auto        &dofs = scratch.dofs;
+    if (as.with_matrix)
+      {
+        const unsigned int *position = layout.cell_positions(cell_index);
+        for (unsigned int i = 0; i < dpc; ++i)
+          for (unsigned int j = 0; j < dpc; ++j)
+            if (i == j || !(is_dirichlet[dofs[i]] || is_dirichlet[dofs[j]]))
+              as.values[position[i * dpc + j]] += scratch.cell_matrix(i, j);
+      }
+    constraints.distribute_local_to_global(scratch.cell_rhs, dofs, residual);
+    for (unsigned int i = 0; i < dpc; ++i)
+      as.scale(dofs[i]) += scratch.cell_scale(i);
+  }
+
+  template <int dim>
+  void
+  HeatEquation<dim>::integrate_cell(const typename DoFHandler<dim>::active_cell_iterator &cell, Assembly &as,
+                                    CellScratch &scratch) const
+  {
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    cell->get_dof_indices(scratch.dofs);
+    // P1: DoF i is vertex i.
+    const double abs_det = std::abs(p1_shape_gradients<dim>(cell, scratch.G));
+    for (unsigned int i = 0; i < dpc; ++i)
+      {
+        scratch.th[i]     = theta(scratch.dofs[i]);
+        scratch.th_old[i] = theta_old(scratch.dofs[i]);
+      }
+    scratch.reset();
+    const unsigned int c0 = cell->active_cell_index() * quadrature.size();
+    for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const PointValues pv = point_values(as, scratch, c0 + q, q, abs_det);
+        add_point_terms(as, pv, scratch);
+      }
+  }
+
+  template <int dim>
+  typename HeatEquation<dim>::PointValues
+  HeatEquation<dim>::point_values(Assembly &as, CellScratch &scratch, std::size_t k_q, unsigned int q,
+                                  double abs_det) const
+  {
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    PointValues        pv;
+    for (unsigned int i = 0; i < dpc; ++i)
+      {
+        scratch.N[i] = as.N_ref[q][i];
+        pv.t += scratch.N[i] * scratch.th[i];
+        pv.t_old += scratch.N[i] * scratch.th_old[i];
+        pv.grad_t += scratch.G[i] * scratch.th[i];
+      }
+    // dV on the current mesh x_{n+1}; capacity and source per unit
+    // reference volume dV/J if J is given (ρ = ρ0/J).
+    pv.w  = quadrature.weight(q) * abs_det;
+    pv.w0 = as.jacobian ? pv.w / (*as.jacobian)[k_q] : pv.w;
+    // A temperature-dependent source is evaluated at θ_q, or, with the
+    // lumped capacity, at each row's own nodal θ_i (nodal quadrature of the
+    // reaction-like term, as for the capacity): then D_i → 0 as θ_i → T_melt
+    // bounds the nodal temperatures, not only those at the quadrature points.
+    pv.D = as.source_model ? (*as.source_model)(k_q, pv.t, pv.dD) : as.source.empty() ? 0.0 : as.source[k_q];
+    pv.nodal_source = as.lumped && as.source_model;
+    for (unsigned int i = 0; pv.nodal_source && i < dpc; ++i)
+      scratch.D_node[i] = (*as.source_model)(k_q, scratch.th[i], scratch.dD_node[i]);
+    pv.c  = material->capacity(pv.t);
+    pv.dc = material->capacity_derivative(pv.t);
+    pv.k  = material->conductivity(pv.t);
+    pv.dk = material->conductivity_derivative(pv.t);
+    if (pv.nodal_source)
+      for (unsigned int i = 0; i < dpc; ++i)
+        as.heat_generated += scratch.N[i] * scratch.D_node[i] * pv.w0 * as.dt;
+    else
+      as.heat_generated += pv.D * pv.w0 * as.dt;
+    return pv;
+  }
+
+  template <int dim>
+  void
+  HeatEquation<dim>::add_point_terms(const Assembly &as, const PointValues &pv, CellScratch &scratch) const
+  {
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    const auto        &N = scratch.N, &th = scratch.th, &th_old = scratch.th_old, &G = scratch.G;
+    const double       inv_dt = as.inv_dt, w = pv.w, w0 = pv.w0, c = pv.c, dc = pv.dc;
+    for (unsigned int i = 0; i < dpc; ++i)
+      {
+        // F_θ,dyn of Eq. 4 with θ̇ ≈ (θ − θ_n)/Δt (backward Euler).
+        const double cap = as.lumped ? N[i] * c * (th[i] - th_old[i]) * inv_dt * w0
+                                     : N[i] * c * (pv.t - pv.t_old) * inv_dt * w0;
+        // −F_θ,int of Eq. 4: ∫ ∇N·k∇θ (q = −k∇θ) and the plastic heat.
+        const double cond = pv.k * (G[i] * pv.grad_t) * w;
+        const double src  = N[i] * (pv.nodal_source ? scratch.D_node[i] : pv.D) * w0;
+        scratch.cell_rhs(i) += cap + cond - src;
+        scratch.cell_scale(i) += std::abs(cap) + std::abs(cond) + std::abs(src);
+        scratch.cell_level(i) += N[i] * c * std::abs(pv.t) * inv_dt * w0;
+        if (!as.with_matrix)
+          continue;
+        for (unsigned int j = 0; j < dpc; ++j)
+          {
+            // Exact dR_i/dθ_j, including the θ-dependence of ρc and k.
+            double kij;
+            if (as.lumped)
+              kij = N[i] * ((i == j ? c : 0.0) + dc * N[j] * (th[i] - th_old[i])) * inv_dt * w0;
+            else
+              kij = N[i] * (c * N[j] + dc * N[j] * (pv.t - pv.t_old)) * inv_dt * w0;
+            kij += (pv.k * (G[i] * G[j]) + pv.dk * N[j] * (G[i] * pv.grad_t)) * w;
+            kij -= pv.nodal_source ? (i == j ? N[i] * scratch.dD_node[i] * w0 : 0.0) : N[i] * pv.dD * N[j] * w0;
+            scratch.cell_matrix(i, j) += kij;
+          }
+      }
+  }
+
+  template <int dim>
+  bool
+  HeatEquation<dim>::integrate_face(const typename DoFHandler<dim>::active_cell_iterator &cell, unsigned int f,
+                                    Assembly &as, CellScratch &scratch) const
+  {
+    const types::boundary_id id    = cell->face(f)->boundary_id();
+    const auto               qf    = parameters.prescribed_flux.find(id);
+    const auto               hc    = parameters.convection.find(id);
+    const bool               has_q = qf != parameters.prescribed_flux.end();
+    const bool               has_h = hc != parameters.convection.end();
+    if (!has_q && !has_h)
+      return false;
+    const unsigned int dpc = fe.n_dofs_per_cell();
+    const auto &N_face = scratch.N_face, &JxW_face = scratch.JxW_face;
+    p1_face_values<dim>(cell, f, face_quadrature, scratch.N_face, scratch.JxW_face);
+    cell->get_dof_indices(scratch.dofs);
+    scratch.reset();
+    for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+      {
+        double t = 0;
+        for (unsigned int i = 0; i < dpc; ++i)
+          {
+            scratch.N[i] = N_face[q][i]; // FE_SimplexP(1): DoF i sits at vertex i
+            t += scratch.N[i] * theta(scratch.dofs[i]);
+          }
+        const double w     = JxW_face[q];
+        const double q_out = (has_q ? qf->second : 0.0) + (has_h ? hc->second.h * (t - hc->second.T_inf) : 0.0);
+        as.heat_lost += q_out * w * as.dt;
+        for (unsigned int i = 0; i < dpc; ++i)
+          {
+            scratch.cell_rhs(i) += scratch.N[i] * q_out * w;
+            scratch.cell_scale(i) += std::abs(scratch.N[i] * q_out * w);
+            if (as.with_matrix && has_h)
+              for (unsigned int j = 0; j < dpc; ++j)
+                scratch.cell_matrix(i, j) += hc->second.h * scratch.N[i] * scratch.N[j] * w;
+          }
+      }
+    return true;
   }
 
   namespace

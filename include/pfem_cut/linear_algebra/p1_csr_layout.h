@@ -94,6 +94,23 @@ namespace pfem_cut
                     const std::vector<unsigned int> &component,
                     const std::vector<unsigned int> &node,
                     bool                             with_gather);
+    /// Per vertex v: the first DoFs of its neighbour vertices (v included),
+    /// sorted and unique, first_dofs[begin[v] .. begin[v] + size[v]).
+    struct Adjacency
+    {
+      std::vector<unsigned int> first_dofs, begin, size;
+    };
+    Adjacency vertex_adjacency(unsigned int n_vertices) const;
+    /// row_ptr, cols and diagonal_position; returns the number of rows.
+    unsigned int build_rows(unsigned int n_vertices, unsigned int n_components, const Adjacency &adjacency);
+    /// The CSR position of every local entry of every cell.
+    void build_positions(unsigned int                     n_components,
+                         const std::vector<unsigned int> &component,
+                         const std::vector<unsigned int> &node,
+                         const Adjacency                 &adjacency);
+    /// The inverse maps of gather_matrix() and gather_vector().
+    void build_gathers(unsigned int n_dofs, const std::vector<unsigned int> &component,
+                       const std::vector<unsigned int> &node);
 
     unsigned int                         dofs_per_cell = 0, vertices_per_cell = 0;
     /// Vertices of the cells (flattened, active-cell order) and first DoF

@@ -183,19 +183,70 @@ namespace pfem_cut
     double contact_seconds = 0;
 
   private:
+    struct CellGeometry;
+    /// Per-thread buffers of the cell assembly (mixed_cell_assembly.cc).
+    struct CellScratch;
+
     void make_constraints(double dt, const MechanicalBoundaryConditions<dim> &bc);
+    /// boundary_vertices_by_id and boundary_measure of the current mesh.
+    void collect_boundary_vertices();
+
+    // ---- the global assembly (mixed_mechanics.cc)
     /// Assembles residual (and the tangent if `with_matrix`); returns the
-    /// force scale used for the relative residual.
+    /// relative residual max(r_u, r_p) used for convergence.
     double assemble(const MechanicalBoundaryConditions<dim> &bc, const NodalContribution<dim> *contact,
                     double t_n, double dt, bool with_matrix, std::string &failure);
-    /// Per-thread buffers of assemble(), and the worker that computes one
-    /// cell's contribution into its slots of the per-cell results.
-    struct CellScratch;
+    /// ∇_X N, det J_K and the vertices of every cell on x_n (CellGeometry).
+    void update_cell_geometry();
+    /// Eq. 4's F_ext on Γ_N: the dead tractions, into internal_force;
+    /// returns their squared norm.
+    double add_tractions(const MechanicalBoundaryConditions<dim> &bc, double t_n, double dt);
+    /// The nodal contribution (contact) into internal_force and the CSR
+    /// values; returns the squared norm of its forces.
+    double add_nodal_contribution(const NodalContribution<dim> &contact, double t_n, double dt,
+                                  bool with_matrix, double *values);
+    /// residual = internal_force without the reactions; the relative
+    /// residuals r_u, r_p from the force and volume scales.
+    double relative_residual(double external_norm2, double contact_norm2, double total_volume,
+                             const dealii::Vector<double> &volume_scale, std::string &failure);
+
+    // ---- the cell assembly (mixed_cell_assembly.cc)
+    /// Every cell, in parallel, into the per-cell slots; returns the first
+    /// cell failure (empty: none).
+    std::string assemble_cells(double dt, const Tensor<1, dim> &body_force, bool with_matrix);
+    /// One cell's contribution into its slots of the per-cell results.
     void assemble_cell(const typename DoFHandler<dim>::active_cell_iterator &cell,
                        CellScratch                                         &scratch,
                        double                                               dt,
                        const Tensor<1, dim>                                &body_force,
                        bool                                                 with_matrix);
+    /// f = 1 + ∇_{x_n}Δu, det f, ∇_{x_{n+1}}N and the strain increment;
+    /// false (and a message) if the cell is inverted.
+    bool cell_kinematics(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                         CellScratch &scratch, bool with_matrix, std::string &failure) const;
+    /// The constitutive update at every material point and the weighted
+    /// sums of the cell (Σ w τ, Σ w c, Σ N w, ∫N_a N_b dV_0), with the
+    /// ln J part of the pressure rows; false (and a message) on failure.
+    bool integrate_material_points(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                                   CellScratch &scratch, bool with_matrix, double *cell_rhs,
+                                   std::string &failure);
+    /// Displacement rows of Eq. 4: ∫τ:∇N_a dV_0 − ∫N_a ρb dV_{n+1}.
+    void add_displacement_rows(const CellScratch &scratch, const Tensor<1, dim> &body_force,
+                               double *cell_rhs) const;
+    /// K_uu (material, geometric, body force), K_up and K_pu.
+    void add_displacement_tangent(const CellScratch &scratch, const Tensor<1, dim> &body_force,
+                                  double *K) const;
+    /// K_pp: −∫N_a N_b/κ and the PPP term of Section 2.2, with its rows.
+    void add_pressure_block(const CellScratch &scratch, bool with_matrix, double *K, double *cell_rhs) const;
+
+    // ---- Newton–Raphson (newton_solver.cc)
+    /// The last increment scaled to dt, the pressure, the prescribed values.
+    void set_initial_guess(double dt);
+    /// |δu| / max(|Δu|, floor) of a Newton correction du.
+    double relative_correction(const dealii::Vector<double> &du) const;
+    /// The failure message of a step that did not converge, with the vertex
+    /// of the largest out-of-balance force.
+    void describe_nonconvergence(NewtonReport &report) const;
     void   solve_linear(dealii::Vector<double> &du);
     /// contact_measure = boundary measure, interior vertices filled in.
     void update_contact_measure();

@@ -135,6 +135,25 @@ namespace pfem_cut
     double assemble(double dt, const std::vector<double> &source, const SourceModel *source_model,
                     const std::vector<double> *jacobian, bool with_matrix, double &heat_generated,
                     double &heat_lost, double &round_off);
+    /// The inputs and running sums of one assemble(), one cell's local
+    /// system, and the fields at one quadrature point (heat_equation.cc).
+    struct Assembly;
+    struct CellScratch;
+    struct PointValues;
+    /// Volume terms of one cell: capacity, conduction, plastic heat.
+    void integrate_cell(const typename DoFHandler<dim>::active_cell_iterator &cell, Assembly &as,
+                        CellScratch &scratch) const;
+    /// θ, ∇θ, weights, source and material at point q of the cell (k_q its
+    /// index cell*n_q + q); adds the point's heat to as.heat_generated.
+    PointValues point_values(Assembly &as, CellScratch &scratch, std::size_t k_q, unsigned int q,
+                             double abs_det) const;
+    /// The residual rows and dR/dθ of one point.
+    void add_point_terms(const Assembly &as, const PointValues &pv, CellScratch &scratch) const;
+    /// Flux and convection on boundary face f (Γ_Nθ); false: none there.
+    bool integrate_face(const typename DoFHandler<dim>::active_cell_iterator &cell, unsigned int f,
+                        Assembly &as, CellScratch &scratch) const;
+    /// The local system into the CSR values, the residual and its scale.
+    void add_local_system(unsigned int cell_index, Assembly &as, const CellScratch &scratch);
     ThermalReport solve_with(double dt, const std::vector<double> &source, const SourceModel *source_model,
                              std::vector<double> &vertex_temperature, const std::vector<double> *jacobian_qp);
     void   solve_linear(dealii::Vector<double> &delta);
