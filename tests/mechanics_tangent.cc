@@ -1,7 +1,12 @@
 // The assembled Newton tangent of the mixed u–p problem (material, geometric,
 // pressure coupling, PPP) equals a finite-difference derivative of the
 // assembled residual, in 2D and 3D, for an elastic-plastic J2/Johnson–Cook
-// block in the middle of a compression step (after 1 Newton iteration).
+// block in the middle of a compression step (after 1 Newton iteration);
+// and the same with a body force ρb, whose term −∫N ρb dV_{n+1} =
+// −det f ∫N ρb dV_n depends on Δu through det f (∂ det f = det f ∇_{x_{n+1}}·δu).
+// ρb = 1e11 N/m³ makes that derivative of the order ρb h / μ of the
+// stiffness terms: a tangent without it is off by 1.2e-4 (2D) and 1.6e-4
+// (3D), far above the tolerance of 1e-6.
 #include <pfem_cut/constitutive/j2_plasticity.h>
 #include <pfem_cut/geometry/initial_geometry.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
@@ -16,7 +21,7 @@ using namespace pfem_cut;
 
 template <int dim>
 bool
-check(const ConstitutiveModel &model, const std::string &label)
+check(const ConstitutiveModel &model, const std::string &label, double body_force = 0.0)
 {
   std::vector<double> upper(dim, 1e-3);
   upper[0] = 2e-3; // not a cube: a non-trivial pressure field
@@ -32,6 +37,7 @@ check(const ConstitutiveModel &model, const std::string &label)
 
   // Compression with a clamped (not frictionless) base: inhomogeneous.
   MechanicalBoundaryConditions<dim> bc = pfem_test::clamped_compression<dim>(1.0);
+  bc.body_force[1]                     = -body_force;
   const double dt = 2e-5;
   double       t  = 0;
   for (unsigned int s = 0; s < 3; ++s, t += dt)
@@ -68,5 +74,7 @@ main(int argc, char **argv)
   J2Plasticity model(e, std::make_unique<JohnsonCookHardening>(jc));
   bool         ok = check<2>(model, "2D J2 Johnson-Cook");
   ok            = check<3>(model, "3D J2 Johnson-Cook") && ok;
+  ok            = check<2>(model, "2D J2 Johnson-Cook, body force", 1e11) && ok;
+  ok            = check<3>(model, "3D J2 Johnson-Cook, body force", 1e11) && ok;
   return ok ? 0 : 1;
 }

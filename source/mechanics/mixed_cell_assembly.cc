@@ -274,9 +274,9 @@ namespace pfem_cut
   MixedMechanics<dim>::add_displacement_tangent(const CellScratch &scratch, const Tensor<1, dim> &body_force,
                                                 double *K) const
   {
-    const unsigned int dpc = fe.n_dofs_per_cell();
-    const auto        &gx  = scratch.gx;
-    (void)body_force;
+    const unsigned int dpc            = fe.n_dofs_per_cell();
+    const auto        &gx             = scratch.gx;
+    const bool         has_body_force = body_force.norm_square() > 0;
     for (unsigned int i = 0; i < dpc; ++i)
       {
         const unsigned int ci = comp[i], a = node[i];
@@ -293,6 +293,10 @@ namespace pfem_cut
                     kij += gx[a][l] * scratch.c_sum[((ci * dim + l) * dim + cj) * dim + n] * gx[b][n];
                 if (ci == cj)
                   kij += gx[a] * (scratch.tau_sum * gx[b]);
+                // Body force on dV_{n+1} = det f dV_n: ∂ det f/∂Δu_{b,j} =
+                // det f (∇_{x_{n+1}} N_b)_j. Not symmetric.
+                if (has_body_force)
+                  kij -= body_force[ci] * scratch.NJxW_sum[a] * scratch.j * gx[b][cj];
               }
             else if (ci < dim && cj == dim)
               kij = gx[a][ci] * scratch.Nw_sum[b];
