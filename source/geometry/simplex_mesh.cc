@@ -44,8 +44,8 @@ namespace pfem_cut
     /// matrices into the CSR arrays and the reads of nodal values touch
     /// memory that is close together. The Delaunay triangulation lists its
     /// simplices in allocation order, which is close to random: measured on
-    /// cut2d, the serial copy of the local matrices cost 8.5% of the run
-    /// before this ordering.
+    /// cut2d without this ordering, the serial copy of the local matrices
+    /// cost 8.5% of the run.
     template <int dim>
     std::vector<unsigned int>
     morton_order(const SimplexMesh<dim> &mesh)

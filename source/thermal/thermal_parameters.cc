@@ -3,9 +3,33 @@
 #include <pfem_cut/thermal/thermal_parameters.h>
 
 #include <cmath>
+#include <map>
+#include <string>
+#include <vector>
 
 namespace pfem_cut
 {
+  namespace
+  {
+    /// The "id: values" entries of `parameter`, each with n values (`what`
+    /// names them in the error message) and each id at most once.
+    std::map<unsigned int, std::vector<double>>
+    values_per_boundary(const std::string &text, const std::string &parameter, std::size_t n,
+                        const std::string &what)
+    {
+      std::map<unsigned int, std::vector<double>> values;
+      for (const auto &[id, entry] : parse_id_list(text, parameter))
+        {
+          auto v = parse_doubles(entry, parameter);
+          require_input(v.size() == n, parameter,
+                        "boundary " + std::to_string(id) + " needs " + what + ", got '" + entry + "'");
+          require_input(values.count(id) == 0, parameter, "boundary " + std::to_string(id) + " listed twice");
+          values[id] = std::move(v);
+        }
+      return values;
+    }
+  } // namespace
+
   void
   ThermalParameters::declare_parameters(ParameterHandler &prm)
   {
@@ -68,33 +92,12 @@ namespace pfem_cut
     prescribed_temperature.clear();
     prescribed_flux.clear();
     convection.clear();
-    for (const auto &[id, text] : parse_id_list(t_text, "Thermal/Prescribed temperature"))
-      {
-        const auto v = parse_doubles(text, "Thermal/Prescribed temperature");
-        require_input(v.size() == 1, "Thermal/Prescribed temperature",
-                      "boundary " + std::to_string(id) + " needs one value, got '" + text + "'");
-        require_input(prescribed_temperature.count(id) == 0, "Thermal/Prescribed temperature",
-                      "boundary " + std::to_string(id) + " listed twice");
-        prescribed_temperature[id] = v[0];
-      }
-    for (const auto &[id, text] : parse_id_list(q_text, "Thermal/Prescribed flux"))
-      {
-        const auto v = parse_doubles(text, "Thermal/Prescribed flux");
-        require_input(v.size() == 1, "Thermal/Prescribed flux",
-                      "boundary " + std::to_string(id) + " needs one value, got '" + text + "'");
-        require_input(prescribed_flux.count(id) == 0, "Thermal/Prescribed flux",
-                      "boundary " + std::to_string(id) + " listed twice");
-        prescribed_flux[id] = v[0];
-      }
-    for (const auto &[id, text] : parse_id_list(h_text, "Thermal/Convection"))
-      {
-        const auto v = parse_doubles(text, "Thermal/Convection");
-        require_input(v.size() == 2, "Thermal/Convection",
-                      "boundary " + std::to_string(id) + " needs 'h, T_inf', got '" + text + "'");
-        require_input(convection.count(id) == 0, "Thermal/Convection",
-                      "boundary " + std::to_string(id) + " listed twice");
-        convection[id] = Convection{v[0], v[1]};
-      }
+    for (const auto &[id, v] : values_per_boundary(t_text, "Thermal/Prescribed temperature", 1, "one value"))
+      prescribed_temperature[id] = v[0];
+    for (const auto &[id, v] : values_per_boundary(q_text, "Thermal/Prescribed flux", 1, "one value"))
+      prescribed_flux[id] = v[0];
+    for (const auto &[id, v] : values_per_boundary(h_text, "Thermal/Convection", 2, "'h, T_inf'"))
+      convection[id] = Convection{v[0], v[1]};
     check();
   }
 
