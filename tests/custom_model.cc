@@ -55,6 +55,10 @@ namespace my_models
     }
     double bulk_modulus() const override { return j2->bulk_modulus(); }
     double shear_modulus() const override { return j2->shear_modulus(); }
+    SymmetricTensor<2, 3> deviatoric_stress(const MaterialState &state) const override
+    {
+      return j2->deviatoric_stress(state);
+    }
     bool   is_plastic() const override { return true; }
 
   private:

@@ -1,5 +1,5 @@
 // The rule "hot loops (assembly, return mapping, remeshing) allocate nothing
-// per quadrature point" (issue 6), measured: this executable replaces the
+// per quadrature point", measured: this executable replaces the
 // global operator new / delete (every standard variant: plain, array,
 // nothrow, sized, aligned) by versions that count the allocations made while
 // a measured region is open (glibc's malloc/free underneath). It also
@@ -384,6 +384,10 @@ namespace
     }
     double bulk_modulus() const override { return inner.bulk_modulus(); }
     double shear_modulus() const override { return inner.shear_modulus(); }
+    SymmetricTensor<2, 3> deviatoric_stress(const MaterialState &state) const override
+    {
+      return inner.deviatoric_stress(state);
+    }
     bool   is_plastic() const override { return inner.is_plastic(); }
 
     const ConstitutiveModel &inner;

@@ -1,6 +1,6 @@
 # Remesh scaling benchmark (not a test). Build against an existing build of
 # the core library:
-#   cmake -S contrib/bench -B build-bench -DPFEM_CUT_BUILD=/work/main/build-pfem
+#   cmake -S contrib/bench -B build-bench -DPFEM_CUT_BUILD=$PWD/build
 #   make -C build-bench && build-bench/remesh_scaling > doc/figures/remesh_scaling.csv
 #   /usr/bin/python3 contrib/bench/plot_scaling.py doc/figures/remesh_scaling.csv doc/figures/remesh_scaling.png
 cmake_minimum_required(VERSION 3.13.4)
@@ -18,4 +18,5 @@ deal_ii_setup_target(remesh_scaling)
 # (needs only Eigen): build-bench/transfer_fit
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_executable(transfer_fit transfer_fit.cc)
+target_include_directories(transfer_fit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../include)
 target_link_libraries(transfer_fit Eigen3::Eigen)

@@ -1,5 +1,5 @@
 // Micro-benchmark of the per-vertex least-squares solve of the Gauss → node
-// smoothing (source/pfem/transfer.cc, solve_e0): A y = e_0 for the
+// smoothing (pfem_cut::transfer::solve_e0, include/pfem_cut/pfem/small_dense_solve.h): A y = e_0 for the
 // (dim+1)x(dim+1) JxW-weighted moment matrix A of a vertex patch, by the
 // hand-written Gaussian elimination with partial pivoting of transfer.cc
 // and by Eigen's fixed-size PartialPivLU and LDLT. Prints, per size, the
@@ -7,6 +7,8 @@
 // the hand-written one in any bit (the stored histories depend on these
 // bits). Run single-threaded on an idle machine:
 //   build-bench/transfer_fit
+#include <pfem_cut/pfem/small_dense_solve.h>
+
 #include <Eigen/Dense>
 
 #include <array>
@@ -19,44 +21,6 @@
 
 namespace
 {
-  /// The same operations as solve_e0 in source/pfem/transfer.cc.
-  template <int n>
-  bool
-  solve_e0(std::array<std::array<double, n>, n> A, std::array<double, n> &y)
-  {
-    std::array<double, n> b{};
-    b[0]            = 1.0;
-    double max_diag = 0;
-    for (int i = 0; i < n; ++i)
-      max_diag = std::max(max_diag, std::abs(A[i][i]));
-    for (int k = 0; k < n; ++k)
-      {
-        int p = k;
-        for (int i = k + 1; i < n; ++i)
-          if (std::abs(A[i][k]) > std::abs(A[p][k]))
-            p = i;
-        if (std::abs(A[p][k]) <= 1e-12 * max_diag)
-          return false;
-        std::swap(A[p], A[k]);
-        std::swap(b[p], b[k]);
-        for (int i = k + 1; i < n; ++i)
-          {
-            const double m = A[i][k] / A[k][k];
-            for (int j = k; j < n; ++j)
-              A[i][j] -= m * A[k][j];
-            b[i] -= m * b[k];
-          }
-      }
-    for (int i = n - 1; i >= 0; --i)
-      {
-        double s = b[i];
-        for (int j = i + 1; j < n; ++j)
-          s -= A[i][j] * y[j];
-        y[i] = s / A[i][i];
-      }
-    return true;
-  }
-
   /// Moment matrices Σ w φφᵀ, φ = (1, (x_q − x_v)/ℓ), of random patches.
   template <int n>
   std::vector<std::array<std::array<double, n>, n>>
@@ -92,7 +56,7 @@ namespace
     std::vector<std::array<double, n>> y_hand(count), y_lu(count), y_ldlt(count);
     const auto t0 = Clock::now();
     for (unsigned int i = 0; i < count; ++i)
-      solve_e0<n>(mats[i], y_hand[i]);
+      pfem_cut::transfer::solve_e0<n>(mats[i], y_hand[i]);
     const auto t1 = Clock::now();
     Eigen::Matrix<double, n, 1> e0 = Eigen::Matrix<double, n, 1>::Zero();
     e0[0]                          = 1.0;

@@ -36,46 +36,28 @@ namespace pfem_cut
     s.yield_stress = v[9];
   }
 
-  std::map<std::string, ConstitutiveModelFactory::Entry> &
-  ConstitutiveModelFactory::registry()
-  {
-    static std::map<std::string, Entry> models;
-    return models;
-  }
+  template class PluginRegistry<ConstitutiveModel>;
 
   bool
-  ConstitutiveModelFactory::register_model(const std::string &name,
-                                           const std::string &description,
-                                           Declare            declare,
-                                           Create             create)
+  ConstitutiveModelFactory::register_model(const std::string                                  &name,
+                                           const std::string                                  &description,
+                                           Registry::Declare                                   declare,
+                                           std::function<std::unique_ptr<ConstitutiveModel>()> create)
   {
-    registry()[name] = Entry{description, std::move(declare), std::move(create)};
-    return true;
-  }
-
-  std::string
-  ConstitutiveModelFactory::names_pattern()
-  {
-    std::string names;
-    for (const auto &[name, entry] : registry())
-      names += (names.empty() ? "" : "|") + name;
-    return names;
+    return Registry::add(name, name, description, std::move(declare),
+                         [create = std::move(create)](ParameterHandler &prm) {
+                           auto model = create();
+                           model->parse_parameters(prm);
+                           return model;
+                         });
   }
 
   void
   ConstitutiveModelFactory::declare_parameters(ParameterHandler &prm)
   {
     prm.enter_subsection("Constitutive model");
-    std::string doc = "The constitutive model of the workpiece. Registered models:";
-    for (const auto &[name, entry] : registry())
-      doc += " '" + name + "': " + entry.description + ".";
-    prm.declare_entry("Model name", "J2 plasticity", Patterns::Selection(names_pattern()), doc);
-    for (const auto &[name, entry] : registry())
-      {
-        prm.enter_subsection(name);
-        entry.declare(prm);
-        prm.leave_subsection();
-      }
+    Registry::declare_parameters(prm, "Model name", "J2 plasticity",
+                                 "The constitutive model of the workpiece. Registered models:");
     prm.leave_subsection();
   }
 
@@ -83,16 +65,16 @@ namespace pfem_cut
   ConstitutiveModelFactory::create(ParameterHandler &prm)
   {
     prm.enter_subsection("Constitutive model");
-    const std::string name = prm.get("Model name");
-    const auto        it   = registry().find(name);
-    AssertThrow(it != registry().end(),
-                ExcMessage("Constitutive model/Model name: unknown model '" + name +
-                           "'; known: " + names_pattern()));
-    auto model = it->second.create();
-    prm.enter_subsection(name);
-    model->parse_parameters(prm);
-    prm.leave_subsection();
-    prm.leave_subsection();
-    return model;
+    try
+      {
+        auto model = Registry::create(prm, "Model name", "Constitutive model/Model name");
+        prm.leave_subsection();
+        return model;
+      }
+    catch (...)
+      {
+        prm.leave_subsection();
+        throw;
+      }
   }
 } // namespace pfem_cut

@@ -204,6 +204,129 @@ namespace pfem_cut
     return y.value * state.xi_rate;
   }
 
+  namespace
+  {
+    /// σ_y(ξ_n, 0, θ), the flow stress of the start of the step. It is the
+    /// same at every Newton iterate of a step, so it is taken from the memo
+    /// when that was computed for this ξ_n and θ. This halves the
+    /// flow-stress evaluations of a cut2d assembly (most points are elastic,
+    /// where it is the only one).
+    double
+    static_flow_stress(const HardeningLaw &hardening, const StrainIncrement &inc, const MaterialState &committed)
+    {
+      if (inc.memo && inc.memo->xi == committed.xi && inc.memo->temperature == inc.temperature)
+        return inc.memo->value;
+      const double y0 = hardening.flow_stress(committed.xi, 0.0, inc.temperature).value;
+      if (inc.memo)
+        *inc.memo = {committed.xi, inc.temperature, y0, 0.0};
+      return y0;
+    }
+
+    /**
+     * Table 2, step 4: the plastic multiplier γ, the root of
+     *   g(γ) = ‖s_tr‖ − 2μ̄γ − √⅔ σ_y(ξ_n + √⅔γ, √⅔γ/Δt).
+     * g is strictly decreasing, g(0) > 0 and g(‖s_tr‖/2μ̄) ≤ 0, so the root
+     * is bracketed and every iterate stays inside the bracket.
+     *  * Start at the γ of the last return at this point in this step (the
+     *    memo: the previous Newton iterate, which differs little), else at
+     *    γ₀ = (‖s_tr‖ − √⅔σ_y(ξ_n, 0, θ))/2μ̄, the return at the flow stress
+     *    of the start of the step: for a law that does not soften in ξ or ξ̇
+     *    it is an upper bound, and its evaluation shrinks the bracket to
+     *    [0, γ₀].
+     *  * Newton in ln γ: the rate term C ln(ξ̇/ξ̇₀) of Johnson–Cook is linear
+     *    there, while in γ its slope is unbounded at small γ, and so is
+     *    ∂(Bξⁿ)/∂ξ at ξ = 0 for n < 1. Where the step leaves the bracket,
+     *    bisection (geometric once the lower end is > 0: the bracket spans
+     *    decades).
+     *  * Converged when |g| ≤ 1e-14‖s_tr‖ or the bracket has collapsed to
+     *    round-off; a short Newton step is not a criterion (an unbounded
+     *    slope makes every step short: a step-length test accepts γ ≈ 1e-23
+     *    at the first yield of a virgin point, leaving its stress off the
+     *    yield surface for that step).
+     * In cut2d this takes 5.9 flow-stress evaluations per plastic point from
+     * γ₀, against 9.1 for a Newton iteration in γ from γ = 0.
+     * Returns γ; `y` is the flow stress at it.
+     */
+    double
+    plastic_multiplier(const HardeningLaw    &hardening,
+                       const StrainIncrement &inc,
+                       const MaterialState   &committed,
+                       double                 norm_s_tr,
+                       double                 mu_bar,
+                       double                 y0,
+                       FlowStress            &y)
+    {
+      double       lo = 0.0, hi = norm_s_tr / (2.0 * mu_bar);
+      const double gamma0 = std::min((norm_s_tr - sqrt_2_3 * y0) / (2.0 * mu_bar), hi);
+      double       gamma  = inc.memo && inc.memo->gamma > 0 && inc.memo->gamma < gamma0 ? inc.memo->gamma : gamma0;
+      const double tol    = 1e-14 * norm_s_tr;
+      for (unsigned int it = 0; it < 200; ++it)
+        {
+          const double xi   = committed.xi + sqrt_2_3 * gamma;
+          const double rate = sqrt_2_3 * gamma / inc.dt;
+          y                 = hardening.flow_stress(xi, rate, inc.temperature);
+          const double g    = norm_s_tr - 2.0 * mu_bar * gamma - sqrt_2_3 * y.value;
+          if (g > 0)
+            lo = gamma;
+          else
+            hi = gamma;
+          if (std::abs(g) <= tol || hi - lo <= 4e-16 * hi)
+            return gamma;
+          const double dg   = -2.0 * mu_bar - 2.0 / 3.0 * (y.d_xi + y.d_xi_rate / inc.dt);
+          double       next = gamma * std::exp(std::clamp(-g / (gamma * dg), -50.0, 50.0));
+          if (!(next > lo && next < hi))
+            next = lo > 0 ? std::sqrt(lo * hi) : 0.5 * (lo + hi);
+          gamma = next;
+        }
+      // Only a non-finite input can get here (the bracket collapses in < 120
+      // bisections); the assembly turns this into a failed Newton step.
+      throw std::runtime_error("J2 plasticity: the return mapping did not converge (|s_tr| = " +
+                               std::to_string(norm_s_tr) + " Pa, xi_n = " + std::to_string(committed.xi) +
+                               ", temperature = " + std::to_string(inc.temperature) + " K)");
+    }
+
+    /// dev(n²) for a symmetric n: (n²)_ij = n_ik n_kj on the raw entries
+    /// (00, 11, 22, 01, 02, 12).
+    SymmetricTensor<2, 3>
+    deviator_of_square(const SymmetricTensor<2, 3> &n)
+    {
+      SymmetricTensor<2, 3> dev_n2;
+      const double n00 = n.access_raw_entry(0), n11 = n.access_raw_entry(1), n22 = n.access_raw_entry(2),
+                   n01 = n.access_raw_entry(3), n02 = n.access_raw_entry(4), n12 = n.access_raw_entry(5);
+      dev_n2.access_raw_entry(0) = n00 * n00 + n01 * n01 + n02 * n02;
+      dev_n2.access_raw_entry(1) = n01 * n01 + n11 * n11 + n12 * n12;
+      dev_n2.access_raw_entry(2) = n02 * n02 + n12 * n12 + n22 * n22;
+      dev_n2.access_raw_entry(3) = n00 * n01 + n01 * n11 + n02 * n12;
+      dev_n2.access_raw_entry(4) = n00 * n02 + n01 * n12 + n02 * n22;
+      dev_n2.access_raw_entry(5) = n01 * n02 + n11 * n12 + n12 * n22;
+      const double tr3 = (dev_n2.access_raw_entry(0) + dev_n2.access_raw_entry(1) + dev_n2.access_raw_entry(2)) / 3.0;
+      for (unsigned int k = 0; k < 3; ++k)
+        dev_n2.access_raw_entry(k) -= tr3;
+      return dev_n2;
+    }
+
+    /// Table 3: the consistent deviatoric moduli of the plastic return,
+    /// with dσ_y/dξ the total derivative along the return (rate term included).
+    void
+    consistent_moduli(const ElasticPredictor      &pred,
+                      const SymmetricTensor<2, 3> &n,
+                      double                       norm_s_tr,
+                      double                       gamma,
+                      double                       dsy_dxi,
+                      bool                         plane_tangent,
+                      SymmetricTensor<4, 3>       &c_dev)
+    {
+      const double mu_bar = pred.mu_bar;
+      const double beta0  = 1.0 + dsy_dxi / (3.0 * mu_bar);
+      const double beta1  = 2.0 * mu_bar * gamma / norm_s_tr;
+      const double beta2  = (1.0 - 1.0 / beta0) * 2.0 / 3.0 * norm_s_tr / mu_bar * gamma;
+      const double beta3  = 1.0 / beta0 - beta1 + beta2;
+      const double beta4  = (1.0 / beta0 - beta1) * norm_s_tr / mu_bar;
+      pred.moduli(1.0 - beta1, 2.0 * mu_bar * beta3, n, 2.0 * mu_bar * beta4, deviator_of_square(n), c_dev,
+                  plane_tangent);
+    }
+  } // namespace
+
   void
   J2Plasticity::update(const StrainIncrement &inc, const MaterialState &committed,
                        MaterialState &trial, StressResponse &response) const
@@ -217,20 +340,8 @@ namespace pfem_cut
     trial.xi_rate = 0.0;
 
     const double norm_s_tr = pred.s.norm();
-    // σ_y(ξ_n, 0, θ) is the same at every Newton iterate of a step: taken
-    // from the memo when it was computed for this ξ_n and θ. This halves
-    // the flow-stress evaluations of a cut2d assembly (most points are
-    // elastic, where it is the only one).
-    double y0;
-    if (inc.memo && inc.memo->xi == committed.xi && inc.memo->temperature == inc.temperature)
-      y0 = inc.memo->value;
-    else
-      {
-        y0 = hardening->flow_stress(committed.xi, 0.0, inc.temperature).value;
-        if (inc.memo)
-          *inc.memo = {committed.xi, inc.temperature, y0, 0.0};
-      }
-    trial.yield_stress = y0;
+    const double y0        = static_flow_stress(*hardening, inc, committed);
+    trial.yield_stress     = y0;
 
     // Table 2, step 3: elastic if the trial state is admissible.
     if (norm_s_tr - sqrt_2_3 * y0 <= 0.0)
@@ -241,99 +352,22 @@ namespace pfem_cut
         return;
       }
 
-    // Table 2, step 4: solve g(γ) = ‖s_tr‖ − 2μ̄γ − √⅔ σ_y(ξ_n + √⅔γ, √⅔γ/Δt) = 0.
-    // g is strictly decreasing, g(0) > 0 and g(‖s_tr‖/2μ̄) ≤ 0, so the root
-    // is bracketed and every iterate below stays inside the bracket.
-    //  * Start at the γ of the last return at this point in this step (the
-    //    memo: the previous Newton iterate, which differs little), else at
-    //    γ₀ = (‖s_tr‖ − √⅔σ_y(ξ_n, 0, θ))/2μ̄, the return at the flow stress
-    //    of the start of the step: for a law that does not soften in ξ or ξ̇
-    //    it is an upper bound, and its evaluation shrinks the bracket to
-    //    [0, γ₀].
-    //  * Newton in ln γ: the rate term C ln(ξ̇/ξ̇₀) of Johnson–Cook is linear
-    //    there, while in γ its slope is unbounded at small γ, and so is
-    //    ∂(Bξⁿ)/∂ξ at ξ = 0 for n < 1. Where the step leaves the bracket,
-    //    bisection (geometric once the lower end is > 0: the bracket spans
-    //    decades).
-    //  * Converged when |g| ≤ 1e-14‖s_tr‖ or the bracket has collapsed to
-    //    round-off; a short Newton step is not a criterion (an unbounded
-    //    slope makes every step short: a step-length test accepts γ ≈ 1e-23
-    //    at the first yield of a virgin point, leaving its stress off the
-    //    yield surface for that step).
-    // In cut2d this takes 5.9 flow-stress evaluations per plastic point from
-    // γ₀, against 9.1 for a Newton iteration in γ from γ = 0.
+    // Table 2, step 4: the return.
     const double mu_bar = pred.mu_bar;
-    double       lo = 0.0, hi = norm_s_tr / (2.0 * mu_bar);
-    const double gamma0 = std::min((norm_s_tr - sqrt_2_3 * y0) / (2.0 * mu_bar), hi);
-    double       gamma  = inc.memo && inc.memo->gamma > 0 && inc.memo->gamma < gamma0 ? inc.memo->gamma : gamma0;
     FlowStress   y;
-    const double tol       = 1e-14 * norm_s_tr;
-    bool         converged = false;
-    for (unsigned int it = 0; it < 200 && !converged; ++it)
-      {
-        const double xi   = committed.xi + sqrt_2_3 * gamma;
-        const double rate = sqrt_2_3 * gamma / inc.dt;
-        y                 = hardening->flow_stress(xi, rate, inc.temperature);
-        const double g    = norm_s_tr - 2.0 * mu_bar * gamma - sqrt_2_3 * y.value;
-        if (g > 0)
-          lo = gamma;
-        else
-          hi = gamma;
-        converged = std::abs(g) <= tol || hi - lo <= 4e-16 * hi;
-        if (converged)
-          break;
-        const double dg   = -2.0 * mu_bar - 2.0 / 3.0 * (y.d_xi + y.d_xi_rate / inc.dt);
-        double       next = gamma * std::exp(std::clamp(-g / (gamma * dg), -50.0, 50.0));
-        if (!(next > lo && next < hi))
-          next = lo > 0 ? std::sqrt(lo * hi) : 0.5 * (lo + hi);
-        gamma = next;
-      }
-    // Only a non-finite input can get here (the bracket collapses in < 120
-    // bisections); the assembly turns this into a failed Newton step.
-    if (!converged)
-      throw std::runtime_error("J2 plasticity: the return mapping did not converge (|s_tr| = " +
-                               std::to_string(norm_s_tr) + " Pa, xi_n = " + std::to_string(committed.xi) +
-                               ", temperature = " + std::to_string(inc.temperature) + " K)");
+    const double gamma = plastic_multiplier(*hardening, inc, committed, norm_s_tr, mu_bar, y0, y);
     if (inc.memo)
       inc.memo->gamma = gamma;
-    const double xi   = committed.xi + sqrt_2_3 * gamma;
-    const double rate = sqrt_2_3 * gamma / inc.dt;
-    // Total derivative of σ_y along the return (rate term included).
-    const double dsy_dxi = y.d_xi + y.d_xi_rate / inc.dt;
-
     const SymmetricTensor<2, 3> n = pred.s / norm_s_tr;
     response.tau_dev              = pred.s - 2.0 * mu_bar * gamma * n;
-    trial.xi                      = xi;
-    trial.xi_rate                 = rate;
+    trial.xi                      = committed.xi + sqrt_2_3 * gamma;
+    trial.xi_rate                 = sqrt_2_3 * gamma / inc.dt;
     trial.yield_stress            = y.value;
     trial.be_bar = isochoric_elastic_strain(response.tau_dev, mu, mu_bar / mu);
 
-    if (!inc.need_tangent)
-      return;
-    // Table 3: consistent deviatoric moduli.
-    const double beta0 = 1.0 + dsy_dxi / (3.0 * mu_bar);
-    const double beta1 = 2.0 * mu_bar * gamma / norm_s_tr;
-    const double beta2 = (1.0 - 1.0 / beta0) * 2.0 / 3.0 * norm_s_tr / mu_bar * gamma;
-    const double beta3 = 1.0 / beta0 - beta1 + beta2;
-    const double beta4 = (1.0 / beta0 - beta1) * norm_s_tr / mu_bar;
-    // dev(n²), n symmetric: (n²)_ij = n_ik n_kj on the raw entries (00, 11,
-    // 22, 01, 02, 12).
-    SymmetricTensor<2, 3> dev_n2;
-    {
-      const double n00 = n.access_raw_entry(0), n11 = n.access_raw_entry(1), n22 = n.access_raw_entry(2),
-                   n01 = n.access_raw_entry(3), n02 = n.access_raw_entry(4), n12 = n.access_raw_entry(5);
-      dev_n2.access_raw_entry(0) = n00 * n00 + n01 * n01 + n02 * n02;
-      dev_n2.access_raw_entry(1) = n01 * n01 + n11 * n11 + n12 * n12;
-      dev_n2.access_raw_entry(2) = n02 * n02 + n12 * n12 + n22 * n22;
-      dev_n2.access_raw_entry(3) = n00 * n01 + n01 * n11 + n02 * n12;
-      dev_n2.access_raw_entry(4) = n00 * n02 + n01 * n12 + n02 * n22;
-      dev_n2.access_raw_entry(5) = n01 * n02 + n11 * n12 + n12 * n22;
-      const double tr3 = (dev_n2.access_raw_entry(0) + dev_n2.access_raw_entry(1) + dev_n2.access_raw_entry(2)) / 3.0;
-      for (unsigned int k = 0; k < 3; ++k)
-        dev_n2.access_raw_entry(k) -= tr3;
-    }
-    pred.moduli(1.0 - beta1, 2.0 * mu_bar * beta3, n, 2.0 * mu_bar * beta4, dev_n2, response.c_dev,
-                inc.plane_tangent);
+    if (inc.need_tangent)
+      consistent_moduli(pred, n, norm_s_tr, gamma, y.d_xi + y.d_xi_rate / inc.dt, inc.plane_tangent,
+                        response.c_dev);
   }
 } // namespace pfem_cut
 

@@ -3,6 +3,7 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/tensor.h>
 
+#include <pfem_cut/base/plugin_registry.h>
 #include <pfem_cut/constitutive/material_state.h>
 #include <pfem_cut/constitutive/state_layout.h>
 
@@ -106,36 +107,29 @@ namespace pfem_cut
     /// them (derived values such as plastic_power are not read back).
     virtual void unpack_state(const double *values, MaterialState &state) const;
 
-    /// Deviatoric Kirchhoff stress s of a committed state (the output's von
-    /// Mises stress is √(3/2)|s|/J). Default: s = μ dev b̄ᵉ (Table 1), the
-    /// stress of every model whose W̄ is Neo-Hookean in b̄ᵉ.
-    virtual SymmetricTensor<2, 3> deviatoric_stress(const MaterialState &state) const
-    {
-      return shear_modulus() * deviator(state.be_bar);
-    }
+    /// Deviatoric Kirchhoff stress s of a committed state, from the model's
+    /// own stored response (the output's von Mises stress is √(3/2)|s|/J).
+    /// No default: an output computed from another model's formula would be
+    /// silently wrong.
+    virtual SymmetricTensor<2, 3> deviatoric_stress(const MaterialState &state) const = 0;
   };
 
   /**
-   * Registry of constitutive models, ASPECT style: each model registers its
-   * name, a description, a static declare_parameters and a factory.
+   * Registry of constitutive models (a PluginRegistry): each model registers
+   * its name, a description, a static declare_parameters and a factory. Its
+   * parameters live in "Constitutive model/<name>".
    */
   class ConstitutiveModelFactory
   {
   public:
-    using Declare = std::function<void(ParameterHandler &)>;
-    using Create  = std::function<std::unique_ptr<ConstitutiveModel>()>;
+    using Registry = PluginRegistry<ConstitutiveModel>;
 
-    struct Entry
-    {
-      std::string description;
-      Declare     declare;
-      Create      create;
-    };
-
-    static bool register_model(const std::string &name,
-                               const std::string &description,
-                               Declare            declare,
-                               Create             create);
+    /// Registers a model; `create` makes it with default values, and the
+    /// registry then lets it parse its subsection.
+    static bool register_model(const std::string                                  &name,
+                               const std::string                                  &description,
+                               Registry::Declare                                   declare,
+                               std::function<std::unique_ptr<ConstitutiveModel>()> create);
 
     /// Declares "Constitutive model/Model name" and every model's subsection.
     static void declare_parameters(ParameterHandler &prm);
@@ -144,11 +138,10 @@ namespace pfem_cut
     /// its subsection. Throws with the parameter name on an unknown name.
     static std::unique_ptr<ConstitutiveModel> create(ParameterHandler &prm);
 
-    static std::string names_pattern();
-
-  private:
-    static std::map<std::string, Entry> &registry();
+    static std::string names_pattern() { return Registry::names_pattern(); }
   };
+
+  extern template class PluginRegistry<ConstitutiveModel>;
 } // namespace pfem_cut
 
 /// Registers CLASS under NAME. CLASS needs a static

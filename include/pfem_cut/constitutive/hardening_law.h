@@ -2,6 +2,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <pfem_cut/base/plugin_registry.h>
+
 #include <functional>
 #include <map>
 #include <memory>
@@ -43,22 +45,15 @@ namespace pfem_cut
   class HardeningLawFactory
   {
   public:
-    using Declare = std::function<void(ParameterHandler &)>;
-    using Create  = std::function<std::unique_ptr<HardeningLaw>(ParameterHandler &)>;
+    using Registry = PluginRegistry<HardeningLaw>;
 
-    struct Entry
-    {
-      std::string subsection;
-      std::string description;
-      Declare     declare;
-      Create      create;
-    };
-
+    /// Registers a law whose parameters live in `subsection`; its input
+    /// errors are reported as "<subsection>/<parameter>".
     static bool register_law(const std::string &name,
                              const std::string &subsection,
                              const std::string &description,
-                             Declare            declare,
-                             Create             create);
+                             Registry::Declare  declare,
+                             Registry::Create   create);
 
     /// Declares "Hardening law" (a selection of the registered names) and
     /// every law's subsection inside the current subsection.
@@ -68,11 +63,10 @@ namespace pfem_cut
     /// Input errors name the parameter as "<subsection>/<name>".
     static std::unique_ptr<HardeningLaw> create(ParameterHandler &prm);
 
-    static std::string names_pattern();
-
-  private:
-    static std::map<std::string, Entry> &registry();
+    static std::string names_pattern() { return Registry::names_pattern(); }
   };
+
+  extern template class PluginRegistry<HardeningLaw>;
 } // namespace pfem_cut
 
 /// Registers CLASS under NAME. CLASS needs a static

@@ -66,6 +66,11 @@ namespace pfem_cut
                 StressResponse &) const override;
     double bulk_modulus() const override { return elastic.kappa(); }
     double shear_modulus() const override { return elastic.mu(); }
+    /// s = μ dev b̄ᵉ (Table 1).
+    SymmetricTensor<2, 3> deviatoric_stress(const MaterialState &state) const override
+    {
+      return shear_modulus() * deviator(state.be_bar);
+    }
 
     ElasticConstants elastic;
   };
@@ -89,6 +94,11 @@ namespace pfem_cut
                 StressResponse &) const override;
     double bulk_modulus() const override { return elastic.kappa(); }
     double shear_modulus() const override { return elastic.mu(); }
+    /// s = μ dev b̄ᵉ (Table 1).
+    SymmetricTensor<2, 3> deviatoric_stress(const MaterialState &state) const override
+    {
+      return shear_modulus() * deviator(state.be_bar);
+    }
     double plastic_power_at(const MaterialState &state, double temperature, double &d_temperature) const override;
     bool is_plastic() const override { return true; }
     const HardeningLaw &hardening_law() const { return *hardening; }
