@@ -3,10 +3,10 @@
 set -euo pipefail
 # libopenblas0-serial replaces the reference BLAS under UMFPACK (about 25% faster
 # linear solves, doc/performance.md); the results agree to 1e-9.
-# python3-vtk9, python3-h5py, paraview (pvbatch) and xvfb run the readers_*
+# python3-vtk9, python3-h5py, paraview with python3-paraview (pvbatch) and xvfb run the readers_*
 # tests (tests/readers/): the outputs read back by VTK, h5py and ParaView.
 packages="libdeal.ii-dev libcgal-dev libeigen3-dev libopenblas0-serial numdiff python3-matplotlib cmake g++ make
-  python3-vtk9 python3-h5py paraview xvfb"
+  python3-vtk9 python3-h5py paraview python3-paraview xvfb"
 missing=""
 for p in $packages; do
   dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"

@@ -34,3 +34,34 @@ add_test(NAME parameter_reference
 add_test(NAME assembly_threads
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/assembly_threads.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/assembly_threads)
+
+# The outputs read back by independent readers (tests/readers/): a short
+# scene per dimension runs once (fixture readers_run_Nd) with every output
+# on; VTK's XML reader, h5py and ParaView's pvbatch then check time steps,
+# mesh sizes and fields against the run's own summary.json, statistics.csv
+# and CSV snapshots. Packages: contrib/install_dependencies.sh.
+set(_readers ${CMAKE_CURRENT_SOURCE_DIR}/readers)
+find_program(PVBATCH_EXECUTABLE pvbatch)
+foreach(_case "2d;cut2d_short;30;7" "3d;cut3d_short;10;4")
+  list(GET _case 0 _dim)
+  list(GET _case 1 _scene)
+  list(GET _case 2 _steps)
+  list(GET _case 3 _interval)
+  set(_work ${CMAKE_CURRENT_BINARY_DIR}/readers_${_dim})
+  add_test(NAME readers_run_${_dim}
+    COMMAND ${_readers}/run_scene.sh $<TARGET_FILE:pfem_cut> ${CMAKE_CURRENT_SOURCE_DIR} ${_scene}
+            ${_work} ${_steps} ${_interval})
+  set_tests_properties(readers_run_${_dim} PROPERTIES FIXTURES_SETUP readers_${_dim} TIMEOUT 300)
+  add_test(NAME readers_vtk_${_dim} COMMAND /usr/bin/python3 ${_readers}/read_vtk.py ${_work}/output)
+  add_test(NAME readers_h5_${_dim} COMMAND /usr/bin/python3 ${_readers}/read_h5.py ${_work}/output)
+  set(_reader_tests readers_vtk_${_dim} readers_h5_${_dim})
+  if(PVBATCH_EXECUTABLE AND _dim STREQUAL "2d")
+    add_test(NAME readers_paraview_${_dim}
+      COMMAND ${_readers}/run_paraview.sh ${_readers} ${_work}/output ${_work}/last_step.png)
+    list(APPEND _reader_tests readers_paraview_${_dim})
+  endif()
+  set_tests_properties(${_reader_tests} PROPERTIES FIXTURES_REQUIRED readers_${_dim} TIMEOUT 120)
+endforeach()
+if(NOT PVBATCH_EXECUTABLE)
+  message(STATUS "pvbatch not found: readers_paraview_2d not registered (contrib/install_dependencies.sh)")
+endif()
