@@ -186,7 +186,7 @@ namespace pfem_cut
         std::string  failure;
         const double r = assemble(bc, contact, t_n, dt, with_matrix, failure);
         if (it == 0 && failure.empty())
-          line_search.frozen_scale = {last_residual_norms[2], last_residual_norms[3]};
+          line_search.frozen_scale = {{last_residual_norms[2], last_residual_norms[3]}};
         if (line_search.rejects(it, r, failure, last_residual_norms, parameters.residual_tolerance))
           {
             line_search.step_length *= 0.5;
