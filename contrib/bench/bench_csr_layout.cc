@@ -57,6 +57,11 @@ namespace
       layout = P1CsrLayout();
       layout.build(dof_handler, comp, node, /*with_gather=*/true);
     });
+    const double t_structure = median_seconds(repeats, [&] {
+      layout = P1CsrLayout();
+      layout.build(dof_handler, comp, node, /*with_gather=*/false);
+    });
+    layout.build(dof_handler, comp, node, /*with_gather=*/true);
     const double t_layout_matrix = median_seconds(repeats, [&] { layout.reinit_matrix(hand_matrix); });
 
     // Library: sparsity pattern and matrix.
@@ -73,6 +78,7 @@ namespace
     const double t_hand = t_layout + t_layout_matrix, t_lib = t_dsp + t_lib_matrix;
     std::printf(" per rebuild (ratio to the hand-written total):\n");
     report("hand-written P1CsrLayout::build (with gathers)", t_layout, repeats, t_hand);
+    report("  of which without the gathers (CSR + positions)", t_structure, repeats, t_hand);
     report("hand-written P1CsrLayout::reinit_matrix", t_layout_matrix, repeats, t_hand);
     report("hand-written total", t_hand, repeats, t_hand);
     report("deal.II DSP + DoFTools::make_sparsity_pattern", t_dsp, repeats, t_hand);

@@ -186,9 +186,14 @@ namespace
             std::printf("  %-52s skipped (too slow at this size)\n", (std::string("SolverDirect ") + package + ":").c_str());
             continue;
           }
-        SolverControl                  control(1, 0);
-        TrilinosWrappers::SolverDirect solver(control, TrilinosWrappers::SolverDirect::AdditionalData(false, package));
-        const double t = median_seconds(k, [&] { solver.solve(K, xv, bv); });
+        // A new solver per solve, as newton_solver.cc does (reusing one
+        // SolverDirect crashes in Amesos_Mumps::Destroy).
+        const double t = median_seconds(k, [&] {
+          SolverControl                  control(1, 0);
+          TrilinosWrappers::SolverDirect solver(control,
+                                                TrilinosWrappers::SolverDirect::AdditionalData(false, package));
+          solver.solve(K, xv, bv);
+        });
         report(std::string("SolverDirect ") + package + " (factorize + solve)", t, k, t_first);
         std::printf("  %-52s %.1e (UmfpackCsr: %.1e)\n", "  relative residual |Ax-b|/|b|:", relative_residual(A, x, b),
                     res_umf);
