@@ -3,7 +3,8 @@
 // (linear_algebra/umfpack_csr.h: UMFPACK on the Trilinos CSR arrays, no
 // copy, no iterative refinement, symbolic factorization kept per mesh)
 // against deal.II's TrilinosWrappers::SolverDirect with Amesos_Klu and
-// Amesos_Mumps (this Trilinos has no Amesos_Umfpack), and UMFPACK with and
+// Amesos_Mumps (this Trilinos has no Amesos_Umfpack), against deal.II's
+// SparseDirectUMFPACK on a copy into a deal.II SparseMatrix, and UMFPACK with and
 // without iterative refinement (UMFPACK_IRSTEP = 2, the default, and 0).
 //
 // The matrix is the real tangent: MixedMechanics assembles it for an
@@ -30,6 +31,10 @@
 #include <deal.II/fe/mapping_fe.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
@@ -198,6 +203,34 @@ namespace
         std::printf("  %-52s %.1e (UmfpackCsr: %.1e)\n", "  relative residual |Ax-b|/|b|:", relative_residual(A, x, b),
                     res_umf);
       }
+
+    // deal.II's own UMFPACK wrapper needs a deal.II SparseMatrix: a copy of
+    // the Trilinos matrix per solve (the pattern once per mesh, not timed).
+    {
+      int    *row_ptr = nullptr, *cols = nullptr;
+      double *values  = nullptr;
+      A.ExtractCrsDataPointers(row_ptr, cols, values);
+      DynamicSparsityPattern dsp(nd, nd);
+      for (unsigned int r = 0; r < nd; ++r)
+        for (int k = row_ptr[r]; k < row_ptr[r + 1]; ++k)
+          dsp.add(r, cols[k]);
+      SparsityPattern sparsity;
+      sparsity.copy_from(dsp);
+      SparseMatrix<double> M(sparsity);
+      Vector<double>       xd(nd), bd(nd);
+      for (unsigned int i = 0; i < nd; ++i)
+        bd[i] = b[i];
+      const double t_copy = median_seconds(repeats, [&] { M.copy_from(K); });
+      const double t_umf  = median_seconds(repeats, [&] {
+        M.copy_from(K);
+        SparseDirectUMFPACK direct;
+        direct.initialize(M);
+        direct.vmult(xd, bd);
+      });
+      report("deal.II SparseMatrix::copy_from(Trilinos matrix)", t_copy, repeats, t_first);
+      report("deal.II copy + SparseDirectUMFPACK (factorize + solve)", t_umf, repeats, t_first);
+      std::printf("  %-52s %.1e\n", "  relative residual |Ax-b|/|b|:", relative_residual(A, xd.begin(), b));
+    }
 
     double num0, sol0, num2, sol2;
     umfpack_refinement(A, b, x, 0, repeats, num0, sol0);
