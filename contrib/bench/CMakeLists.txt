@@ -34,7 +34,9 @@ pfem_bench(bench_csr_layout bench_csr_layout.cc)
 pfem_bench(bench_linear_solve bench_linear_solve.cc ${UMFPACK_LIBRARY})
 
 # Least-squares solve of the Gauss -> node smoothing: hand-written vs Eigen
-# (needs only Eigen).
+# (needs only Eigen; compiled with deal.II's flags, as transfer.cc is: the
+# project's own flags are empty here, and an unoptimized Eigen is 20x slower).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_executable(transfer_fit transfer_fit.cc)
 target_link_libraries(transfer_fit Eigen3::Eigen)
+deal_ii_setup_target(transfer_fit)
