@@ -857,6 +857,9 @@ def header_lines(results, args, started, finished, raw):
     w("Rerun: `%s` (`--reuse` re-renders this page from the existing run directories under `--outdir`, "
       "called `%s` on this page; `--list` prints every run with its command line; without `--quick` the full "
       "grid runs).\n" % (" ".join(rerun), RUNS_PLACEHOLDER))
+    w("The hand-written kernels (P1 shape tables, CSR layout and scatter, the UMFPACK wrapper, the transfer's "
+      "small dense solve) are timed against deal.II, Trilinos and Eigen in `doc/performance_kernels.md` "
+      "(`contrib/bench/`).\n")
     return L
 
 

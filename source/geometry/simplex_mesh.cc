@@ -43,9 +43,8 @@ namespace pfem_cut
     /// deal.II numbers the DoFs in cell order, so the scatter of the local
     /// matrices into the CSR arrays and the reads of nodal values touch
     /// memory that is close together. The Delaunay triangulation lists its
-    /// simplices in allocation order, which is close to random: measured on
-    /// cut2d without this ordering, the serial copy of the local matrices
-    /// cost 8.5% of the run.
+    /// simplices in allocation order, which is close to random, and cells
+    /// that are neighbours in memory share the rows they scatter to.
     template <int dim>
     std::vector<unsigned int>
     morton_order(const SimplexMesh<dim> &mesh)

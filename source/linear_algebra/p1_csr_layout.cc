@@ -287,8 +287,10 @@ namespace pfem_cut
   P1CsrLayout::reinit_matrix(TrilinosWrappers::SparseMatrix &matrix) const
   {
     // The Epetra graph straight from our CSR arrays (its rows are already
-    // sorted and unique): deal.II's reinit from a sparsity pattern inserts
-    // row by row through its own index sets and costs several times more.
+    // sorted and unique). This costs the same as deal.II's reinit from a
+    // sparsity pattern (1.41 against 1.40 ms on cut2d,
+    // doc/performance_kernels.md); the layout pays through its gather maps,
+    // which scatter the cell matrices 4–8× faster than SparseMatrix::add.
     const int                  n = n_rows();
     const Epetra_Map           map(n, 0, Utilities::Trilinos::comm_self());
     std::vector<int>           row_length(n), row_cols;

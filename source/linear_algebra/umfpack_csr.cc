@@ -36,8 +36,8 @@ namespace pfem_cut
     const int n = A.NumMyRows();
     // No iterative refinement: Newton corrects what a refinement step would,
     // and the callers scale their systems. The cut2d forces agree to 10
-    // digits with and without it, and the solves are 15% cheaper
-    // (doc/performance.md).
+    // digits with and without it, and the 2D solves are 19–31% cheaper
+    // (doc/performance_kernels.md).
     double control[UMFPACK_CONTROL];
     umfpack_di_defaults(control);
     control[UMFPACK_IRSTEP] = 0;

@@ -75,8 +75,9 @@ namespace pfem_cut
       }
     // Affine P1 simplices: shape values at the quadrature points are those
     // of the reference cell, gradients are constant per cell and JxW is
-    // w_q·|det J_K|. Computing them directly is several times cheaper than
-    // FEValues with MappingFE, which is generic in the mapping.
+    // w_q·|det J_K|. Computing them directly is 20–35× cheaper than
+    // FEValues with MappingFE, which is generic in the mapping
+    // (doc/performance_kernels.md).
     N_ref = p1_shape_table(quadrature);
 
     // Entry (a1 b1 a2 b2) of the dim×dim block of c: raw entry P·6 + Q of a

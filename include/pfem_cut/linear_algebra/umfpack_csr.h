@@ -11,9 +11,11 @@ namespace pfem_cut
    * reset() (call it whenever the pattern changes, i.e. after every remesh);
    * the numeric factorization is made on every solve().
    *
-   * Measured on a 14,400-DoF 2D u–p matrix: 0.08 s per factorization, against
-   * 0.14 s for Amesos_Mumps and 4–7 s for Amesos_Klu; copying a Trilinos
-   * matrix row by row costs over 1 s, hence no copy.
+   * Measured on a 14,553-DoF 2D u–p tangent (doc/performance_kernels.md):
+   * 51 ms per factorization and solve, against 2.0× that for Amesos_Mumps,
+   * Amesos_Klu and deal.II's SparseDirectUMFPACK on a copy (the copy alone
+   * 22 ms), hence the 2D default. In 3D Amesos_Mumps is faster (0.64× at
+   * 13,500 DoFs): there the `direct` solver is the better choice.
    */
   class UmfpackCsr
   {
