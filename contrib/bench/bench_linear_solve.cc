@@ -11,9 +11,8 @@
 // elastic–plastic J2/Johnson–Cook block compressed between a clamped base
 // and a moving top (as tests/mechanics_tangent.cc) on the project's box
 // mesh, after two converged steps; it is scaled as newton_solver.cc scales it
-// (D^{-1/2} K D^{-1/2}). The benchmark reads the private matrix of
-// MixedMechanics (private is redefined around that one header; the class
-// layout does not change). Single thread:
+// (D^{-1/2} K D^{-1/2}); MixedMechanics::system_matrix() gives it. Single
+// thread:
 //   DEAL_II_NUM_THREADS=1 OMP_NUM_THREADS=1 taskset -c 1 ./build/contrib/bench/bench_linear_solve
 #include <pfem_cut/base/newton_report.h>
 #include <pfem_cut/constitutive/constitutive_model.h>
@@ -52,9 +51,7 @@
 #include <string>
 #include <vector>
 
-#define private public
 #include <pfem_cut/mechanics/mixed_mechanics.h>
-#undef private
 
 #include "bench_common.h"
 
@@ -94,7 +91,7 @@ namespace
     double xi_max = 0;
     for (const auto &s : mech.states())
       xi_max = std::max(xi_max, s.xi);
-    K.copy_from(mech.matrix);
+    K.copy_from(mech.system_matrix());
     Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(K.trilinos_matrix());
     Epetra_Vector     scaling(A.RowMap());
     A.ExtractDiagonalCopy(scaling);

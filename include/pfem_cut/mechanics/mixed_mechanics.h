@@ -119,6 +119,8 @@ namespace pfem_cut
     const Quadrature<dim> &get_quadrature() const { return quadrature; }
     const MappingFE<dim>  &get_mapping() const { return mapping; }
     const DoFHandler<dim> &get_dof_handler() const { return dof_handler; }
+    /// The u–p tangent of the last assembly (unscaled), for inspection and benchmarks.
+    const TrilinosWrappers::SparseMatrix &system_matrix() const { return matrix; }
     std::size_t n_dofs() const { return dof_handler.n_dofs(); }
 
     /// Committed states, index cell->active_cell_index() * n_q_points() + q.
