@@ -51,6 +51,7 @@
 #include <string>
 #include <vector>
 
+#include <pfem_cut/linear_algebra/diagonal_scaling.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
 #include "bench_common.h"
@@ -93,12 +94,7 @@ namespace
       xi_max = std::max(xi_max, s.xi);
     K.copy_from(mech.system_matrix());
     Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(K.trilinos_matrix());
-    Epetra_Vector     scaling(A.RowMap());
-    A.ExtractDiagonalCopy(scaling);
-    for (int i = 0; i < scaling.MyLength(); ++i)
-      scaling[i] = scaling[i] != 0.0 ? 1.0 / std::sqrt(std::abs(scaling[i])) : 1.0;
-    A.LeftScale(scaling);
-    A.RightScale(scaling);
+    scale_symmetrically(A);
     if (!A.StorageOptimized())
       A.OptimizeStorage();
     what = describe(tria) + ", " + std::to_string(K.m()) + " DoFs, " + std::to_string(K.n_nonzero_elements()) +

@@ -1,6 +1,7 @@
 // Newton–Raphson with a backtracking line search for the mixed u–p problem
 // (doc/theory.md, "Newton"), the scaled linear solve, and the check of the
 // assembled tangent against finite differences of the residual.
+#include <pfem_cut/linear_algebra/diagonal_scaling.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
 #include <deal.II/base/timer.h>
@@ -81,16 +82,9 @@ namespace pfem_cut
     b = residual;
     b *= -1.0;
 
-    // Symmetric diagonal scaling D^{-1/2} K D^{-1/2}: the u rows scale like
-    // μ h^{dim-2}, the p rows like h^dim/κ, some 25 orders of magnitude apart,
-    // which costs a direct solver digits and Newton its quadratic rate.
-    Epetra_CrsMatrix &A = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
-    Epetra_Vector     scaling(A.RowMap());
-    A.ExtractDiagonalCopy(scaling);
-    for (int i = 0; i < scaling.MyLength(); ++i)
-      scaling[i] = scaling[i] != 0.0 ? 1.0 / std::sqrt(std::abs(scaling[i])) : 1.0;
-    A.LeftScale(scaling);
-    A.RightScale(scaling);
+    // Symmetric diagonal scaling D^{-1/2} K D^{-1/2} (scale_symmetrically).
+    Epetra_CrsMatrix &A       = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
+    Epetra_Vector     scaling = scale_symmetrically(A);
     Epetra_Vector &bv = *b.trilinos_vector()(0);
     bv.Multiply(1.0, scaling, bv, 0.0);
 
