@@ -39,3 +39,9 @@ deal_ii_setup_target(pfem_cut)
 
 enable_testing()
 add_subdirectory(tests)
+
+# Replays a failed remesh (the failed_remesh.txt of a run) on the remesher
+# alone: contrib/replay/replay_remesh.cc.
+add_executable(pfem_cut_replay_remesh ${CMAKE_SOURCE_DIR}/contrib/replay/replay_remesh.cc)
+target_link_libraries(pfem_cut_replay_remesh pfem_cut_core)
+deal_ii_setup_target(pfem_cut_replay_remesh)

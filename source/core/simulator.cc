@@ -105,6 +105,12 @@ namespace pfem_cut
     });
     if (tool)
       pfem->set_obstacle([this](const Point<dim> &x) { return tool->signed_distance(x, time); });
+    pfem->set_failure_dump((std::filesystem::path(run_parameters.output_directory) / "failed_remesh.txt").string(),
+                           [this]() {
+                             std::ostringstream t;
+                             t << std::setprecision(17) << time;
+                             return std::map<std::string, std::string>{{"time", t.str()}};
+                           });
   }
 
   template <int dim>

@@ -30,7 +30,7 @@ namespace pfem_cut
   {
     namespace fs = std::filesystem;
     static const std::regex own(
-      R"((fields|cells|nodes|tool)-[0-9]{5}\.(vtu|csv|h5)|fields\.(pvd|xdmf)|tool\.pvd|forces\.h5)");
+      R"((fields|cells|nodes|tool)-[0-9]{5}\.(vtu|csv|h5)|fields\.(pvd|xdmf)|tool\.pvd|forces\.h5|failed_remesh\.txt)");
     std::vector<fs::path> remove;
     for (const auto &entry : fs::directory_iterator(directory))
       if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), own))

@@ -172,6 +172,43 @@ namespace pfem_cut::remeshing
       s.report.alpha_removed_cells = queue.size();
     }
 
+    /// The gap rule (RemeshParameters::keep_gaps_open): a kept simplex that
+    /// is not a previous cell and whose centroid lies outside the previous
+    /// mesh fills a gap between surfaces; it goes. The α-shape alone joins
+    /// two surfaces whenever a simplex spanning the gap has R ≤ αh, i.e.
+    /// for gaps up to about 2αh (an isosceles simplex of base h and height
+    /// w has R = (w² + h²/4)/2w), and h_K at a coarse/fine interface is
+    /// the coarse spacing: the notch between a refined chip and a coarse
+    /// workpiece surface filled with 1.3% of the area in one remesh.
+    template <int dim>
+    void
+    remove_gap_cells(RemeshState<dim> &s)
+    {
+      s.report.gap_removed_cells = 0;
+      if (!s.parameters.keep_gaps_open || !s.previous)
+        return;
+      const unsigned int n_old = s.input.size();
+      for (unsigned int c = 0; c < s.cells.size(); ++c)
+        {
+          if (!s.keep[c])
+            continue;
+          const auto &cell = s.cells[c];
+          bool        old  = true;
+          for (const unsigned int v : cell)
+            old = old && v < n_old;
+          if (old && s.previous->has_cell(cell))
+            continue;
+          Point<dim> centroid;
+          for (const unsigned int v : cell)
+            centroid += s.cloud.positions[v] / double(dim + 1);
+          if (!s.previous->contains(centroid))
+            {
+              s.keep[c] = 0;
+              ++s.report.gap_removed_cells;
+            }
+        }
+    }
+
     /// Boundary particles: vertices of faces between a kept simplex and a
     /// removed one or the outside.
     template <int dim>
@@ -204,6 +241,7 @@ namespace pfem_cut::remeshing
     std::vector<int> queue;
     remove_obstacle_cells(s, queue);
     carve_from_outside(s, queue);
+    remove_gap_cells(s);
     mark_boundary_particles(s);
     s.report.seconds_alpha += seconds_since(ta);
   }

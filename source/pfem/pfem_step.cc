@@ -1,10 +1,13 @@
 #include <pfem_cut/pfem/pfem_step.h>
+#include <pfem_cut/pfem/particle_cloud_io.h>
 #include <pfem_cut/pfem/transfer.h>
 
 #include <deal.II/base/thread_management.h>
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 namespace pfem_cut
 {
@@ -63,6 +66,28 @@ namespace pfem_cut
   PfemStep<dim>::set_obstacle(std::function<double(const Point<dim> &)> signed_distance)
   {
     remesher.set_obstacle(std::move(signed_distance));
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::set_failure_dump(std::string path, std::function<std::map<std::string, std::string>()> context)
+  {
+    failure_dump_path = std::move(path);
+    failure_context   = std::move(context);
+  }
+
+  template <int dim>
+  void
+  PfemStep<dim>::dump_failed_input(const ParticleCloud<dim> &cloud, double measure) const
+  {
+    if (failure_dump_path.empty())
+      return;
+    std::map<std::string, std::string> context = failure_context ? failure_context() : decltype(context)();
+    std::ostringstream                 m;
+    m << std::setprecision(17) << measure;
+    context["measure before"] = m.str();
+    context["bodies before"]  = std::to_string(bodies);
+    write_particle_cloud(failure_dump_path, cloud, context);
   }
 
   template <int dim>
@@ -125,6 +150,7 @@ namespace pfem_cut
     record(result.report);
     if (!result.report.success)
       {
+        dump_failed_input(cloud, measure);
         message = "remeshing failed: " + result.report.message;
         return false;
       }

@@ -62,6 +62,12 @@ namespace pfem_cut
                       "gets a particle at its centroid instead of being removed. false = the plain "
                       "alpha-shape, which carves such simplices out of the surface. auto = true in 2D, "
                       "false in 3D, where it made the cut3d scene fail (doc/pfem.md).");
+    prm.declare_entry("Keep gaps open", "true", Patterns::Bool(),
+                      "A simplex that the alpha test keeps but whose centroid lies outside the previous "
+                      "mesh bridges a gap between two surfaces (the notch at the chip root, a curled chip "
+                      "nearing the workpiece): it is removed, so that the alpha-shape never adds "
+                      "material, and surfaces that meet are held apart by contact (doc/pfem.md). false = "
+                      "the paper's alpha-shape, which joins surfaces closer than about 2*Alpha*h.");
     prm.declare_entry("Minimum cells per body", "1", Patterns::Integer(1),
                       "Bodies with fewer cells are dropped (counted as volume loss).");
     prm.leave_subsection();
@@ -91,6 +97,7 @@ namespace pfem_cut
     free_surface_id        = prm.get_integer("Free surface id");
     max_measure_change     = prm.get_double("Maximum volume loss fraction");
     {
+      keep_gaps_open       = prm.get_bool("Keep gaps open");
       const std::string pm = prm.get("Preserve material");
       preserve_material    = pm == "true"  ? PreserveMaterial::on :
                              pm == "false" ? PreserveMaterial::off :
@@ -135,6 +142,7 @@ namespace pfem_cut
       << (inserted_preserving ? " (" + std::to_string(inserted_preserving) + " preserving material)" : std::string())
       << "), cells " << cells
       << " (alpha removed " << alpha_removed_cells
+      << (gap_removed_cells ? ", gap " + std::to_string(gap_removed_cells) : std::string())
       << (flipped_sliver ? ", slivers flipped " + std::to_string(flipped_sliver) : std::string()) << "), bodies "
       << bodies << (bodies_merged ? " (" + std::to_string(bodies_merged) + " merged)" : std::string())
       << ", measure " << measure_before

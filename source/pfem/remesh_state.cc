@@ -16,6 +16,8 @@ namespace pfem_cut::remeshing
     , alive(input.size(), 1)
   {
     cloud.boundary_tags.resize(cloud.size(), 0);
+    if (!input.previous_cells.empty())
+      previous = std::make_unique<const PreviousMesh<dim>>(input);
   }
 
   template <int dim>

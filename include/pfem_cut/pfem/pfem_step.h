@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -65,6 +66,11 @@ namespace pfem_cut
     void set_new_mesh_hook(std::function<void()> hook) { new_mesh_hook = std::move(hook); }
     /// The rigid obstacle of the α-shape (Remesher::set_obstacle).
     void set_obstacle(std::function<double(const Point<dim> &)> signed_distance);
+    /// A remesh that fails writes its input cloud to `path`
+    /// (write_particle_cloud) with the measure and body count before it and
+    /// the lines `context()` returns (e.g. the time), so that the failure can
+    /// be replayed by the remesher alone. Empty path: nothing is written.
+    void set_failure_dump(std::string path, std::function<std::map<std::string, std::string>()> context);
 
     /// Whether step `step` (0-based, about to start) remeshes first.
     bool due(unsigned int step) const { return step > 0 && step % interval == 0; }
@@ -85,6 +91,7 @@ namespace pfem_cut
     /// The state undo() restores.
     void save_state_before_remesh(const ParticleCloud<dim> &particles);
     void record(const RemeshReport &report);
+    void dump_failed_input(const ParticleCloud<dim> &cloud, double measure) const;
     /// Point 6; false with `message` if deal.II rejects the mesh.
     bool rebuild(const RemeshResult<dim> &result, std::string &message);
     bool build_mesh(const SimplexMesh<dim> &mesh, std::string &message);
@@ -101,6 +108,8 @@ namespace pfem_cut
     TimerOutput                             &timer;
     std::vector<ParticleFieldCarrier<dim> *> carriers;
     std::function<void()>                    new_mesh_hook;
+    std::string                              failure_dump_path;
+    std::function<std::map<std::string, std::string>()> failure_context;
 
     /// Boundary-tag masks of the particles (the initial geometry's ids).
     std::vector<std::uint64_t> boundary_tags;

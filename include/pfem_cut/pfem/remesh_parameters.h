@@ -75,6 +75,16 @@ namespace pfem_cut
       return preserve_material == PreserveMaterial::on ||
              (preserve_material == PreserveMaterial::automatic && dim == 2);
     }
+    /// A simplex that the α test keeps but whose centroid lies outside the
+    /// previous mesh bridges a gap between two surfaces (the notch at the
+    /// chip root, a curled chip nearing the workpiece, coarse particles
+    /// facing refined ones): it is removed, so that the α-shape never adds
+    /// material; surfaces that meet are held apart by contact (doc/pfem.md,
+    /// "Gaps stay open"). false = the paper's α-shape, which joins surfaces
+    /// closer than about 2αh.
+    bool keep_gaps_open = true;
+    /// Whether the remesher needs the cells the particles come from.
+    bool uses_previous_cells(unsigned int dim) const { return keep_gaps_open || preserves_material(dim); }
     /// Bodies (connected components) with fewer cells are dropped (counted
     /// as measure loss): a lone cell would make the stiffness singular.
     unsigned int min_cells_per_body = 1;
@@ -124,6 +134,9 @@ namespace pfem_cut
     unsigned int flipped_sliver = 0;
     unsigned int alpha_removed_cells = 0; ///< removed by the α-shape (incl. boundary slivers)
     unsigned int obstacle_removed_cells = 0; ///< of those, reaching into the obstacle
+    /// Kept by the α test but in a gap outside the previous mesh
+    /// (RemeshParameters::keep_gaps_open).
+    unsigned int gap_removed_cells = 0;
     unsigned int cells = 0, boundary_faces = 0, bodies = 0;
     /// Bodies that joined another one (fewer bodies than before, with no
     /// particle dropped: a separated fragment that touched the body again).

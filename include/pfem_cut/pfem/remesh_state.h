@@ -7,6 +7,7 @@
 
 #include <pfem_cut/pfem/delaunay.h>
 #include <pfem_cut/pfem/particle_cloud.h>
+#include <pfem_cut/pfem/previous_mesh.h>
 #include <pfem_cut/pfem/remesh_parameters.h>
 #include <pfem_cut/pfem/simplex_geometry.h>
 
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace pfem_cut::remeshing
@@ -51,6 +53,9 @@ namespace pfem_cut::remeshing
     const std::function<double(const Point<dim> &)> &obstacle; ///< empty: none
     RemeshReport                                    &report;
 
+    /// The mesh the input particles come from, if the cloud has its cells
+    /// (material preservation, the gap rule); else null.
+    std::unique_ptr<const PreviousMesh<dim>> previous;
     /// The input particles, then the inserted ones.
     ParticleCloud<dim> cloud;
     /// 0 for a particle removed (or a duplicate): not in the triangulation.

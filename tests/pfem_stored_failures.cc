@@ -1,0 +1,68 @@
+// Remeshes that ended cuts, replayed on the remesher alone. Each case in
+// tests/data is the failed_remesh.txt that a run wrote (the particle cloud
+// before the remesh, with its fields and previous cells); the test runs the
+// remesher with the run's Remeshing parameters, shows that the failure is
+// reproduced with the cause switched back on, and that the code as it is
+// keeps the area.
+#include <pfem_cut/pfem/particle_cloud_io.h>
+#include <pfem_cut/pfem/remesher.h>
+#include <pfem_cut/pfem/transfer.h>
+
+#include "test_checks.h"
+
+#include <cmath>
+#include <cstdio>
+
+using namespace pfem_cut;
+using test_checks::check;
+
+namespace
+{
+  RemeshResult<2>
+  replay(const std::string &file, const RemeshParameters &parameters)
+  {
+    std::map<std::string, std::string> context;
+    const ParticleCloud<2> cloud = read_particle_cloud<2>(std::string(PFEM_CUT_SOURCE_DIR) + "/tests/data/" + file,
+                                                          context);
+    const auto result = Remesher<2>(parameters).remesh(cloud, std::stod(context.at("measure before")),
+                                                       std::stoul(context.at("bodies before")),
+                                                       transfer::plastic_power_field(cloud));
+    std::printf("[%s] %s\n", file.c_str(), result.report.summary().c_str());
+    return result;
+  }
+
+  /// prm/cut2d.prm at h = 0.2 mm with TOL refinement (TOL 20 kW/m, element
+  /// sizes 0.1–0.4 mm), before the remesh of step 242: the α-shape filled
+  /// the notch between the refined chip's back and the coarse workpiece
+  /// surface with simplices whose h_K is the coarse spacing, +1.27% of the
+  /// area, and the run stopped. Keep gaps open removes those simplices.
+  void
+  coarse_fine_notch()
+  {
+    RemeshParameters p;
+    p.adaptive_refinement  = true;
+    p.refinement_tolerance = 20000;
+    p.min_element_size     = 0.1e-3;
+    p.max_element_size     = 0.4e-3;
+    p.keep_gaps_open       = false;
+    const auto bridged     = replay("coarse_fine_notch_2d.txt", p);
+    check(!bridged.report.success && bridged.report.relative_change > 0.01,
+          "notch, gaps bridged (the paper's alpha-shape): area gain > 1%", bridged.report.relative_change, 0.0127,
+          1e-3);
+    p.keep_gaps_open = true;
+    const auto open  = replay("coarse_fine_notch_2d.txt", p);
+    check(open.report.success, "notch, gaps kept open: remesh succeeds", open.report.success, 1, 0);
+    check(std::abs(open.report.relative_change) < 1e-9, "notch, gaps kept open: |area change|",
+          std::abs(open.report.relative_change), 0, 1e-9);
+    check(open.report.gap_removed_cells >= 1 && open.report.gap_removed_cells <= 20,
+          "notch, gaps kept open: gap cells removed (1..20)", open.report.gap_removed_cells, 6, 14);
+    check(open.report.bodies == 1, "notch, gaps kept open: one body", open.report.bodies, 1, 0);
+  }
+} // namespace
+
+int
+main()
+{
+  coarse_fine_notch();
+  return test_checks::finish();
+}
