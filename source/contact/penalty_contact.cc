@@ -41,6 +41,11 @@ namespace pfem_cut
                       "size) in place of a boundary measure. Such a particle is an α-shape artefact at the "
                       "edge (the boundary passes between it and the tool surface); without a force it is "
                       "dragged along inside the tool and Newton stalls at any Δt (doc/contact.md).");
+    prm.declare_entry("Self contact", "true", Patterns::Bool(),
+                      "2D: penalty contact of the workpiece with itself, node to segment with the same "
+                      "Penalty, so that a curled chip closing on the workpiece surface slides on it instead "
+                      "of passing through (the alpha-shape keeps the gap open: Remeshing/Keep gaps open). "
+                      "Not implemented in 3D (doc/contact.md).");
     prm.leave_subsection();
   }
 
@@ -52,6 +57,7 @@ namespace pfem_cut
     friction_coefficient    = prm.get_double("Friction coefficient");
     regularization_velocity = prm.get_double("Regularization velocity");
     interior_particles      = prm.get_bool("Interior particles");
+    self_contact            = prm.get_bool("Self contact");
     prm.leave_subsection();
     validate();
   }

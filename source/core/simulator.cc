@@ -74,6 +74,12 @@ namespace pfem_cut
     contact_parameters.parse_parameters(prm);
     tool    = std::make_unique<RigidTool<dim>>(tool_parameters);
     contact = std::make_unique<PenaltyContact<dim>>(*tool, contact_parameters);
+    nodal_forces.add(contact.get());
+    if (dim == 2 && contact_parameters.self_contact)
+      {
+        self_contact = std::make_unique<SelfContact<dim>>(contact_parameters.penalty, tool.get());
+        nodal_forces.add(self_contact.get());
+      }
     // The tool must start outside the workpiece and cut into it.
     tool->check_clear_of(mesh.vertices);
     double y_min = 1e300, y_max = -1e300;
@@ -119,6 +125,8 @@ namespace pfem_cut
   {
     if (contact && contact_parameters.interior_particles)
       mechanics->set_interior_contact_measure(mechanics->mean_face_measure());
+    if (self_contact)
+      self_contact->set_mesh(tria);
   }
 
   template <int dim>
@@ -207,7 +215,7 @@ namespace pfem_cut
   Simulator<dim>::solve_mechanics(double dt)
   {
     TimerOutput::Scope scope(timer, "mechanics (Newton)");
-    return mechanics->solve_step(time, dt, bc, contact.get());
+    return mechanics->solve_step(time, dt, bc, contact ? &nodal_forces : nullptr);
   }
 
   template <int dim>

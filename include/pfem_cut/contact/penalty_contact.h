@@ -23,6 +23,9 @@ namespace pfem_cut
     /// get the penalty force too, with the contact measure h^(dim−1) (h the
     /// mean cell size) instead of a boundary measure.
     bool   interior_particles = true;
+    /// 2D: penalty contact of the workpiece's surfaces with each other
+    /// (SelfContact), with the same ε_N.
+    bool   self_contact = true;
 
     static void declare_parameters(ParameterHandler &prm);
     /// Reads and validates (throws InputError naming "Contact/...").

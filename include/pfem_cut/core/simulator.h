@@ -8,6 +8,7 @@
 #include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/contact/penalty_contact.h>
 #include <pfem_cut/contact/rigid_tool.h>
+#include <pfem_cut/contact/self_contact.h>
 #include <pfem_cut/core/run_parameters.h>
 #include <pfem_cut/core/time_step_control.h>
 #include <pfem_cut/geometry/initial_geometry.h>
@@ -64,7 +65,9 @@ namespace pfem_cut
     void set_up_tool(const SimplexMesh<dim> &mesh);
     /// The PFEM step with the fields the particles carry.
     void set_up_pfem(std::vector<std::uint64_t> boundary_tags);
-    /// Contact/Interior particles: the contact measure of interior vertices.
+    /// Contact on a new mesh: the contact measure of interior vertices
+    /// (Contact/Interior particles) and the boundary segments of the
+    /// self-contact.
     void set_interior_contact();
 
     /// The output folder, its files' headers and the log.
@@ -108,6 +111,9 @@ namespace pfem_cut
     std::unique_ptr<StaggeredThermal<dim>> thermal;
     std::unique_ptr<RigidTool<dim>>       tool;
     std::unique_ptr<PenaltyContact<dim>>  contact;
+    std::unique_ptr<SelfContact<dim>>     self_contact;
+    /// What the Newton solve sees: the tool's contact and self-contact.
+    NodalContributionSum<dim>             nodal_forces;
 
     /// Per-vertex total displacement (the particles' displacement field).
     std::vector<Tensor<1, dim>>                   displacement;

@@ -1,0 +1,119 @@
+// SelfContact (2D): two unit squares of one triangulation, the upper one
+// [0,1]×[1.1,2.1] pushed by Δu into the lower one [0,1]×[0,1]:
+//  1. the vertex (0.5, 1.1) of the upper square's bottom (split in two
+//     segments) moved to y = 0.99 lies 0.01 behind the lower square's top
+//     segment: f = ε_N A g n with A = 0.5 (its boundary length) and n = +y,
+//     and the segment's two vertices carry −f in the projection's weights;
+//     the forces sum to zero;
+//  2. the tangent on that vertex is ε_N A n⊗n (= −∂f/∂x, checked by a
+//     difference quotient);
+//  3. without penetration, and with the squares at rest (the corners of one
+//     surface are not contact), there is no force.
+#include <pfem_cut/contact/self_contact.h>
+#include <pfem_cut/geometry/simplex_mesh.h>
+
+#include <deal.II/base/mpi.h>
+
+#include "test_checks.h"
+
+#include <cmath>
+#include <map>
+
+using namespace pfem_cut;
+using test_checks::check;
+
+namespace
+{
+  /// Lower square: 4 vertices, 2 cells. Upper square: its bottom edge has a
+  /// middle vertex (0.5, 1.1), 5 vertices, 3 cells.
+  SimplexMesh<2>
+  two_squares()
+  {
+    SimplexMesh<2> m;
+    m.vertices = {Point<2>(0, 0),   Point<2>(1, 0),   Point<2>(1, 1),   Point<2>(0, 1),
+                  Point<2>(0, 1.1), Point<2>(0.5, 1.1), Point<2>(1, 1.1), Point<2>(1, 2.1), Point<2>(0, 2.1)};
+    m.cells    = {{{0, 1, 2}}, {{0, 2, 3}}, {{4, 5, 8}}, {{5, 7, 8}}, {{5, 6, 7}}};
+    m.orient_positively();
+    m.boundary_faces = boundary_faces_of(m);
+    return m;
+  }
+
+  struct Forces
+  {
+    std::map<unsigned int, Tensor<1, 2>> f;
+    std::map<unsigned int, Tensor<2, 2>> k;
+  };
+
+  Forces
+  evaluate(const SelfContact<2> &contact, const std::vector<Point<2>> &x, const std::vector<Tensor<1, 2>> &du)
+  {
+    Forces         out;
+    NodalSystem<2> system;
+    system.add_force     = [&](unsigned int v, const Tensor<1, 2> &f) { out.f[v] += f; };
+    system.add_stiffness = [&](unsigned int a, unsigned int, const Tensor<2, 2> &k) { out.k[a] += k; };
+    contact.assemble(x, du, std::vector<double>(x.size(), 1.0), 0, 1, system);
+    return out;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const SimplexMesh<2>            mesh = two_squares();
+  Triangulation<2>                tria;
+  build_triangulation(mesh, tria);
+  const double   penalty = 1e3;
+  SelfContact<2> contact(penalty, nullptr);
+  contact.set_mesh(tria);
+  const std::vector<Point<2>> x = tria.get_vertices();
+  unsigned int                mid = 0, a = 0, b = 0;
+  for (unsigned int v = 0; v < x.size(); ++v)
+    {
+      mid = x[v].distance(Point<2>(0.5, 1.1)) < 1e-12 ? v : mid;
+      a   = x[v].distance(Point<2>(0, 1)) < 1e-12 ? v : a;
+      b   = x[v].distance(Point<2>(1, 1)) < 1e-12 ? v : b;
+    }
+
+  // 3. At rest: nothing.
+  std::vector<Tensor<1, 2>> du(x.size());
+  const Forces              rest = evaluate(contact, x, du);
+  check(rest.f.empty(), "at rest: vertices with a force", rest.f.size(), 0, 0);
+
+  // 1. The middle vertex 0.01 behind the lower square's top.
+  du[mid][1]       = -0.11;
+  const Forces hit = evaluate(contact, x, du);
+  const double g = 0.01, A = 0.5, f_expected = penalty * A * g;
+  check(contact.n_active() == 1, "pushed in: active vertices", contact.n_active(), 1, 0);
+  check(std::abs(hit.f.at(mid)[1] - f_expected) < 1e-9 * f_expected && std::abs(hit.f.at(mid)[0]) < 1e-12,
+        "pushed in: f_y = eps A g on the vertex", hit.f.at(mid)[1], f_expected, 1e-9);
+  check(std::abs(hit.f.at(a)[1] + 0.5 * f_expected) < 1e-9 * f_expected &&
+          std::abs(hit.f.at(b)[1] + 0.5 * f_expected) < 1e-9 * f_expected,
+        "pushed in: the segment's vertices carry -f/2 each", hit.f.at(a)[1], -0.5 * f_expected, 1e-9);
+  Tensor<1, 2> sum;
+  for (const auto &[v, f] : hit.f)
+    sum += f;
+  check(sum.norm() < 1e-12 * f_expected, "pushed in: the forces sum to zero", sum.norm(), 0, 1e-12 * f_expected);
+  check(contact.max_penetration() > 0.01 - 1e-12 && contact.max_penetration() < 0.01 + 1e-12,
+        "pushed in: max penetration", contact.max_penetration(), 0.01, 1e-12);
+
+  // 2. Tangent −∂f/∂x against a difference quotient.
+  const double eps = 1e-6;
+  double       err = 0;
+  for (unsigned int d = 0; d < 2; ++d)
+    {
+      std::vector<Tensor<1, 2>> dp = du, dm = du;
+      dp[mid][d] += eps;
+      dm[mid][d] -= eps;
+      const Tensor<1, 2> df = (evaluate(contact, x, dp).f.at(mid) - evaluate(contact, x, dm).f.at(mid)) / (2 * eps);
+      for (unsigned int e = 0; e < 2; ++e)
+        err = std::max(err, std::abs(hit.k.at(mid)[e][d] + df[e]) / (penalty * A));
+    }
+  check(err < 1e-6, "tangent = -df/dx (relative)", err, 0, 1e-6);
+
+  // 3. Pulled back out: nothing.
+  du[mid][1]         = -0.05;
+  const Forces clear = evaluate(contact, x, du);
+  check(clear.f.empty(), "gap 0.05: vertices with a force", clear.f.size(), 0, 0);
+  return test_checks::finish();
+}
