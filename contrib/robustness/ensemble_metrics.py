@@ -139,11 +139,12 @@ def failure_kind(line, status):
     """A short class of the failure for the page's counts."""
     if status == "completed":
         return ""
-    if status == "timeout":
-        return "timeout"
-    rules = [("remeshing failed", "remesh"), ("heat equation", "heat equation"),
-             ("Newton did not converge", "Newton at minimum dt"), ("the minimum", "minimum dt"),
-             ("inverted", "inverted element"), ("xception", "exception"), ("Signal", "signal")]
+    if status in ("timeout", "not run"):
+        return status
+    rules = [("body was lost", "remesh: body lost"), ("area/volume changed", "remesh: area change"),
+             ("remeshing failed", "remesh: other"), ("heat equation", "heat equation"),
+             ("inverted", "minimum dt: inverted element"), ("Newton did not converge", "minimum dt: Newton"),
+             ("the minimum", "minimum dt: other"), ("xception", "exception"), ("Signal", "signal")]
     for needle, kind in rules:
         if needle in line:
             return kind
@@ -222,7 +223,7 @@ def collect(run, folder):
                 cutting_force=summary.get("steady_cutting_force_mean"), feed_force=summary.get("steady_feed_force_mean"),
                 n_nodes=summary.get("n_nodes"), wall_seconds=(record or {}).get("wall_seconds"),
                 cpu_seconds=(record or {}).get("cpu_seconds"), started=(record or {}).get("started"),
-                finished=(record or {}).get("finished"))
+                finished=(record or {}).get("finished"), commit=(record or {}).get("commit"))
 
 
 def unreadable(run, why):

@@ -38,6 +38,7 @@ import json
 import math
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -123,6 +124,8 @@ def wait_with_timeout(proc, timeout):
 def run_one(run, args):
     """Run one member of the ensemble in its own folder; write run.json."""
     folder = os.path.join(args.out, run.name)
+    # A file left by an earlier run of this member would pass for this one's.
+    shutil.rmtree(folder, ignore_errors=True)
     os.makedirs(folder, exist_ok=True)
     command = [os.path.abspath(args.binary), os.path.join(REPO, "prm", run.scene)]
     for entry in run.overrides(args, folder) + args.extra_set:
@@ -138,7 +141,7 @@ def run_one(run, args):
             code, cpu, timed_out = None, 0.0, False
     record = dict(run.as_dict(), command=command[1:], exit_code=code, timed_out=timed_out,
                   wall_seconds=time.time() - start, cpu_seconds=cpu, timeout=args.timeout,
-                  started=start, finished=time.time())
+                  started=start, finished=time.time(), commit=args.source_state)
     with open(os.path.join(folder, "run.json"), "w") as f:
         json.dump(record, f, indent=1)
     return record
@@ -195,6 +198,7 @@ def main():
         if not os.access(args.binary, os.X_OK):
             print("no executable %s: build it first (cmake --build build --target pfem_cut)" % args.binary)
             return 1
+        args.source_state = report.source_state()
         run_all(runs, args)
     results = [collect_safely(r, args) for r in runs]
     report.write_all(results, args)
