@@ -18,12 +18,13 @@ JITTER = 0.1
 # rake [degrees, as Tool/Rake angle expects], depth [mm], Coulomb friction.
 PAPER_TOOL = dict(edge_radius=0.4, rake=0.0, depth=0.6, friction=0.0)
 
-# Planning: CPU seconds of a 500-step 2D run with refinement off (measured on
-# the scene of prm/cut2d.prm), the factor for refinement on, and a 3D run of
-# prm/cut3d.prm's lattice.  Used to order the runs (longest first) and by --list.
-CPU_2D_OFF = {0.2: 6.0, 0.15: 11.0, 0.1: 28.0, 0.075: 47.0, 0.05: 120.0}
-REFINEMENT_COST_FACTOR = 2.3
-CPU_3D = 240.0
+# Planning: CPU seconds of a 500-step run of prm/cut2d.prm with refinement
+# off and on (measured: full runs at 0.2-0.1 mm, 100-step runs extrapolated
+# at 0.075 and 0.05 mm), and of a run of prm/cut3d.prm's lattice.  Used to
+# order the runs (longest first) and by --list.
+CPU_2D = {False: {0.2: 6.0, 0.15: 11.0, 0.1: 28.0, 0.075: 47.0, 0.05: 120.0},
+          True: {0.2: 18.0, 0.15: 30.0, 0.1: 65.0, 0.075: 100.0, 0.05: 250.0}}
+CPU_3D = 260.0
 
 
 def subdivisions(h, dim=2):
@@ -118,9 +119,10 @@ class Run:
                 self.output_overrides(args, folder))
 
     def estimated_cpu_seconds(self):
-        base = CPU_3D if self.dim == 3 else CPU_2D_OFF.get(self.h, 120.0 * (0.05 / self.h) ** 2.2)
-        if self.refine:
-            base *= REFINEMENT_COST_FACTOR
+        if self.dim == 3:
+            base = CPU_3D * (2.5 if self.refine else 1.0)
+        else:
+            base = CPU_2D[self.refine].get(self.h, CPU_2D[self.refine][0.05] * (0.05 / self.h) ** 2.2)
         return base * (self.steps or 500) / 500.0
 
 
@@ -129,7 +131,7 @@ def spacing_runs():
     refinement off and on: many seeds where a run is cheap."""
     seeds = {0.2: range(10), 0.15: range(8), 0.1: range(5), 0.075: range(3)}
     runs = [Run("spacing", h, s, refine) for h, ss in seeds.items() for s in ss for refine in (False, True)]
-    runs += [Run("spacing", 0.05, 0, False), Run("spacing", 0.05, 0, True), Run("spacing", 0.05, 1, True)]
+    runs += [Run("spacing", 0.05, 0, False), Run("spacing", 0.05, 0, True)]
     return runs
 
 

@@ -184,8 +184,27 @@ def failed_section(results):
     return lines
 
 
-def design_section(args):
-    return ["## The runs", "",
+def design_table(results, runs):
+    """Runs per category, dimension, spacing and refinement, with their estimated and measured CPU time."""
+    estimate = {r.name: r.estimated_cpu_seconds() for r in runs}
+    rows = {}
+    for r in results:
+        key = (r["category"], r["dim"], -r["h"], r["refine"])
+        n, est, cpu = rows.get(key, (0, 0.0, 0.0))
+        rows[key] = (n + 1, est + estimate.get(r["name"], 0.0), cpu + (r["cpu_seconds"] or 0.0))
+    lines = ["| category | dim | h [mm] | refinement | runs | estimated CPU [s] | measured CPU [s] |",
+             "|---|---|---|---|---|---|---|"]
+    for (cat, dim, h, refine), (n, est, cpu) in sorted(rows.items()):
+        lines.append("| %s | %dD | %g | %s | %d | %.0f | %.0f |" % (cat, dim, -h, "on" if refine else "off", n, est, cpu))
+    total = [sum(v[i] for v in rows.values()) for i in range(3)]
+    lines.append("| all | | | | %d | %.0f | %.0f |" % tuple(total))
+    return lines
+
+
+def design_section(args, results, runs):
+    return ["## The runs", ""] + design_table(results, runs) + ["",
+            "The estimate (`--list`) orders the runs, longest first (a run that stops early costs less); the "
+            "measured CPU time is the children's own (os.wait4).", "",
             "Run names read `<dim>d_h<spacing mm>_s<jitter seed>_<uni|ref>_r<edge radius mm>_g<rake °>_d<depth mm>"
             "_mu<friction>`. Seed 0 is the regular lattice (`Geometry/Jitter = 0`), seeds 1, 2, ... are jittered "
             "lattices (`Geometry/Jitter = 0.1`, `Geometry/Jitter seed`). `Geometry/Subdivisions` = round(3.7/h), "
@@ -234,9 +253,9 @@ def header_lines(results, args, elapsed):
     return lines
 
 
-def write_page(results, args, elapsed):
+def write_page(results, runs, args, elapsed):
     lines = header_lines(results, args, elapsed) + summary_section(results) + [""] + failed_section(results)
-    lines += [""] + design_section(args) + ["", "## All runs", "", markdown_table(results), "",
+    lines += [""] + design_section(args, results, runs) + ["", "## All runs", "", markdown_table(results), "",
                                             "## Reproduce", "", "```", reproduce_command(args), "```",
                                             "", "`--list` prints every run with its `--set` overrides and its "
                                             "estimated CPU time; `--report-only` re-renders this page from the run "
@@ -253,13 +272,13 @@ def ensemble_span(results):
     return (max(ends) - min(starts)) if starts and ends else 0.0
 
 
-def write_all(results, args):
+def write_all(results, runs, args):
     elapsed = ensemble_span(results)
     os.makedirs(args.out, exist_ok=True)
     write_csv(results, os.path.join(args.out, "results.csv"))
     with open(os.path.join(args.out, "results.md"), "w") as f:
         f.write(markdown_table(results) + "\n")
-    write_page(results, args, elapsed)
+    write_page(results, runs, args, elapsed)
     print("wrote %s, %s, %s" % (os.path.join(args.out, "results.csv"), os.path.join(args.out, "results.md"),
                                 args.doc))
 

@@ -35,7 +35,6 @@ are shared with whatever else runs on the machine.
 import argparse
 import concurrent.futures
 import json
-import math
 import os
 import re
 import shutil
@@ -201,7 +200,7 @@ def main():
         args.source_state = report.source_state()
         run_all(runs, args)
     results = [collect_safely(r, args) for r in runs]
-    report.write_all(results, args)
+    report.write_all(results, runs, args)
     print(report.summary_line(results))
     return 0
 
