@@ -98,6 +98,28 @@ def child_environment(args):
     return env
 
 
+# Process groups of the runs under way: killed if the harness itself is
+# interrupted (the runs have their own sessions, so a Ctrl-C or a SIGTERM to
+# the harness would not reach them).
+LIVE_GROUPS = set()
+STOP = threading.Event()
+
+
+def kill_live_groups():
+    for pgid in list(LIVE_GROUPS):
+        try:
+            os.killpg(pgid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+def kill_live_runs(*_):
+    """Signal handler of the harness: stop starting runs, kill those under way."""
+    STOP.set()
+    kill_live_groups()
+    raise KeyboardInterrupt
+
+
 def wait_with_timeout(proc, timeout):
     """Wait for the child (its own rusage via os.wait4); kill its process
     group after timeout seconds.  Returns (exit status, CPU seconds, timed out)."""
@@ -112,16 +134,20 @@ def wait_with_timeout(proc, timeout):
 
     timer = threading.Timer(timeout, kill)
     timer.start()
+    LIVE_GROUPS.add(proc.pid)
     try:
         _, status, usage = os.wait4(proc.pid, 0)
     finally:
         timer.cancel()
+        LIVE_GROUPS.discard(proc.pid)
     proc.returncode = os.waitstatus_to_exitcode(status)
     return proc.returncode, usage.ru_utime + usage.ru_stime, expired.is_set()
 
 
 def run_one(run, args):
     """Run one member of the ensemble in its own folder; write run.json."""
+    if STOP.is_set():
+        return None
     folder = os.path.join(args.out, run.name)
     # A file left by an earlier run of this member would pass for this one's.
     shutil.rmtree(folder, ignore_errors=True)
@@ -138,6 +164,8 @@ def run_one(run, args):
         except OSError as e:
             err.write("could not start %s: %s\n" % (command[0], e))
             code, cpu, timed_out = None, 0.0, False
+    if STOP.is_set():  # killed by the interruption: no run.json, so that --resume runs it again
+        return None
     record = dict(run.as_dict(), command=command[1:], exit_code=code, timed_out=timed_out,
                   wall_seconds=time.time() - start, cpu_seconds=cpu, timeout=args.timeout,
                   started=start, finished=time.time(), commit=args.source_state)
@@ -153,17 +181,26 @@ def run_all(runs, args):
     total = len(todo)
     print("%d runs to do (%d skipped), estimated %.0f CPU s" %
           (total, len(runs) - total, sum(r.estimated_cpu_seconds() for r in todo)), flush=True)
-    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+    pool = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs))
+    try:
         futures = {pool.submit(run_one, r, args): r for r in todo}
         for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
-            r = futures[future]
-            try:
-                rec = future.result()
-                print("[%d/%d] %s: exit %s%s, %.0f s wall, %.0f s CPU" %
-                      (done, total, r.name, rec["exit_code"], " (timeout)" if rec["timed_out"] else "",
-                       rec["wall_seconds"], rec["cpu_seconds"]), flush=True)
-            except Exception as e:  # the ensemble goes on; collect() reports the run as not run
-                print("[%d/%d] %s: harness error %r" % (done, total, r.name, e), flush=True)
+            report_progress(done, total, futures[future], future)
+    finally:
+        if STOP.is_set():
+            kill_live_groups()
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def report_progress(done, total, run, future):
+    try:
+        rec = future.result()
+        if rec:
+            print("[%d/%d] %s: exit %s%s, %.0f s wall, %.0f s CPU" %
+                  (done, total, run.name, rec["exit_code"], " (timeout)" if rec["timed_out"] else "",
+                   rec["wall_seconds"], rec["cpu_seconds"]), flush=True)
+    except Exception as e:  # the ensemble goes on; the page reports the run as not run
+        print("[%d/%d] %s: harness error %r" % (done, total, run.name, e), flush=True)
 
 
 def collect_safely(run, args):
@@ -198,7 +235,13 @@ def main():
             print("no executable %s: build it first (cmake --build build --target pfem_cut)" % args.binary)
             return 1
         args.source_state = report.source_state()
-        run_all(runs, args)
+        signal.signal(signal.SIGTERM, kill_live_runs)
+        signal.signal(signal.SIGINT, kill_live_runs)
+        try:
+            run_all(runs, args)
+        except KeyboardInterrupt:
+            print("interrupted: the runs under way were killed; the page shows what was done "
+                  "(--resume goes on from there)", flush=True)
     results = [collect_safely(r, args) for r in runs]
     report.write_all(results, runs, args)
     print(report.summary_line(results))
