@@ -17,7 +17,9 @@ Newton iterations per step (median, maximum), line-search cuts, the largest
 per-remesh area change, the drift of the total area over the run (first and
 last cells/nodes snapshots), the maximum temperature against T_melt, and the
 steady cutting and feed forces.  Writes a results CSV, a markdown table and
-doc/robustness.md.
+doc/robustness.md.  If the harness is interrupted (Ctrl-C, SIGTERM), the runs
+under way are killed, the page shows what was done, and --resume goes on
+from there.
 
     /usr/bin/python3 contrib/robustness/run_ensemble.py --jobs 2          # the ensemble (~35 min on 2 idle cores)
     /usr/bin/python3 contrib/robustness/run_ensemble.py --quick --jobs 2  # 6 short runs (checks the script)
@@ -196,8 +198,8 @@ def report_progress(done, total, run, future):
     try:
         rec = future.result()
         if rec:
-            print("[%d/%d] %s: exit %s%s, %.0f s wall, %.0f s CPU" %
-                  (done, total, run.name, rec["exit_code"], " (timeout)" if rec["timed_out"] else "",
+            print("%s [%d/%d] %s: exit %s%s, %.0f s wall, %.0f s CPU" %
+                  (time.strftime("%H:%M:%S"), done, total, run.name, rec["exit_code"], " (timeout)" if rec["timed_out"] else "",
                    rec["wall_seconds"], rec["cpu_seconds"]), flush=True)
     except Exception as e:  # the ensemble goes on; the page reports the run as not run
         print("[%d/%d] %s: harness error %r" % (done, total, run.name, e), flush=True)
