@@ -19,12 +19,12 @@ JITTER = 0.1
 PAPER_TOOL = dict(edge_radius=0.4, rake=0.0, depth=0.6, friction=0.0)
 
 # Planning: CPU seconds of a 500-step run of prm/cut2d.prm with refinement
-# off and on (measured: full runs at 0.2-0.1 mm, 100-step runs extrapolated
-# at 0.075 and 0.05 mm), and of a run of prm/cut3d.prm's lattice.  Used to
+# off and on (measured: full runs at 0.2-0.1 mm and 0.05 mm off, 100-step
+# runs extrapolated otherwise), and of a run of prm/cut3d.prm's lattice.  Used to
 # order the runs (longest first) and by --list.
-CPU_2D = {False: {0.2: 6.0, 0.15: 11.0, 0.1: 28.0, 0.075: 47.0, 0.05: 120.0},
-          True: {0.2: 18.0, 0.15: 30.0, 0.1: 65.0, 0.075: 100.0, 0.05: 250.0}}
-CPU_3D = 260.0
+CPU_2D = {False: {0.2: 6.0, 0.15: 11.0, 0.1: 28.0, 0.075: 65.0, 0.05: 190.0},
+          True: {0.2: 18.0, 0.15: 30.0, 0.1: 65.0, 0.075: 120.0, 0.05: 300.0}}
+CPU_3D = 200.0
 
 
 def subdivisions(h, dim=2):

@@ -20,7 +20,7 @@ CSV_FIELDS = ["name", "category", "scene", "dim", "h", "seed", "refine", "edge_r
 
 # (header, key, format) of the page's full table.
 TABLE = [("run", "name", "%s"), ("status", "status", "%s"), ("step", "last_step", "%d"),
-         ("travel", "travel_fraction", "pct0"), ("cut-backs", "cut_backs", "%d"),
+         ("travel", "travel_fraction", "pct1"), ("cut-backs", "cut_backs", "%d"),
          ("Newton/step median", "newton_median", "%g"), ("Newton/step max", "newton_max", "%d"),
          ("line-search cuts", "line_search_cuts", "%d"), ("max remesh ΔA", "max_remesh_measure_change", "pct2"),
          ("area drift", "measure_drift", "pct2"), ("Tmax [K]", "max_temperature", "%.0f"),
@@ -32,8 +32,8 @@ TABLE = [("run", "name", "%s"), ("status", "status", "%s"), ("step", "last_step"
 def cell(value, fmt):
     if value is None or (not isinstance(value, str) and not is_number(value)):
         return "–"
-    if fmt == "pct0":
-        return "%.0f%%" % (100 * value)
+    if fmt == "pct1":
+        return "%.1f%%" % (100 * value)
     if fmt == "pct2":
         return "%.2f%%" % (100 * value)
     if fmt == "%d":
@@ -177,7 +177,7 @@ def failed_section(results):
         return lines + ["None."]
     for r in failed:
         where = "step %d, t = %.4g s, %s of the travel" % (r["last_step"], r["last_time"] or 0,
-                                                            cell(r["travel_fraction"], "pct0"))
+                                                            cell(r["travel_fraction"], "pct1"))
         lines.append("* `%s` (%s, %s): %s. %s" % (r["name"], r["status"], where, r["failure_kind"] or r["status"],
                                                   ("`" + r["failure"].replace("`", "'") + "`") if r["failure"]
                                                   else "(no failure line: no summary.json, log.txt or stderr)"))
