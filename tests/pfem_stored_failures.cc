@@ -58,11 +58,34 @@ namespace
           "notch, gaps kept open: gap cells removed (1..20)", open.report.gap_removed_cells, 6, 14);
     check(open.report.bodies == 1, "notch, gaps kept open: one body", open.report.bodies, 1, 0);
   }
+
+  /// The sharp tool's 0.3 mm cut of prm/cut2d_rake6.prm: the curled chip
+  /// closes on the workpiece's top surface, and the α-shape bridged the gap
+  /// (+2.2% of the area with the tool, 2.26% here without it; the run
+  /// stopped at 92% of its travel). Keep gaps
+  /// open leaves the gap to the self-contact.
+  void
+  curled_chip_closing()
+  {
+    RemeshParameters p;
+    p.keep_gaps_open   = false;
+    const auto bridged = replay("curled_chip_closing_2d.txt", p);
+    check(!bridged.report.success && bridged.report.relative_change > 0.01,
+          "curled chip, gaps bridged: area gain > 1%", bridged.report.relative_change, 0.0221, 1e-3);
+    p.keep_gaps_open = true;
+    const auto open  = replay("curled_chip_closing_2d.txt", p);
+    check(open.report.success, "curled chip, gaps kept open: remesh succeeds", open.report.success, 1, 0);
+    check(std::abs(open.report.relative_change) < 1e-9, "curled chip, gaps kept open: |area change|",
+          std::abs(open.report.relative_change), 0, 1e-9);
+    check(open.report.gap_removed_cells >= 10 && open.report.gap_removed_cells <= 60,
+          "curled chip, gaps kept open: gap cells removed (10..60)", open.report.gap_removed_cells, 28, 32);
+  }
 } // namespace
 
 int
 main()
 {
   coarse_fine_notch();
+  curled_chip_closing();
   return test_checks::finish();
 }

@@ -229,6 +229,9 @@ namespace pfem_cut
          << "  Newton " << report.iterations << ":";
     for (const double r : report.residuals)
       line << " " << std::setprecision(1) << r;
+    if (self_contact && self_contact->n_active() > 0)
+      line << "  self-contact " << self_contact->n_active() << " (" << std::setprecision(1)
+           << self_contact->max_penetration() << " m)";
     return line.str();
   }
 

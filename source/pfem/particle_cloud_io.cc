@@ -50,11 +50,11 @@ namespace pfem_cut
     const auto               malformed   = [&]() {
       return ExcMessage(path + ":" + std::to_string(line_number) + ": not a particle cloud line: " + line);
     };
-    while (std::getline(in, line) && line.rfind("#", 0) == 0)
+    while (std::getline(in, line) && ++line_number && line.rfind("#", 0) == 0)
       {
-        ++line_number;
         const auto colon = line.find(':');
-        AssertThrow(colon != std::string::npos, malformed());
+        if (colon == std::string::npos)
+          continue; // a comment
         const std::string key = line.substr(2, colon - 2), value = line.substr(std::min(colon + 2, line.size()));
         if (key == "fields")
           {
@@ -65,7 +65,6 @@ namespace pfem_cut
         else
           context[key] = value;
       }
-    ++line_number;
     ParticleCloud<dim> cloud(names);
     std::istringstream header(line);
     std::string        word;

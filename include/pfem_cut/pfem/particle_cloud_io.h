@@ -13,7 +13,7 @@ namespace pfem_cut
    * replayed by the remesher alone (and stored as a test case).
    *
    * Format: lines "# key: value" (the `context`, e.g. the time and the
-   * measure before the remesh), then "particles" and one line per particle
+   * measure before the remesh; "#" lines without a colon are comments), then "particles" and one line per particle
    * "x y [z] tags field...", then "previous_cells" and dim+1 indices per
    * line. Numbers are written with 17 significant digits.
    */
