@@ -26,8 +26,10 @@ namespace pfem_cut
    * v's own block, the coupling to a and b is left out of the tangent.
    * Pairs that are close along the boundary itself (within
    * `excluded_hops` boundary edges), that face the same way (n_v·n > −0.3)
-   * or that lie deeper than half the segment's length are not contact: a
-   * corner of the surface, not two surfaces that met. With a tool, the
+   * that lie deeper than a quarter of the segment's length, or whose vertex
+   * already lay behind the segment by more than 5% of its length at x_n
+   * (the penalty holds contact at ~0.4% of h) are not contact: a corner
+   * or a fold of the surface, not two surfaces that met. With a tool, the
    * vertices within one boundary edge of the tool are left to the tool's
    * contact: along the tool face the α-shape boundary is jagged, and its
    * notches are no surfaces that met.
