@@ -1,6 +1,7 @@
 #include <pfem_cut/core/command_line.h>
 #include <pfem_cut/base/input_error.h>
 #include <pfem_cut/core/simulator.h>
+#include <pfem_cut/output/checkpoint.h>
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -16,9 +17,11 @@ namespace pfem_cut
   {
     const char *usage =
       "usage: pfem_cut FILE.prm [--set \"Section/Subsection/Name=value\"]...\n"
+      "       pfem_cut --resume DIR [--set ...]   (continue from the newest checkpoint in DIR)\n"
       "       pfem_cut --print-parameters   (every parameter, documented, as a runnable .prm)\n"
       "       pfem_cut --help\n"
-      "Exit codes: 0 success, 1 the run failed (see log.txt), 2 bad input.\n";
+      "Exit codes: 0 success, 1 the run failed (see log.txt), 2 bad input,\n"
+      "            130/143 stopped by SIGINT/SIGTERM (a checkpoint was written).\n";
 
     /// Applies "A/B/Name=value" to prm; throws InputError when unknown.
     void
@@ -72,77 +75,138 @@ namespace pfem_cut
         out.pop_back();
       return out.size() > 400 ? out.substr(0, 400) + "..." : out;
     }
+    /// What the command line asks for.
+    struct Arguments
+    {
+      std::string              file, resume;
+      std::vector<std::string> overrides;
+      bool                     print = false, help = false;
+    };
+
+    /// Parses the arguments; returns false (with `error`) on bad use.
+    bool
+    parse_arguments(const std::vector<std::string> &args, Arguments &a, std::string &error)
+    {
+      for (std::size_t i = 0; i < args.size(); ++i)
+        {
+          if (args[i] == "--help" || args[i] == "-h")
+            a.help = true;
+          else if (args[i] == "--print-parameters")
+            a.print = true;
+          else if (args[i] == "--set" && i + 1 < args.size())
+            a.overrides.push_back(args[++i]);
+          else if (args[i] == "--resume" && i + 1 < args.size())
+            a.resume = args[++i];
+          else if (args[i].rfind("--", 0) == 0)
+            error = "pfem_cut: unknown option '" + args[i] + "'\n" + usage;
+          else if (a.file.empty())
+            a.file = args[i];
+          else
+            error = "pfem_cut: only one parameter file, got '" + a.file + "' and '" + args[i] + "'\n";
+          if (!error.empty())
+            return false;
+        }
+      if (!a.file.empty() && !a.resume.empty())
+        error = "pfem_cut: a parameter file or --resume DIR, not both\n";
+      return error.empty();
+    }
+
+    /// The newest checkpoint in `directory` that can be read (an unreadable
+    /// one is skipped with a warning); throws InputError if there is none.
+    std::filesystem::path
+    resumable_checkpoint(const std::string &directory, CheckpointHeader &header)
+    {
+      require_input(std::filesystem::is_directory(directory), "--resume", "no such folder");
+      for (const auto &file : checkpoints_in(directory))
+        try
+          {
+            header = read_checkpoint_header(file);
+            return file;
+          }
+        catch (const std::exception &e)
+          {
+            std::cerr << "pfem_cut: skipping " << file.string() << ": " << e.what() << std::endl;
+          }
+      throw InputError("--resume", "no checkpoint (checkpoint-NNNNN.h5) in this folder");
+    }
+
+    /// Reads the scene: the parameter file, or the parameters stored in the
+    /// newest checkpoint of the --resume folder (whose output directory is
+    /// that folder); then the --set overrides. Returns the checkpoint to
+    /// continue from (empty for a new run).
+    std::filesystem::path
+    read_scene(ParameterHandler &prm, const Arguments &a)
+    {
+      std::filesystem::path checkpoint;
+      if (!a.resume.empty())
+        {
+          CheckpointHeader header;
+          checkpoint = resumable_checkpoint(a.resume, header);
+          prm.parse_input_from_string(header.parameters, "checkpoint", false);
+          prm.enter_subsection("Output");
+          prm.set("Output directory", a.resume);
+          prm.leave_subsection();
+        }
+      else
+        {
+          if (!std::filesystem::exists(a.file))
+            throw InputError("parameter file", "no such parameter file");
+          try
+            {
+              prm.parse_input(a.file, "", false, false);
+            }
+          catch (const std::exception &e)
+            {
+              throw InputError("parameter file", essence(e.what()));
+            }
+        }
+      for (const auto &o : a.overrides)
+        apply_override(prm, o);
+      return checkpoint;
+    }
   } // namespace
 
   int
   main_program(int argc, char **argv)
   {
-    std::vector<std::string> args(argv + 1, argv + argc);
-    std::string              file;
-    std::vector<std::string> overrides;
-    bool                     print = false;
-    for (std::size_t i = 0; i < args.size(); ++i)
+    Arguments   a;
+    std::string error;
+    if (!parse_arguments(std::vector<std::string>(argv + 1, argv + argc), a, error))
       {
-        if (args[i] == "--help" || args[i] == "-h")
-          {
-            std::cout << usage;
-            return 0;
-          }
-        else if (args[i] == "--print-parameters")
-          print = true;
-        else if (args[i] == "--set" && i + 1 < args.size())
-          overrides.push_back(args[++i]);
-        else if (args[i].rfind("--", 0) == 0)
-          {
-            std::cerr << "pfem_cut: unknown option '" << args[i] << "'\n" << usage;
-            return 2;
-          }
-        else if (file.empty())
-          file = args[i];
-        else
-          {
-            std::cerr << "pfem_cut: only one parameter file, got '" << file << "' and '" << args[i] << "'\n";
-            return 2;
-          }
+        std::cerr << error;
+        return 2;
       }
-
+    if (a.help)
+      {
+        std::cout << usage;
+        return 0;
+      }
     ParameterHandler prm;
     declare_all_parameters(prm);
-    if (print)
+    if (a.print)
       {
         prm.print_parameters(std::cout, ParameterHandler::PRM);
         return 0;
       }
-    if (file.empty())
+    if (a.file.empty() && a.resume.empty())
       {
         std::cerr << usage;
         return 2;
       }
-
+    const std::string source = a.resume.empty() ? a.file : a.resume;
     try
       {
-        if (!std::filesystem::exists(file))
-          throw InputError("parameter file", "no such parameter file");
-        try
-          {
-            prm.parse_input(file, "", false, false);
-          }
-        catch (const std::exception &e)
-          {
-            throw InputError("parameter file", essence(e.what()));
-          }
-        for (const auto &o : overrides)
-          apply_override(prm, o);
-        return run_scene(prm);
+        const std::filesystem::path checkpoint = read_scene(prm, a);
+        return run_scene(prm, checkpoint);
       }
     catch (const InputError &e)
       {
-        std::cerr << "pfem_cut: error in " << file << ": " << e.what() << std::endl;
+        std::cerr << "pfem_cut: error in " << source << ": " << e.what() << std::endl;
         return 2;
       }
     catch (const std::exception &e)
       {
-        std::cerr << "pfem_cut: error in " << file << ": " << essence(e.what()) << std::endl;
+        std::cerr << "pfem_cut: error in " << source << ": " << essence(e.what()) << std::endl;
         return 1;
       }
   }

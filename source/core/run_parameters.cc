@@ -41,6 +41,10 @@ namespace pfem_cut
                       "Also write nodes-NNNNN.csv and cells-NNNNN.csv (plain text) at each output step, "
                       "read by contrib/plot_field.py.");
     prm.declare_entry("Quiet", "false", Patterns::Bool(), "Print no progress line to the terminal.");
+    prm.declare_entry("Checkpoint interval", "0", Patterns::Integer(0),
+                      "Write checkpoint-NNNNN.h5 (the state that `pfem_cut --resume` continues from) every "
+                      "N steps, at the next step that remeshes; the last two are kept. 0 = only when "
+                      "stopped by SIGINT/SIGTERM.");
     prm.leave_subsection();
     prm.enter_subsection("Physics");
     prm.declare_entry("Thickness", "1e-3", Patterns::Double(0),
@@ -68,6 +72,7 @@ namespace pfem_cut
     output_directory = prm.get("Output directory");
     output_interval  = prm.get_integer("Output interval");
     quiet            = prm.get_bool("Quiet");
+    checkpoint_interval = prm.get_integer("Checkpoint interval");
     write_vtu        = prm.get_bool("Write VTU");
     write_csv        = prm.get_bool("Write CSV snapshots");
     write_hdf5       = prm.get_bool("Write HDF5");

@@ -1,5 +1,6 @@
 #include <pfem_cut/base/input_error.h>
 #include <pfem_cut/core/simulator.h>
+#include <pfem_cut/core/stop_request.h>
 #include <pfem_cut/output/scene_quantities.h>
 
 #include <deal.II/base/multithread_info.h>
@@ -28,8 +29,9 @@ namespace pfem_cut
   }
 
   template <int dim>
-  Simulator<dim>::Simulator(ParameterHandler &prm)
+  Simulator<dim>::Simulator(ParameterHandler &prm, std::filesystem::path resume_from)
     : prm(prm)
+    , resume_from(std::move(resume_from))
     , timer(timer_text, TimerOutput::never, TimerOutput::wall_times)
   {
     run_parameters.parse_parameters(prm);
@@ -59,6 +61,9 @@ namespace pfem_cut
     set_interior_contact();
     thermal = std::make_unique<StaggeredThermal<dim>>(thermal_parameters, *mechanics, tria, run_parameters.temperature);
     displacement.assign(tria.n_vertices(), Tensor<1, dim>());
+    mechanics_fields = std::make_unique<MechanicsParticleFields<dim>>(*mechanics, displacement);
+    if (thermal->enabled())
+      thermal_fields = std::make_unique<ThermalParticleFields<dim>>(*thermal);
     if (remesh_parameters.interval > 0)
       set_up_pfem(boundary_tags_of(mesh));
   }
@@ -91,18 +96,9 @@ namespace pfem_cut
   {
     pfem = std::make_unique<PfemStep<dim>>(remesh_parameters, tria, *mechanics, std::move(boundary_tags),
                                            run_parameters.retry_without_remesh_after > 0, timer);
-    mechanics_fields = std::make_unique<MechanicsParticleFields<dim>>(*mechanics, displacement);
-    pfem->add_fields(*mechanics_fields);
-    if (thermal->enabled())
-      {
-        thermal_fields = std::make_unique<ThermalParticleFields<dim>>(*thermal);
-        pfem->add_fields(*thermal_fields);
-      }
-    pfem->set_new_mesh_hook([this]() {
-      set_interior_contact();
-      if (!thermal->enabled())
-        mechanics->set_temperature(nullptr, run_parameters.temperature);
-    });
+    for (auto *carrier : field_carriers())
+      pfem->add_fields(*carrier);
+    pfem->set_new_mesh_hook([this]() { on_new_mesh(); });
     if (tool)
       pfem->set_obstacle([this](const Point<dim> &x) { return tool->signed_distance(x, time); });
   }
@@ -116,16 +112,44 @@ namespace pfem_cut
   }
 
   template <int dim>
+  void
+  Simulator<dim>::on_new_mesh()
+  {
+    set_interior_contact();
+    if (!thermal->enabled())
+      mechanics->set_temperature(nullptr, run_parameters.temperature);
+  }
+
+  template <int dim>
+  std::vector<ParticleFieldCarrier<dim> *>
+  Simulator<dim>::field_carriers() const
+  {
+    std::vector<ParticleFieldCarrier<dim> *> carriers{mechanics_fields.get()};
+    if (thermal_fields)
+      carriers.push_back(thermal_fields.get());
+    return carriers;
+  }
+
+  template <int dim>
   int
   Simulator<dim>::run()
   {
-    open_output();
+    const std::unique_ptr<CheckpointState<dim>> resumed =
+      resume_from.empty() ? nullptr : std::make_unique<CheckpointState<dim>>(read_checkpoint<dim>(resume_from));
+    open_output(resumed.get());
     log_scene();
-    if (run_parameters.output_interval > 0)
+    if (resumed)
+      restore(*resumed);
+    else if (run_parameters.output_interval > 0)
       write_fields(0);
+    const StopRequest stop_request;
     while (!time_step.finished(time))
       {
         std::string failure;
+        // At the start of the step, before its remesh: the state is the
+        // converged configuration and nothing else (simulator_checkpoint.cc).
+        if (checkpoint_due())
+          save_checkpoint();
         // PFEM points 1–7 every `Interval` steps (not again on a retry).
         if (pfem && pfem->due(step) && !time_step.step_remeshed() && !remesh(failure))
           return fail(failure);
@@ -141,28 +165,33 @@ namespace pfem_cut
         if (!advance_time(dt, report, failure))
           return fail(failure);
         postprocess(report, line);
+        if (StopRequest::signal() != 0 && !time_step.finished(time))
+          return interrupt(StopRequest::signal());
       }
     return finish();
   }
 
   template <int dim>
   void
-  Simulator<dim>::open_output()
+  Simulator<dim>::open_output(const CheckpointState<dim> *resumed)
   {
     namespace fs = std::filesystem;
-    const fs::path out = run_parameters.output_directory;
+    const fs::path     out = run_parameters.output_directory;
     fs::create_directories(out);
-    const unsigned int stale = remove_stale_snapshots(out);
+    const unsigned int stale = resumed ? 0 : remove_stale_snapshots(out) + remove_checkpoints(out);
     {
       std::ofstream p(out / "parameters.prm");
       prm.print_parameters(p, ParameterHandler::PRM);
     }
-    log.open(out / "log.txt");
+    log.open(out / "log.txt", resumed != nullptr);
     if (stale > 0)
-      log("removed " + std::to_string(stale) + " snapshot files of an earlier run from " + out.string());
-    statistics = std::make_unique<StatisticsWriter<dim>>(out / "statistics.csv", bc.reaction_ids, force_scale());
+      log("removed " + std::to_string(stale) + " snapshot and checkpoint files of an earlier run from " +
+          out.string());
+    statistics = std::make_unique<StatisticsWriter<dim>>(out / "statistics.csv", bc.reaction_ids, force_scale(),
+                                                         resumed ? resumed->statistics_bytes : 0);
     if (tool)
-      forces = std::make_unique<ForceHistory<dim>>(out, *tool, *contact, force_scale());
+      forces = std::make_unique<ForceHistory<dim>>(out, *tool, *contact, force_scale(),
+                                                   resumed ? resumed->forces_bytes : 0);
     fields = std::make_unique<FieldWriter<dim>>(run_parameters, tria, *mechanics, *thermal, *model, displacement,
                                                 tool.get());
     summary = std::make_unique<SummaryWriter<dim>>(out / "summary.json",
@@ -291,7 +320,7 @@ namespace pfem_cut
   void
   Simulator<dim>::postprocess(const NewtonReport &report, const std::string &line)
   {
-    const double       elapsed = wall.wall_time();
+    const double       elapsed = wall_seconds_before + wall.wall_time();
     std::ostringstream tail;
     if (tool)
       tail << "  Fc=" << std::scientific << std::setprecision(3) << contact->cutting_force(force_scale()) << " N";
@@ -332,7 +361,7 @@ namespace pfem_cut
   Simulator<dim>::fail(const std::string &why)
   {
     log("ERROR: " + why);
-    totals.wall_seconds = wall.wall_time();
+    totals.wall_seconds = wall_seconds_before + wall.wall_time();
     summary->write("failed: " + why, run_totals(), time);
     return 1;
   }
@@ -343,7 +372,7 @@ namespace pfem_cut
   {
     if (run_parameters.write_hdf5 && forces)
       forces->write_hdf5(std::filesystem::path(run_parameters.output_directory) / "forces.h5");
-    totals.wall_seconds = wall.wall_time();
+    totals.wall_seconds = wall_seconds_before + wall.wall_time();
     timer.print_summary();
     log(timer_text.str());
     log("mechanics: assembly " + std::to_string(mechanics->assembly_seconds) + " s, linear solve " +
@@ -362,11 +391,11 @@ namespace pfem_cut
   template class Simulator<3>;
 
   int
-  run_scene(ParameterHandler &prm)
+  run_scene(ParameterHandler &prm, const std::filesystem::path &resume_from)
   {
     const unsigned int dim = prm.get_integer("Dimension");
     if (dim == 2)
-      return Simulator<2>(prm).run();
-    return Simulator<3>(prm).run();
+      return Simulator<2>(prm, resume_from).run();
+    return Simulator<3>(prm, resume_from).run();
   }
 } // namespace pfem_cut

@@ -1,6 +1,13 @@
 #include <pfem_cut/output/field_writer.h>
 #include <pfem_cut/output/scene_quantities.h>
 
+#include <boost/archive/text_iarchive.hpp>
+#include <boost/archive/text_oarchive.hpp>
+#include <boost/serialization/map.hpp>
+#include <boost/serialization/string.hpp>
+#include <boost/serialization/utility.hpp>
+#include <boost/serialization/vector.hpp>
+
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -39,6 +46,7 @@ namespace pfem_cut
     DataOut<dim>      data_out;
     build_patches(data_out, cells, nodes);
 
+    snapshot_steps.push_back(step);
     std::ostringstream number;
     number << std::setw(5) << std::setfill('0') << step;
     if (parameters.write_vtu)
@@ -49,6 +57,33 @@ namespace pfem_cut
       write_tool(step, number.str(), time);
     if (parameters.write_csv)
       write_csv(number.str(), cells);
+  }
+
+  template <int dim>
+  std::string
+  FieldWriter<dim>::series() const
+  {
+    // A text archive writes doubles with 17 digits: the times come back
+    // exactly, and so do the rewritten collection files.
+    std::ostringstream            text;
+    boost::archive::text_oarchive archive(text);
+    std::vector<std::pair<double, std::string>> tool_records;
+    if (tool_output)
+      tool_records = tool_output->series();
+    archive << snapshot_steps << pvd_records << xdmf_entries << tool_records;
+    return text.str();
+  }
+
+  template <int dim>
+  void
+  FieldWriter<dim>::restore_series(const std::string &text)
+  {
+    std::istringstream                          in(text);
+    boost::archive::text_iarchive               archive(in);
+    std::vector<std::pair<double, std::string>> tool_records;
+    archive >> snapshot_steps >> pvd_records >> xdmf_entries >> tool_records;
+    if (tool_output)
+      tool_output->restore_series(std::move(tool_records));
   }
 
   template <int dim>

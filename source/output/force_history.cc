@@ -1,3 +1,4 @@
+#include <pfem_cut/output/csv_file.h>
 #include <pfem_cut/output/force_history.h>
 
 #include <deal.II/base/hdf5.h>
@@ -12,14 +13,24 @@ namespace pfem_cut
   ForceHistory<dim>::ForceHistory(const std::filesystem::path &directory,
                                   const RigidTool<dim>        &tool,
                                   const PenaltyContact<dim>   &contact,
-                                  double                       force_scale)
+                                  double                       force_scale,
+                                  std::uintmax_t               continue_at)
     : tool(tool)
     , contact(contact)
     , force_scale(force_scale)
-    , file(directory / "forces.csv")
+    , file(open_csv(directory / "forces.csv", continue_at))
   {
-    file << "step,time,tool_displacement,cutting_force,feed_force,newton_iterations,n_nodes,n_cells,"
-            "dt,max_penetration,active_contact_nodes,max_temperature\n";
+    if (continue_at == 0)
+      file << "step,time,tool_displacement,cutting_force,feed_force,newton_iterations,n_nodes,n_cells,"
+              "dt,max_penetration,active_contact_nodes,max_temperature\n";
+  }
+
+  template <int dim>
+  void
+  ForceHistory<dim>::restore(std::vector<std::array<double, 3>> rows, double max_penetration)
+  {
+    history   = std::move(rows);
+    max_depth = max_penetration;
   }
 
   template <int dim>

@@ -11,9 +11,9 @@ namespace pfem_cut
   {}
 
   void
-  RunLog::open(const std::filesystem::path &path)
+  RunLog::open(const std::filesystem::path &path, bool append)
   {
-    file.open(path);
+    file.open(path, append ? std::ios::app : std::ios::out);
   }
 
   void

@@ -1,3 +1,4 @@
+#include <pfem_cut/output/csv_file.h>
 #include <pfem_cut/output/statistics_writer.h>
 
 #include <iomanip>
@@ -7,11 +8,14 @@ namespace pfem_cut
   template <int dim>
   StatisticsWriter<dim>::StatisticsWriter(const std::filesystem::path     &path,
                                           const std::vector<unsigned int> &reaction_ids,
-                                          double                           force_scale)
+                                          double                           force_scale,
+                                          std::uintmax_t                   continue_at)
     : reaction_ids(reaction_ids)
     , force_scale(force_scale)
-    , file(path)
+    , file(open_csv(path, continue_at))
   {
+    if (continue_at > 0)
+      return;
     file << "step,time,newton_iterations,n_nodes,n_cells";
     for (const unsigned int id : reaction_ids)
       for (unsigned int d = 0; d < dim; ++d)
@@ -36,7 +40,7 @@ namespace pfem_cut
         for (unsigned int d = 0; d < dim; ++d)
           file << "," << r[d];
       }
-    file << "," << validation_value << "\n";
+    file << "," << validation_value << std::endl;
   }
 
   template class StatisticsWriter<2>;

@@ -18,17 +18,23 @@ namespace pfem_cut
   void
   SummaryWriter<dim>::write(const std::string &status, const RunTotals &totals, double time) const
   {
-    std::ofstream s(file);
-    s << std::setprecision(12);
-    s << "{\n  \"status\": \"" << status << "\",\n";
-    write_validation(s);
-    s << "  \"pressure_roughness\": " << pressure_roughness(in.tria, in.mechanics.vertex_pressure()) << ",\n";
-    s << "  \"time_step_cut_backs\": " << totals.cut_backs << ",\n";
-    write_remeshing(s);
-    write_thermal(s);
-    write_forces(s, time);
-    write_phases(s);
-    write_totals(s, totals);
+    // Into a temporary file renamed over the old one: a run killed while
+    // writing leaves the previous summary, never half of one.
+    const std::filesystem::path tmp = file.string() + ".tmp";
+    {
+      std::ofstream s(tmp);
+      s << std::setprecision(12);
+      s << "{\n  \"status\": \"" << status << "\",\n";
+      write_validation(s);
+      s << "  \"pressure_roughness\": " << pressure_roughness(in.tria, in.mechanics.vertex_pressure()) << ",\n";
+      s << "  \"time_step_cut_backs\": " << totals.cut_backs << ",\n";
+      write_remeshing(s);
+      write_thermal(s);
+      write_forces(s, time);
+      write_phases(s);
+      write_totals(s, totals);
+    }
+    std::filesystem::rename(tmp, file);
   }
 
   template <int dim>

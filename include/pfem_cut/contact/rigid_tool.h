@@ -175,6 +175,10 @@ namespace pfem_cut
     ToolOutput(const RigidTool<dim> &tool, const std::string &directory, double z0 = 0, double z1 = 0);
     /// Returns the file name written (relative to the directory).
     std::string write(unsigned int step, double t);
+    /// The (time, file) records of tool.pvd so far, and their continuation
+    /// after a restart (a checkpoint stores them).
+    const std::vector<std::pair<double, std::string>> &series() const { return records; }
+    void restore_series(std::vector<std::pair<double, std::string>> r) { records = std::move(r); }
 
   private:
     const RigidTool<dim>                      &tool;

@@ -32,6 +32,7 @@ namespace pfem_cut
     double       thickness = 1e-3; ///< 2D out-of-plane thickness [m] for forces
     double       temperature = 293.15; ///< uniform temperature when isothermal [K]
     bool         quiet = false;
+    unsigned int checkpoint_interval = 0; ///< checkpoint every N steps (0 = on a stop signal only)
     bool         rigid_tool = false; ///< a rigid tool with penalty contact ("Tool", "Contact")
 
     static void declare_parameters(ParameterHandler &prm);

@@ -13,6 +13,7 @@
 #include <pfem_cut/geometry/initial_geometry.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
+#include <pfem_cut/output/checkpoint.h>
 #include <pfem_cut/output/field_writer.h>
 #include <pfem_cut/output/force_history.h>
 #include <pfem_cut/output/run_log.h>
@@ -24,6 +25,7 @@
 #include <pfem_cut/thermal/staggered_thermal.h>
 #include <pfem_cut/thermal/thermal_parameters.h>
 
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -49,14 +51,22 @@ namespace pfem_cut
    *
    * Parsing and checking happen in the constructor, so that bad input fails
    * before any output is written.
+   *
+   * Checkpoints (Output/Checkpoint interval, and on SIGINT/SIGTERM) hold the
+   * state at the start of a step, before its remesh; a run constructed with
+   * one continues from there and writes the same files as a run that was
+   * never stopped (doc/user_guide.md, "Checkpoint and restart").
    */
   template <int dim>
   class Simulator
   {
   public:
-    explicit Simulator(ParameterHandler &prm);
+    /// `resume_from`: a checkpoint of a run with these parameters, which
+    /// run() continues (empty: a new run).
+    explicit Simulator(ParameterHandler &prm, std::filesystem::path resume_from = {});
     ~Simulator();
-    /// Runs all steps; returns the process exit code (0 = success).
+    /// Runs all steps; returns the process exit code (0 = success, 1 =
+    /// failed, 128 + signal = stopped by SIGINT/SIGTERM).
     int run();
 
   private:
@@ -66,9 +76,14 @@ namespace pfem_cut
     void set_up_pfem(std::vector<std::uint64_t> boundary_tags);
     /// Contact/Interior particles: the contact measure of interior vertices.
     void set_interior_contact();
+    /// What every new mesh needs once the mechanics are set up on it.
+    void on_new_mesh();
+    /// The physics' nodal fields, as the particles carry them.
+    std::vector<ParticleFieldCarrier<dim> *> field_carriers() const;
 
-    /// The output folder, its files' headers and the log.
-    void open_output();
+    /// The output folder, its files' headers and the log; `resumed`: the
+    /// files of the checkpoint's run are continued instead.
+    void open_output(const CheckpointState<dim> *resumed);
     void log_scene() const;
     /// PFEM points 1–7 before this step; false with `failure` set.
     bool remesh(std::string &failure);
@@ -87,6 +102,18 @@ namespace pfem_cut
     int finish();
     /// Logs the error, writes the summary; returns the exit code.
     int fail(const std::string &why);
+
+    // ---- checkpoints (simulator_checkpoint.cc)
+    /// Whether this step starts with a checkpoint (Output/Checkpoint interval).
+    bool checkpoint_due() const;
+    /// Writes the checkpoint of the state at the start of the next step.
+    void save_checkpoint();
+    CheckpointState<dim> checkpoint_state() const;
+    /// Puts the run into the state of `checkpoint`.
+    void restore(const CheckpointState<dim> &checkpoint);
+    /// After a stop signal: checkpoint, last snapshot, summary; returns the
+    /// exit code 128 + signal.
+    int interrupt(int signal);
 
     void      write_fields(unsigned int snapshot_step);
     RunTotals run_totals() const;
@@ -121,6 +148,11 @@ namespace pfem_cut
     double          time = 0, last_dt = 0;
     unsigned int    step = 0; ///< accepted steps
     RunTotals       totals;
+    /// The checkpoint run() continues from (empty: none).
+    std::filesystem::path resume_from;
+    unsigned int          last_checkpoint_step = 0;
+    /// Wall time of the run before the checkpoint it continues from [s].
+    double wall_seconds_before = 0;
 
     mutable std::ostringstream timer_text;
     mutable TimerOutput        timer;
@@ -132,6 +164,7 @@ namespace pfem_cut
     std::unique_ptr<SummaryWriter<dim>>    summary;
   };
 
-  /// Creates and runs the scene in `prm` with the Dimension it names.
-  int run_scene(ParameterHandler &prm);
+  /// Creates and runs the scene in `prm` with the Dimension it names,
+  /// continuing from `resume_from` if it is not empty.
+  int run_scene(ParameterHandler &prm, const std::filesystem::path &resume_from = {});
 } // namespace pfem_cut

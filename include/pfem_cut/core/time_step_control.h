@@ -55,6 +55,14 @@ namespace pfem_cut
     double       current() const { return dt; }
     unsigned int cut_backs() const { return n_cut_backs; }
 
+    /// Between steps, all the state there is: the Δt of the next attempt
+    /// (current()) and the cut-backs so far (a checkpoint stores them).
+    void restore(double next_dt, unsigned int cut_backs)
+    {
+      dt          = next_dt;
+      n_cut_backs = cut_backs;
+    }
+
   private:
     double       dt_nominal, dt_min, t_end;
     unsigned int easy_iterations, retry_without_remesh_after;

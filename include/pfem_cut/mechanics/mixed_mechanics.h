@@ -156,6 +156,11 @@ namespace pfem_cut
       vertex_p  = pressure;
     }
 
+    /// Δt of the last converged step, which scales the extrapolated initial
+    /// guess of the next one; it outlives setup() (a checkpoint stores it).
+    double previous_step_length() const { return previous_dt; }
+    void   restore_previous_step_length(double dt) { previous_dt = last_dt = dt; }
+
     /// Vertex values (index = triangulation vertex index).
     const std::vector<Tensor<1, dim>> &vertex_increment() const { return vertex_du; }
     std::vector<double>                &vertex_pressure() { return vertex_p; }

@@ -46,6 +46,15 @@ namespace pfem_cut
     /// (the velocity is 0 where it is 0).
     void write(unsigned int step, double time, double dt);
 
+    /// The snapshot series so far (fields.pvd, fields.xdmf, tool.pvd and the
+    /// steps written) as text, for a checkpoint.
+    std::string series() const;
+    /// Continues the series of series(): the next write() rewrites the
+    /// collection files with the earlier entries.
+    void restore_series(const std::string &text);
+    /// The step of the last snapshot (0 if none yet).
+    unsigned int last_snapshot() const { return snapshot_steps.empty() ? 0 : snapshot_steps.back(); }
+
   private:
     struct CellFields
     {
@@ -76,5 +85,6 @@ namespace pfem_cut
 
     std::vector<std::pair<double, std::string>> pvd_records;
     std::vector<XDMFEntry>                      xdmf_entries;
+    std::vector<unsigned int>                   snapshot_steps;
   };
 } // namespace pfem_cut

@@ -4,6 +4,7 @@
 #include <pfem_cut/contact/rigid_tool.h>
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <vector>
@@ -34,8 +35,10 @@ namespace pfem_cut
   public:
     /// Writes the forces.csv header into `directory`. `force_scale`
     /// multiplies the contact forces (the 2D thickness, 1 in 3D).
+    /// `continue_at` > 0: continues the forces.csv of a checkpoint with
+    /// that many bytes instead (open_csv(); the rows come from restore()).
     ForceHistory(const std::filesystem::path &directory, const RigidTool<dim> &tool,
-                 const PenaltyContact<dim> &contact, double force_scale);
+                 const PenaltyContact<dim> &contact, double force_scale, std::uintmax_t continue_at = 0);
 
     /// Records the contact forces of the step just accepted.
     void write_row(const ForceRowContext &step);
@@ -48,6 +51,13 @@ namespace pfem_cut
     double max_penetration() const { return max_depth; }
     /// Over the last third of the tool travel; `cutting` or else the feed force.
     SteadyForce steady(bool cutting) const;
+
+    /// (tool displacement, cutting force, feed force) of every row so far.
+    const std::vector<std::array<double, 3>> &rows() const { return history; }
+    /// Bytes of forces.csv so far (every row is flushed).
+    std::uintmax_t bytes() { return std::uintmax_t(file.tellp()); }
+    /// The rows of a checkpoint (rows(), max_penetration()).
+    void restore(std::vector<std::array<double, 3>> rows, double max_penetration);
 
   private:
     const RigidTool<dim>      &tool;

@@ -12,8 +12,9 @@ namespace pfem_cut
   {
   public:
     explicit RunLog(bool quiet);
-    /// Starts log.txt (the lines before go to the terminal only).
-    void open(const std::filesystem::path &file);
+    /// Starts log.txt (the lines before go to the terminal only), or
+    /// appends to it (a run continued from a checkpoint).
+    void open(const std::filesystem::path &file, bool append = false);
     void operator()(const std::string &line) const;
 
   private:

@@ -51,7 +51,8 @@ namespace pfem_cut
   {
   public:
     SummaryWriter(const std::filesystem::path &file, const SummarySources<dim> &sources);
-    /// Writes the file (again) with `status` ("completed", "failed: ...").
+    /// Writes the file (again, atomically) with `status` ("completed",
+    /// "interrupted", "failed: ...").
     void write(const std::string &status, const RunTotals &totals, double time) const;
 
   private:

@@ -75,6 +75,16 @@ namespace pfem_cut
     void undo();
 
     const PfemStatistics &statistics() const { return stats; }
+    /// The particles' boundary-tag masks (vertex k of the current mesh).
+    const std::vector<std::uint64_t> &particle_boundary_tags() const { return boundary_tags; }
+    /// The state of a checkpoint: tags, bodies and the statistics so far,
+    /// for the mesh the caller has rebuilt.
+    void restore(std::vector<std::uint64_t> tags, unsigned int n_bodies, const PfemStatistics &statistics)
+    {
+      boundary_tags = std::move(tags);
+      bodies        = n_bodies;
+      stats         = statistics;
+    }
     unsigned int          n_bodies() const { return bodies; }
     unsigned int          interval_steps() const { return interval; }
 

@@ -62,6 +62,7 @@ namespace pfem_cut
     void add_output(DataOut<dim> &data_out) const;
 
     const HeatEquation<dim> *heat_equation() const { return heat.get(); }
+    HeatEquation<dim>       *heat_equation() { return heat.get(); }
 
   private:
     const ThermalParameters            &parameters;

@@ -1,0 +1,157 @@
+// The checkpoints of the time loop: what a run stores to be continued, and
+// how it is put back.
+//
+// A checkpoint holds the state at the start of a step. In a PFEM scene it is
+// written at a step that starts with a remesh (Section 3, point 1), where the
+// state is smallest and complete: the remesh keeps the converged mesh x_n,
+// its material points and the particles' nodal fields and rebuilds
+// everything else (DoFs, matrices and their factorizations, the yield memo)
+// from them. The restored run rebuilds the triangulation with the stored
+// cells in their stored order, so that vertex, cell and DoF numbering, the
+// smoothing of point 1 and with them every later number are those of the
+// run that was stopped.
+#include <pfem_cut/core/simulator.h>
+
+#include <csignal>
+#include <iomanip>
+#include <sstream>
+
+namespace pfem_cut
+{
+  template <int dim>
+  bool
+  Simulator<dim>::checkpoint_due() const
+  {
+    const unsigned int interval = run_parameters.checkpoint_interval;
+    // A retry does not write again: the state of its first attempt is stored.
+    return interval > 0 && step >= last_checkpoint_step + interval && !time_step.step_remeshed() &&
+           (!pfem || pfem->due(step));
+  }
+
+  template <int dim>
+  void
+  Simulator<dim>::save_checkpoint()
+  {
+    TimerOutput::Scope          scope(timer, "checkpoint");
+    const std::filesystem::path file = write_checkpoint(checkpoint_state(), run_parameters.output_directory);
+    last_checkpoint_step             = step;
+    log("wrote " + file.filename().string());
+  }
+
+  template <int dim>
+  CheckpointState<dim>
+  Simulator<dim>::checkpoint_state() const
+  {
+    CheckpointState<dim> c;
+    std::ostringstream   parameters;
+    prm.print_parameters(parameters, ParameterHandler::PRM);
+    c.parameters          = parameters.str();
+    c.step                = step;
+    c.time                = time;
+    c.last_dt             = last_dt;
+    c.next_dt             = time_step.current();
+    c.totals              = run_totals();
+    c.totals.wall_seconds = wall_seconds_before + wall.wall_time();
+
+    c.mesh   = simplex_mesh_of(tria);
+    c.states = mechanics->states();
+    const std::vector<ParticleFieldCarrier<dim> *> carriers = field_carriers();
+    c.particles = ParticleCloud<dim>(carried_field_names(carriers));
+    c.particles.resize(tria.n_vertices());
+    c.particles.positions = tria.get_vertices();
+    if (pfem)
+      c.particles.boundary_tags = pfem->particle_boundary_tags();
+    for (const auto *carrier : carriers)
+      carrier->pack(c.particles);
+    if (pfem)
+      c.bodies = pfem->n_bodies(), c.pfem_statistics = pfem->statistics();
+    c.previous_dt = mechanics->previous_step_length();
+
+    c.layout_predictions = {{mechanics->layout_predictions_used, mechanics->layout_predictions_failed}};
+    c.mechanics_seconds  = {{mechanics->assembly_seconds, mechanics->solve_seconds, mechanics->contact_seconds}};
+    if (const auto *heat = thermal->heat_equation())
+      c.heat_solves = {{heat->iterative_solves, heat->direct_solves}};
+    if (forces)
+      {
+        c.force_history   = forces->rows();
+        c.max_penetration = forces->max_penetration();
+        c.forces_bytes    = forces->bytes();
+      }
+    c.statistics_bytes = statistics->bytes();
+    c.snapshot_series  = fields->series();
+    return c;
+  }
+
+  template <int dim>
+  void
+  Simulator<dim>::restore(const CheckpointState<dim> &c)
+  {
+    // The mesh and the physics on it, as a remesh leaves them (PfemStep).
+    rebuild_triangulation(c.mesh, tria);
+    mechanics->setup(tria);
+    on_new_mesh();
+    AssertThrow(c.states.size() == tria.n_active_cells() * mechanics->n_q_points(),
+                ExcMessage("checkpoint: the material points do not match the cells"));
+    mechanics->states() = c.states;
+    for (auto *carrier : field_carriers())
+      carrier->unpack(c.particles);
+    mechanics->restore_previous_step_length(c.previous_dt);
+    if (pfem)
+      pfem->restore(c.particles.boundary_tags, c.bodies, c.pfem_statistics);
+
+    // The counters and the output so far.
+    mechanics->layout_predictions_used   = c.layout_predictions[0];
+    mechanics->layout_predictions_failed = c.layout_predictions[1];
+    mechanics->assembly_seconds          = c.mechanics_seconds[0];
+    mechanics->solve_seconds             = c.mechanics_seconds[1];
+    mechanics->contact_seconds           = c.mechanics_seconds[2];
+    if (auto *heat = thermal->heat_equation())
+      heat->iterative_solves = c.heat_solves[0], heat->direct_solves = c.heat_solves[1];
+    step                 = c.step;
+    time                 = c.time;
+    last_dt              = c.last_dt;
+    totals               = c.totals;
+    wall_seconds_before  = c.totals.wall_seconds;
+    last_checkpoint_step = step;
+    time_step.restore(c.next_dt, c.totals.cut_backs);
+    if (forces)
+      forces->restore(c.force_history, c.max_penetration);
+    fields->restore_series(c.snapshot_series);
+    const unsigned int later = remove_snapshots_after(run_parameters.output_directory, fields->last_snapshot());
+    std::ostringstream line;
+    line << "continued from " << resume_from.filename().string() << ": step " << step << ", t = "
+         << std::scientific << std::setprecision(4) << time << ", " << tria.n_vertices() << " nodes";
+    if (later > 0)
+      line << "; removed " << later << " snapshot files written after it";
+    log(line.str());
+  }
+
+  template <int dim>
+  int
+  Simulator<dim>::interrupt(int signal)
+  {
+    log(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " after step " +
+        std::to_string(step) + ": continue with pfem_cut --resume " + run_parameters.output_directory);
+    // The checkpoint first: the snapshot below is not part of the series
+    // that the continued run writes.
+    save_checkpoint();
+    if (run_parameters.output_interval > 0 && fields->last_snapshot() != step)
+      write_fields(step);
+    if (run_parameters.write_hdf5 && forces)
+      forces->write_hdf5(std::filesystem::path(run_parameters.output_directory) / "forces.h5");
+    totals.wall_seconds = wall_seconds_before + wall.wall_time();
+    summary->write("interrupted", run_totals(), time);
+    return 128 + signal;
+  }
+
+  template bool                 Simulator<2>::checkpoint_due() const;
+  template bool                 Simulator<3>::checkpoint_due() const;
+  template void                 Simulator<2>::save_checkpoint();
+  template void                 Simulator<3>::save_checkpoint();
+  template CheckpointState<2>   Simulator<2>::checkpoint_state() const;
+  template CheckpointState<3>   Simulator<3>::checkpoint_state() const;
+  template void                 Simulator<2>::restore(const CheckpointState<2> &);
+  template void                 Simulator<3>::restore(const CheckpointState<3> &);
+  template int                  Simulator<2>::interrupt(int);
+  template int                  Simulator<3>::interrupt(int);
+} // namespace pfem_cut
