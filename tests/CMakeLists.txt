@@ -65,3 +65,17 @@ endforeach()
 if(NOT PVBATCH_EXECUTABLE)
   message(STATUS "pvbatch not found: readers_paraview_* not registered (contrib/install_dependencies.sh)")
 endif()
+
+# Checkpoint and restart (doc/user_guide.md): a short cut killed with SIGKILL
+# and one stopped with SIGTERM, each continued with --resume, must write the
+# forces.csv and statistics.csv of the uninterrupted run byte for byte (and
+# the same snapshots). 2D with every output format, 3D shortened to 16 steps.
+add_test(NAME checkpoint_resume_2d
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_resume.py $<TARGET_FILE:pfem_cut>
+          ${CMAKE_CURRENT_SOURCE_DIR}/cut2d_short.prm ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_resume_2d
+          --set "Output/Output interval=5" --set "Output/Write HDF5=true" --set "Output/Write CSV snapshots=true")
+add_test(NAME checkpoint_resume_3d
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_resume.py $<TARGET_FILE:pfem_cut>
+          ${CMAKE_CURRENT_SOURCE_DIR}/cut3d_short.prm ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_resume_3d
+          --set "Output/Output interval=5" --set "Time/Number of steps=16")
+set_tests_properties(checkpoint_resume_2d checkpoint_resume_3d PROPERTIES TIMEOUT 600)

@@ -165,7 +165,7 @@ namespace pfem_cut
         if (!advance_time(dt, report, failure))
           return fail(failure);
         postprocess(report, line);
-        if (StopRequest::signal() != 0 && !time_step.finished(time))
+        if (stop_now())
           return interrupt(StopRequest::signal());
       }
     return finish();

@@ -11,6 +11,7 @@
 // smoothing of point 1 and with them every later number are those of the
 // run that was stopped.
 #include <pfem_cut/core/simulator.h>
+#include <pfem_cut/core/stop_request.h>
 
 #include <csignal>
 #include <iomanip>
@@ -54,7 +55,8 @@ namespace pfem_cut
     c.totals.wall_seconds = wall_seconds_before + wall.wall_time();
 
     c.mesh   = simplex_mesh_of(tria);
-    c.states = mechanics->states();
+    c.states      = mechanics->states();
+    c.yield_memos = mechanics->yield_memos();
     const std::vector<ParticleFieldCarrier<dim> *> carriers = field_carriers();
     c.particles = ParticleCloud<dim>(carried_field_names(carriers));
     c.particles.resize(tria.n_vertices());
@@ -93,6 +95,8 @@ namespace pfem_cut
     AssertThrow(c.states.size() == tria.n_active_cells() * mechanics->n_q_points(),
                 ExcMessage("checkpoint: the material points do not match the cells"));
     mechanics->states() = c.states;
+    if (c.yield_memos.size() == c.states.size())
+      mechanics->yield_memos() = c.yield_memos;
     for (auto *carrier : field_carriers())
       carrier->unpack(c.particles);
     mechanics->restore_previous_step_length(c.previous_dt);
@@ -127,6 +131,28 @@ namespace pfem_cut
   }
 
   template <int dim>
+  bool
+  Simulator<dim>::stop_now()
+  {
+    if (StopRequest::signal() == 0 || time_step.finished(time))
+      return false;
+    // Between two remeshes the solvers keep more of the earlier steps on
+    // this mesh than a checkpoint holds (e.g. UMFPACK's symbolic
+    // factorization, made from the values of the mesh's first step): a run
+    // continued from there agrees only to round-off (cut2d_short remeshing
+    // every 3 steps: 5e-5 relative in Fc after 20 more steps). So the stop
+    // waits for the next remesh, where all of that is rebuilt.
+    if (!pfem || pfem->due(step))
+      return true;
+    if (!stop_deferred)
+      log("stop requested: running on to step " +
+          std::to_string((step / pfem->interval_steps() + 1) * pfem->interval_steps()) +
+          ", before the next remesh, for a checkpoint that continues exactly");
+    stop_deferred = true;
+    return false;
+  }
+
+  template <int dim>
   int
   Simulator<dim>::interrupt(int signal)
   {
@@ -152,6 +178,8 @@ namespace pfem_cut
   template CheckpointState<3>   Simulator<3>::checkpoint_state() const;
   template void                 Simulator<2>::restore(const CheckpointState<2> &);
   template void                 Simulator<3>::restore(const CheckpointState<3> &);
+  template bool                 Simulator<2>::stop_now();
+  template bool                 Simulator<3>::stop_now();
   template int                  Simulator<2>::interrupt(int);
   template int                  Simulator<3>::interrupt(int);
 } // namespace pfem_cut

@@ -284,6 +284,10 @@ namespace pfem_cut
       f.write("mesh/boundary_faces", faces, dim);
       f.write("mesh/boundary_ids", face_ids);
       f.write("material/states", flatten(s.states), state_columns);
+      std::vector<double> memos;
+      for (const StaticYieldMemo &m : s.yield_memos)
+        memos.insert(memos.end(), {m.xi, m.temperature, m.value, m.gamma});
+      f.write("material/yield_memos", memos, 4);
       f.write_string("material/state_columns", "be_xx,be_yy,be_zz,be_xy,be_xz,be_yz,J,xi,xi_rate,yield_stress,"
                                                "history_0,history_1,history_2,history_3");
       f.write_string("particles/field_names", joined(s.particles.field_names()));
@@ -358,6 +362,10 @@ namespace pfem_cut
           s.mesh.boundary_faces[k].id = types::boundary_id(ids[k]);
         }
       s.states    = unflatten(f.read<double>("material/states", state_columns));
+      const std::vector<double> memos = f.read<double>("material/yield_memos", 4);
+      s.yield_memos.resize(memos.size() / 4);
+      for (std::size_t k = 0; k < s.yield_memos.size(); ++k)
+        s.yield_memos[k] = {memos[4 * k], memos[4 * k + 1], memos[4 * k + 2], memos[4 * k + 3]};
       s.particles = ParticleCloud<dim>(split(f.read_string("particles/field_names")));
       s.particles.values        = f.read<double>("particles/fields", std::max(1u, s.particles.n_fields()));
       s.particles.boundary_tags = f.read<std::uint64_t>("particles/boundary_tags");

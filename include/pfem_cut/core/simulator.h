@@ -111,6 +111,9 @@ namespace pfem_cut
     CheckpointState<dim> checkpoint_state() const;
     /// Puts the run into the state of `checkpoint`.
     void restore(const CheckpointState<dim> &checkpoint);
+    /// Whether a stop signal ends the run after this step: at once, or in a
+    /// scene that remeshes every few steps, before the next remesh.
+    bool stop_now();
     /// After a stop signal: checkpoint, last snapshot, summary; returns the
     /// exit code 128 + signal.
     int interrupt(int signal);
@@ -151,6 +154,7 @@ namespace pfem_cut
     /// The checkpoint run() continues from (empty: none).
     std::filesystem::path resume_from;
     unsigned int          last_checkpoint_step = 0;
+    bool                  stop_deferred        = false; ///< logged that a stop waits for the remesh
     /// Wall time of the run before the checkpoint it continues from [s].
     double wall_seconds_before = 0;
 

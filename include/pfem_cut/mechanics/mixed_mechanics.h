@@ -160,6 +160,11 @@ namespace pfem_cut
     /// guess of the next one; it outlives setup() (a checkpoint stores it).
     double previous_step_length() const { return previous_dt; }
     void   restore_previous_step_length(double dt) { previous_dt = last_dt = dt; }
+    /// The yield memos of the material points (StaticYieldMemo): between
+    /// the remeshes they carry the last plastic multiplier, where the next
+    /// return mapping starts, so a checkpoint stores them too.
+    std::vector<StaticYieldMemo>       &yield_memos() { return yield_memo; }
+    const std::vector<StaticYieldMemo> &yield_memos() const { return yield_memo; }
 
     /// Vertex values (index = triangulation vertex index).
     const std::vector<Tensor<1, dim>> &vertex_increment() const { return vertex_du; }

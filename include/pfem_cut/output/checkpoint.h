@@ -39,6 +39,8 @@ namespace pfem_cut
     // fields by name and boundary tags (positions = mesh.vertices).
     SimplexMesh<dim>           mesh;
     std::vector<MaterialState> states;
+    /// MixedMechanics::yield_memos() (reset by a remesh, kept in between).
+    std::vector<StaticYieldMemo> yield_memos;
     ParticleCloud<dim>         particles;
     unsigned int               bodies = 1;
     PfemStatistics             pfem_statistics;
