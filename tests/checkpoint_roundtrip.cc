@@ -43,6 +43,8 @@ namespace
         for (double &h : m.history)
           h = random();
       }
+    for (unsigned int k = 0; k < 6; ++k)
+      s.yield_memos.push_back({random(), random(), random(), random()});
     s.particles = ParticleCloud<2>({"ux", "uy", "T"});
     s.particles.resize(4);
     s.particles.positions = s.mesh.vertices;
@@ -91,6 +93,9 @@ namespace
     check(a.states.size() == b.states.size() &&
             same_bits(a.states.data(), b.states.data(), a.states.size() * sizeof(MaterialState)),
           "material states (every member)", b.states.size(), a.states.size(), 0);
+    check(a.yield_memos.size() == b.yield_memos.size() &&
+            same_bits(a.yield_memos.data(), b.yield_memos.data(), a.yield_memos.size() * sizeof(StaticYieldMemo)),
+          "yield memos", b.yield_memos.size(), a.yield_memos.size(), 0);
     check(a.particles.field_names() == b.particles.field_names() && a.particles.values == b.particles.values &&
             a.particles.boundary_tags == b.particles.boundary_tags,
           "particle fields and 64-bit boundary tags", b.particles.size(), a.particles.size(), 0);
