@@ -68,7 +68,10 @@ namespace pfem_cut
       return;
     s << "  \"max_temperature\": " << in.thermal.max_temperature() << ",\n"
       << "  \"heat_linear_solves_iterative\": " << in.thermal.heat_equation()->iterative_solves << ",\n"
-      << "  \"heat_linear_solves_direct\": " << in.thermal.heat_equation()->direct_solves << ",\n";
+      << "  \"heat_linear_solves_direct\": " << in.thermal.heat_equation()->direct_solves << ",\n"
+      << "  \"plastic_heat_generated\": " << in.thermal.plastic_heat_generated() << ",\n"
+      << "  \"plastic_heat_clipped_at_melting\": " << in.thermal.plastic_heat_clipped_at_melting() << ",\n"
+      << "  \"heat_removed_above_melting\": " << in.thermal.heat_removed_above_melting() << ",\n";
   }
 
   template <int dim>

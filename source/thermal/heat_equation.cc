@@ -12,6 +12,8 @@
 #include <Epetra_CrsMatrix.h>
 #include <Epetra_Vector.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -105,6 +107,10 @@ namespace pfem_cut
     theta.reinit(dof_handler.n_dofs());
     theta_old.reinit(dof_handler.n_dofs());
     residual.reinit(dof_handler.n_dofs());
+    nodal_capacity.reinit(dof_handler.n_dofs());
+    nodal_source.reinit(dof_handler.n_dofs());
+    source_share.reinit(dof_handler.n_dofs());
+    source_share = 1.0;
   }
 
   /// The inputs and running sums of one assemble() call.
@@ -138,14 +144,15 @@ namespace pfem_cut
   {
     CellScratch(unsigned int dpc, unsigned int n_face_points)
       : cell_matrix(dpc, dpc), cell_rhs(dpc), cell_scale(dpc), cell_level(dpc), dofs(dpc), N(dpc), th(dpc),
-        th_old(dpc), D_node(dpc), dD_node(dpc), G(dpc), N_face(n_face_points), JxW_face(n_face_points)
+        th_old(dpc), D_node(dpc), dD_node(dpc), share(dpc), G(dpc), N_face(n_face_points), JxW_face(n_face_points)
     {}
     FullMatrix<double>                   cell_matrix;
     dealii::Vector<double>               cell_rhs, cell_scale, cell_level;
     std::vector<types::global_dof_index> dofs;
-    /// Shape values at the point; θ_{n+1}, θ_n and a nodal source D_i, ∂D_i/∂θ
+    /// Shape values at the point; θ_{n+1}, θ_n, a nodal source D_i, ∂D_i/∂θ
+    /// and the share of the prescribed source kept at T_melt (source_share)
     /// at the cell's vertices; the constant ∇N_i.
-    std::vector<double>         N, th, th_old, D_node, dD_node;
+    std::vector<double>         N, th, th_old, D_node, dD_node, share;
     std::vector<Tensor<1, dim>> G;
     /// P1 shape values and JxW at the face quadrature points.
     std::vector<std::array<double, dim + 1>> N_face;
@@ -259,6 +266,7 @@ namespace pfem_cut
       {
         scratch.th[i]     = theta(scratch.dofs[i]);
         scratch.th_old[i] = theta_old(scratch.dofs[i]);
+        scratch.share[i]  = source_share(scratch.dofs[i]);
       }
     scratch.reset();
     const unsigned int c0 = cell->active_cell_index() * quadrature.size();
@@ -319,9 +327,10 @@ namespace pfem_cut
         // F_θ,dyn of Eq. 4 with θ̇ ≈ (θ − θ_n)/Δt (backward Euler).
         const double cap = as.lumped ? N[i] * c * (th[i] - th_old[i]) * inv_dt * w0
                                      : N[i] * c * (pv.t - pv.t_old) * inv_dt * w0;
-        // −F_θ,int of Eq. 4: ∫ ∇N·k∇θ (q = −k∇θ) and the plastic heat.
+        // −F_θ,int of Eq. 4: ∫ ∇N·k∇θ (q = −k∇θ) and the plastic heat (a
+        // prescribed source scaled by the row's share kept at T_melt).
         const double cond = pv.k * (G[i] * pv.grad_t) * w;
-        const double src  = N[i] * (pv.nodal_source ? scratch.D_node[i] : pv.D) * w0;
+        const double src  = N[i] * (pv.nodal_source ? scratch.D_node[i] : pv.D * scratch.share[i]) * w0;
         scratch.cell_rhs(i) += cap + cond - src;
         scratch.cell_scale(i) += std::abs(cap) + std::abs(cond) + std::abs(src);
         scratch.cell_level(i) += N[i] * c * std::abs(pv.t) * inv_dt * w0;
@@ -380,6 +389,84 @@ namespace pfem_cut
           }
       }
     return true;
+  }
+
+  template <int dim>
+  void
+  HeatEquation<dim>::nodal_capacity_and_source(const std::vector<double> &source, const std::vector<double> *jacobian)
+  {
+    // The lumped capacity m_i = Σ_q N_i ρc(θ_n,q) w0_q is the row sum of the
+    // consistent one too, so Σ m_i θ_i = ∫ρcθ dV for either (constant ρc):
+    // the heat a node gains or loses is m_i Δθ_i in both cases.
+    const std::vector<std::array<double, dim + 1>> N = p1_shape_table(quadrature);
+    std::vector<types::global_dof_index>           dofs(fe.n_dofs_per_cell());
+    std::vector<Tensor<1, dim>>                    G(fe.n_dofs_per_cell());
+    nodal_capacity = 0;
+    nodal_source   = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        cell->get_dof_indices(dofs);
+        const double       abs_det = std::abs(p1_shape_gradients<dim>(cell, G));
+        const unsigned int c0      = cell->active_cell_index() * quadrature.size();
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const double w0 = quadrature.weight(q) * abs_det / (jacobian ? (*jacobian)[c0 + q] : 1.0);
+            double       t  = 0;
+            for (unsigned int i = 0; i < dofs.size(); ++i)
+              t += N[q][i] * theta_old(dofs[i]);
+            const double c = material->capacity(t);
+            const double D = source.empty() ? 0.0 : source[c0 + q];
+            for (unsigned int i = 0; i < dofs.size(); ++i)
+              {
+                nodal_capacity(dofs[i]) += N[q][i] * c * w0;
+                nodal_source(dofs[i]) += N[q][i] * D * w0;
+              }
+          }
+      }
+  }
+
+  template <int dim>
+  double
+  HeatEquation<dim>::clip_source_at_melting(double dt)
+  {
+    // Adiabatic heating of node i in one lumped step is Δθ_i = f_i Δt / m_i;
+    // f_i ≤ m_i (T_melt − θ_i^n)/Δt keeps θ_i^{n+1} ≤ T_melt where conduction
+    // only evens out (discrete maximum principle, doc/thermal.md). The rest
+    // would melt the node: latent heat, which the model does not represent,
+    // and which Johnson–Cook's 1 − θ*ᵐ (σ_y → 0 at T_melt) would not have
+    // produced in an implicit step: the clip is that limit of D(θ_{n+1}).
+    double clipped = 0;
+    for (unsigned int i = 0; i < nodal_source.size(); ++i)
+      {
+        const double room = std::max(0.0, nodal_capacity(i) * (melting_temperature - theta_old(i)) / dt);
+        if (is_dirichlet[i] || !(nodal_source(i) > room))
+          continue;
+        source_share(i) = room / nodal_source(i);
+        clipped += (nodal_source(i) - room) * dt;
+      }
+    return clipped;
+  }
+
+  template <int dim>
+  double
+  HeatEquation<dim>::lower_to_melting(unsigned int &lowered)
+  {
+    // Conduction obeys the maximum principle only on meshes whose P1
+    // stiffness has no positive off-diagonal (2D: Delaunay with no obtuse
+    // angle facing the boundary; 3D: no such guarantee), the consistent
+    // capacity never; the PFEM mesh is Delaunay before the mechanical step
+    // moves it. What is left above T_melt after the solve is taken out
+    // here and booked with the clipped heat: the guard lowers θ, never adds.
+    double removed = 0;
+    lowered        = 0;
+    for (unsigned int i = 0; i < theta.size(); ++i)
+      if (!is_dirichlet[i] && theta(i) > melting_temperature)
+        {
+          removed += nodal_capacity(i) * (theta(i) - melting_temperature);
+          theta(i) = melting_temperature;
+          ++lowered;
+        }
+    return removed;
   }
 
   namespace
@@ -499,6 +586,17 @@ namespace pfem_cut
     for (std::size_t v = 0; v < vertex_to_dof.size(); ++v)
       if (vertex_to_dof[v] != numbers::invalid_dof_index)
         theta_old(vertex_to_dof[v]) = vertex_temperature[v];
+    // The bound at T_melt (set_melting_temperature()): the explicit source
+    // is clipped per node before the solve; the θ-dependent one vanishes at
+    // T_melt by itself (Johnson–Cook's 1 − θ*ᵐ) and is not touched.
+    source_share       = 1.0;
+    const bool bounded = std::isfinite(melting_temperature);
+    if (bounded)
+      {
+        nodal_capacity_and_source(heat_source_qp, jacobian_qp);
+        if (source_model == nullptr && !heat_source_qp.empty())
+          report.heat_clipped_at_melting = clip_source_at_melting(dt);
+      }
     // Initial guess θ_n, with the prescribed values on Γ_Dθ, so that every
     // Newton correction vanishes there.
     theta = theta_old;
@@ -533,6 +631,8 @@ namespace pfem_cut
           {
             report.converged  = true;
             report.iterations = it;
+            if (bounded)
+              report.heat_removed_above_melting = lower_to_melting(report.nodes_lowered_to_melting);
             for (std::size_t v = 0; v < vertex_to_dof.size(); ++v)
               if (vertex_to_dof[v] != numbers::invalid_dof_index)
                 vertex_temperature[v] = theta(vertex_to_dof[v]);

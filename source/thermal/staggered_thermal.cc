@@ -1,3 +1,4 @@
+#include <pfem_cut/thermal/melting_temperature.h>
 #include <pfem_cut/thermal/staggered_thermal.h>
 
 #include <algorithm>
@@ -18,6 +19,9 @@ namespace pfem_cut
         return;
       }
     heat = std::make_unique<HeatEquation<dim>>(parameters);
+    // No particle past the melting point, with either heat-source option
+    // (doc/thermal.md, "Bound at the melting temperature").
+    heat->set_melting_temperature(melting_temperature(mechanics.constitutive_model()));
     heat->setup(tria);
     theta.assign(tria.n_vertices(), parameters.initial_temperature);
     mechanics.set_temperature(&theta, parameters.initial_temperature);
@@ -45,10 +49,23 @@ namespace pfem_cut
           d_theta *= chi;
           return chi * power;
         };
-        return heat->solve_with_source_model(dt, D, theta);
+        return account(heat->solve_with_source_model(dt, D, theta));
       }
     const std::vector<double> D = heat_source_from_states(mechanics.states(), chi);
-    return heat->solve(dt, D, theta);
+    return account(heat->solve(dt, D, theta));
+  }
+
+  template <int dim>
+  ThermalReport
+  StaggeredThermal<dim>::account(const ThermalReport &report)
+  {
+    if (report.converged)
+      {
+        heat_generated += report.heat_generated;
+        heat_clipped += report.heat_clipped_at_melting + report.heat_removed_above_melting;
+        heat_removed += report.heat_removed_above_melting;
+      }
+    return report;
   }
 
   template <int dim>

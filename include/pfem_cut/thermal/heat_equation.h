@@ -18,6 +18,7 @@
 #include <memory>
 #include <string>
 #include <functional>
+#include <limits>
 #include <vector>
 
 namespace pfem_cut
@@ -38,6 +39,16 @@ namespace pfem_cut
     /// Heat that left through the boundary during the step (flux and
     /// convection; Dirichlet reactions not included) [J or J/m].
     double heat_lost = 0.0;
+    /// Part of heat_generated not added because it would heat a node past
+    /// the melting temperature (set_melting_temperature(); the nodal source
+    /// clip of solve()) [J or J/m].
+    double heat_clipped_at_melting = 0.0;
+    /// Heat taken out by the post-solve guard θ_i ≤ T_melt, Σ m_i (θ_i − T_melt)
+    /// over the nodes it lowers [J or J/m]. Balance of a step:
+    /// Δ∫ρcθ = heat_generated − heat_clipped_at_melting − heat_removed_above_melting − heat_lost.
+    double heat_removed_above_melting = 0.0;
+    /// Nodes the guard lowered to T_melt.
+    unsigned int nodes_lowered_to_melting = 0;
     /// Wall time of assembly and linear solves [s].
     double assembly_seconds = 0.0, solve_seconds = 0.0;
   };
@@ -73,6 +84,17 @@ namespace pfem_cut
     /// Replaces the constant ρc, k of the parameters by θ-dependent ones.
     void set_material(std::shared_ptr<const ThermalMaterial> material);
     const ThermalMaterial &get_material() const { return *material; }
+
+    /**
+     * The melting temperature T_melt of the workpiece: no node is heated
+     * past it (doc/thermal.md, "Bound at the melting temperature"). With a
+     * prescribed source (solve()) the nodal plastic heat is clipped,
+     * f_i ≤ max(0, m_i (T_melt − θ_i^n)/Δt), m_i = ∫ρc N_i dV; after every
+     * solve (both forms) a node left above T_melt is lowered to it. Both
+     * amounts are reported (ThermalReport). Default +∞: no bound.
+     */
+    void   set_melting_temperature(double t_melt) { melting_temperature = t_melt; }
+    double get_melting_temperature() const { return melting_temperature; }
 
     /// Distributes the temperature DoFs on `tria` (the mechanics' mesh; the
     /// caller keeps it alive). Call again after every remesh.
@@ -156,6 +178,15 @@ namespace pfem_cut
     void add_local_system(unsigned int cell_index, Assembly &as, const CellScratch &scratch);
     ThermalReport solve_with(double dt, const std::vector<double> &source, const SourceModel *source_model,
                              std::vector<double> &vertex_temperature, const std::vector<double> *jacobian_qp);
+    /// m_i = ∫ρc(θ_n) N_i dV and f_i = ∫N_i D dV (per reference volume with
+    /// J, as the capacity and the source of assemble()) into the members.
+    void nodal_capacity_and_source(const std::vector<double> &source, const std::vector<double> *jacobian);
+    /// The nodal source clip at T_melt: source_share_i = f_i^clipped / f_i;
+    /// returns the clipped heat Σ(f_i − f_i^clipped)Δt.
+    double clip_source_at_melting(double dt);
+    /// The post-solve guard: θ_i ≤ T_melt at the free nodes; returns the heat
+    /// removed and counts the nodes in `lowered`.
+    double lower_to_melting(unsigned int &lowered);
     void   solve_linear(dealii::Vector<double> &delta);
 
     const ThermalParameters               &parameters;
@@ -176,5 +207,10 @@ namespace pfem_cut
     std::vector<char>              is_dirichlet;
     UmfpackCsr                     umfpack; // symbolic factorization per mesh
     dealii::Vector<double>         theta, theta_old, residual;
+
+    double melting_temperature = std::numeric_limits<double>::infinity();
+    /// Per DoF: m_i, f_i (nodal_capacity_and_source()) and the factor
+    /// f_i^clipped / f_i on the prescribed source (1 where nothing is clipped).
+    dealii::Vector<double> nodal_capacity, nodal_source, source_share;
   };
 } // namespace pfem_cut

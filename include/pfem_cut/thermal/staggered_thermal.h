@@ -57,6 +57,15 @@ namespace pfem_cut
     /// max θ over the vertices (the isothermal temperature when disabled).
     double max_temperature() const;
 
+    /// Sums over the converged steps of the ThermalReport energy terms
+    /// [J, or J/m per unit thickness in 2D]: the plastic heat of Eq. 5, and
+    /// the part of it kept out because it would have heated nodes past
+    /// T_melt (source clip plus post-solve guard; melting_temperature()).
+    double plastic_heat_generated() const { return heat_generated; }
+    double plastic_heat_clipped_at_melting() const { return heat_clipped; }
+    /// The guard's share of plastic_heat_clipped_at_melting().
+    double heat_removed_above_melting() const { return heat_removed; }
+
     /// Adds the nodal field "temperature" [K] to `data_out` (nothing when
     /// disabled). The data stays valid until the next call or step().
     void add_output(DataOut<dim> &data_out) const;
@@ -64,12 +73,16 @@ namespace pfem_cut
     const HeatEquation<dim> *heat_equation() const { return heat.get(); }
 
   private:
+    /// Adds a converged report's energy terms to the sums.
+    ThermalReport account(const ThermalReport &report);
+
     const ThermalParameters            &parameters;
     MixedMechanics<dim>                &mechanics;
     const Triangulation<dim>           &tria;
     double                              isothermal_temperature;
     std::unique_ptr<HeatEquation<dim>>  heat;
     std::vector<double>                 theta;
+    double                              heat_generated = 0, heat_clipped = 0, heat_removed = 0;
     mutable dealii::Vector<double>      output_vector;
   };
 } // namespace pfem_cut
