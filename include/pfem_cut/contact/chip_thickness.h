@@ -8,14 +8,23 @@ namespace pfem_cut
   using namespace dealii;
 
   /**
-   * Deformed chip thickness t_c of an orthogonal cut, measured on the mesh:
-   * from the point of the rake face one uncut thickness t_u above the
-   * original free surface (y = surface_y), along the rake face's outward
-   * normal, the length of the first stretch of material (boundary crossings
-   * of the ray with the mesh's boundary faces). The chip compression ratio is
-   * t_c / t_u. Returns NaN if the ray meets no material (no chip yet, or a
-   * chip curled away from the rake face at that height) and in 3D (not
-   * measured there).
+   * Deformed chip thickness t_c of an orthogonal cut, measured on the mesh
+   * across the chip's own centre line, so that a curled chip measures as
+   * one straight (doc/cutting.md, "Chip thickness"):
+   *  1. the chip boundary is the longest stretch of the mesh boundary above
+   *     y = surface_y + t_u/2 (t_u = surface_y − tool tip height, the uncut
+   *     thickness): from the root on the rake side, around the free end, to
+   *     the root on the back side;
+   *  2. it is split at the free end into the rake side and the back side,
+   *     by a zipper that walks from the two roots along the chip;
+   *  3. the local thickness at a vertex of either side is its distance to
+   *     the other side, where that side lies across from it (the nearest
+   *     point is not the other side's root or free-end vertex);
+   *  4. t_c is the median of these (the thinning free end and the root are
+   *     the tails).
+   * The chip compression ratio is t_c / t_u. Returns NaN if there is no chip
+   * (fewer than three stations) and in 3D (not measured there). A chip
+   * curled down to below surface_y + t_u/2 is measured up to there.
    */
   template <int dim>
   double chip_thickness(const Triangulation<dim> &tria, const RigidTool<dim> &tool, double t, double surface_y);
