@@ -2,9 +2,10 @@
 // stored snapshot tests/data/curled_chip_2d.csv: prm/cut2d_rake6.prm with a
 // 0.3 mm cut, 0.05 mm particles, after 1.92 mm of tool travel; the chip has
 // curled by about 180° away from the rake face, and its free end (the chip
-// of the tool's entry) thins to nothing. A normal to the rake face one
-// uncut thickness above the surface crosses the chip's root obliquely and,
-// higher up, the chip twice.
+// of the tool's entry) thins to nothing. The normal to the rake face one
+// uncut thickness above the surface enters the chip's root and runs inside
+// the curl, just above its inner side, to the free end: measured along it,
+// the chip was 1.11 mm thick.
 //
 // Independent measurement, by hand from the boundary vertices of the
 // snapshot (x, y in mm), five cross-sections from the root towards the
@@ -13,9 +14,12 @@
 //   (1.799, 2.183)-(1.381, 1.991) 0.460   (1.501, 2.496)-(1.329, 2.107) 0.425
 //   (1.207, 2.547)-(1.184, 2.129) 0.419   (0.973, 2.490)-(1.054, 2.100) 0.398
 //   (0.860, 2.406)-(1.002, 2.079) 0.357
-// mean 0.412 mm; the chip is 0.40–0.46 mm thick along its curl and thins
-// below 0.36 mm only in its last 0.35 mm. Asserted: 0.41 ± 0.03 mm, and the
-// compression ratio t_c / 0.3 mm accordingly.
+// The chip is 0.40–0.46 mm thick along its curl and thins below 0.36 mm
+// only in its last 0.35 mm (the chip of the tool's entry). The first three
+// sections lie in the root half of the chip, which chip_thickness measures
+// (the rake side is 1.68 mm long, its root half ends near (1.28, 2.55)):
+// mean 0.435 mm. Asserted: 0.43 ± 0.03 mm, and the compression ratio
+// t_c / 0.3 mm accordingly.
 #include <pfem_cut/contact/chip_thickness.h>
 #include <pfem_cut/geometry/simplex_mesh.h>
 
@@ -88,9 +92,9 @@ main()
   const double       surface_y = 1.8e-3, uncut = 0.3e-3;
 
   const double t_c = chip_thickness(tria, tool, 0.0, surface_y);
-  test_checks::check(std::abs(t_c - 0.41e-3) <= 0.03e-3, "curled chip: thickness (m), hand-measured 0.41 mm",
-                     t_c, 0.41e-3, 0.03e-3);
-  test_checks::check(std::abs(t_c / uncut - 0.41 / 0.3) <= 0.03 / 0.3, "curled chip: compression ratio",
-                     t_c / uncut, 0.41 / 0.3, 0.03 / 0.3);
+  test_checks::check(std::abs(t_c - 0.43e-3) <= 0.03e-3, "curled chip: thickness (m), hand-measured 0.43 mm",
+                     t_c, 0.43e-3, 0.03e-3);
+  test_checks::check(std::abs(t_c / uncut - 0.43 / 0.3) <= 0.03 / 0.3, "curled chip: compression ratio",
+                     t_c / uncut, 0.43 / 0.3, 0.03 / 0.3);
   return test_checks::finish();
 }

@@ -156,21 +156,31 @@ namespace pfem_cut
         if (boundary.size() < 4)
           return nan;
         const auto [side_a, side_b] = split_at_free_end(boundary);
-        // Local thickness at every vertex of either side: its distance to the
-        // other side, where that side lies across from it.
+        // Local thickness at the vertices of the root half of either side (by
+        // length along it: the chip formed last; the older half holds the
+        // chip of the tool's entry, which thins to nothing at the free end):
+        // the distance to the other side, where that side lies across.
         std::vector<double> local;
         for (const auto &[stations, other] : {std::pair(&side_a, &side_b), std::pair(&side_b, &side_a)})
-          for (const Point<2> &p : *stations)
-            {
-              bool         at_end;
-              const double d = distance_to_side(p, *other, at_end);
-              if (!at_end)
-                local.push_back(d);
-            }
+          {
+            double length = 0;
+            for (std::size_t k = 1; k < stations->size(); ++k)
+              length += (*stations)[k].distance((*stations)[k - 1]);
+            double along = 0;
+            for (std::size_t k = 0; k < stations->size() && along <= 0.5 * length; ++k)
+              {
+                bool         at_end;
+                const double d = distance_to_side((*stations)[k], *other, at_end);
+                if (!at_end)
+                  local.push_back(d);
+                if (k + 1 < stations->size())
+                  along += (*stations)[k + 1].distance((*stations)[k]);
+              }
+          }
         if (local.size() < 3)
           return nan;
-        // The median: the thinning free end (the chip of the tool's entry)
-        // and the thickening root are the tails.
+        // The median: robust to the stations at the root, where the back side
+        // turns into the shear zone, and to a rough boundary.
         std::nth_element(local.begin(), local.begin() + local.size() / 2, local.end());
         const double upper = local[local.size() / 2];
         if (local.size() % 2 == 1)

@@ -60,10 +60,12 @@ namespace pfem_cut
     prm.declare_entry("Heat source temperature", "start of step", Patterns::Selection("start of step|end of step"),
                       "Temperature at which σ_y enters the plastic heat D = χ σ_y ξ̇ (Eq. 5), with ξ and ξ̇ "
                       "of the mechanical step: 'end of step' = θ_{n+1}, inside the heat equation's Newton "
-                      "(backward Euler; with thermal softening D vanishes at T_melt, so adiabatic heating "
-                      "cannot pass it); 'start of step' = θ_n, the temperature the mechanics used (explicit; "
-                      "can overshoot T_melt in a step with a large plastic increment; the default: on the "
-                      "benchmark grid of doc/performance.md 'end of step' made three more runs fail).");
+                      "(backward Euler; with thermal softening D vanishes at T_melt); 'start of step' = θ_n, "
+                      "the temperature the mechanics used (explicit, energy-consistent with the mechanical "
+                      "dissipation; the default: on the benchmark grid of doc/performance.md 'end of step' "
+                      "made three more runs fail). With either, no node passes Johnson-Cook's Tmelt: the "
+                      "plastic heat that would heat a node past it is clipped and reported "
+                      "(summary.json plastic_heat_clipped_at_melting; doc/thermal.md).");
     prm.declare_entry("Max Newton iterations", "10", Patterns::Integer(1),
                       "Newton iterations of one heat solve before the step counts as failed.");
     prm.declare_entry("Residual tolerance", "1e-10", Patterns::Double(0),

@@ -20,8 +20,10 @@ namespace pfem_cut
    *  3. the local thickness at a vertex of either side is its distance to
    *     the other side, where that side lies across from it (the nearest
    *     point is not the other side's root or free-end vertex);
-   *  4. t_c is the median of these (the thinning free end and the root are
-   *     the tails).
+   *  4. t_c is the median of these over the root half of each side (by
+   *     length along it): the chip formed last, by the cut as it is; the
+   *     older half holds the chip of the tool's entry, which thins to
+   *     nothing at the free end.
    * The chip compression ratio is t_c / t_u. Returns NaN if there is no chip
    * (fewer than three stations) and in 3D (not measured there). A chip
    * curled down to below surface_y + t_u/2 is measured up to there.
