@@ -91,8 +91,8 @@ namespace pfem_cut
       }
     s << "  \"tool_travel\": " << in.forces->travel() << ",\n  \"max_penetration\": " << in.forces->max_penetration()
       << ",\n";
-    // Deformed chip thickness on the final mesh (2D; null if no chip touches
-    // the rake face one uncut thickness above the surface).
+    // Deformed chip thickness on the final mesh (2D; null if there is no
+    // chip above half an uncut thickness over the surface).
     const double t_c = chip_thickness(in.tria, *in.tool, time, in.surface_y);
     const double t_u = in.surface_y - in.tool->position(time)[1];
     if (std::isfinite(t_c))

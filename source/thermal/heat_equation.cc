@@ -566,9 +566,10 @@ namespace pfem_cut
   }
 
   template <int dim>
-  ThermalReport
-  HeatEquation<dim>::solve_with(double dt, const std::vector<double> &heat_source_qp, const SourceModel *source_model,
-                                std::vector<double> &vertex_temperature, const std::vector<double> *jacobian_qp)
+  void
+  HeatEquation<dim>::check_solve_inputs(double dt, const std::vector<double> &heat_source_qp,
+                                        const std::vector<double> &vertex_temperature,
+                                        const std::vector<double> *jacobian_qp) const
   {
     AssertThrow(tria != nullptr, ExcMessage("HeatEquation::solve before setup()"));
     AssertThrow(dt > 0, ExcMessage("HeatEquation::solve: dt must be > 0"));
@@ -581,6 +582,14 @@ namespace pfem_cut
     AssertThrow(vertex_temperature.size() == vertex_to_dof.size(),
                 ExcMessage("HeatEquation::solve: " + std::to_string(vertex_temperature.size()) +
                            " vertex temperatures for " + std::to_string(vertex_to_dof.size()) + " vertices"));
+  }
+
+  template <int dim>
+  ThermalReport
+  HeatEquation<dim>::solve_with(double dt, const std::vector<double> &heat_source_qp, const SourceModel *source_model,
+                                std::vector<double> &vertex_temperature, const std::vector<double> *jacobian_qp)
+  {
+    check_solve_inputs(dt, heat_source_qp, vertex_temperature, jacobian_qp);
 
     ThermalReport report;
     for (std::size_t v = 0; v < vertex_to_dof.size(); ++v)

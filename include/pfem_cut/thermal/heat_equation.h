@@ -178,6 +178,10 @@ namespace pfem_cut
     void add_local_system(unsigned int cell_index, Assembly &as, const CellScratch &scratch);
     ThermalReport solve_with(double dt, const std::vector<double> &source, const SourceModel *source_model,
                              std::vector<double> &vertex_temperature, const std::vector<double> *jacobian_qp);
+    /// Sizes and signs of solve()'s inputs; throws ExcMessage.
+    void check_solve_inputs(double dt, const std::vector<double> &heat_source_qp,
+                            const std::vector<double> &vertex_temperature,
+                            const std::vector<double> *jacobian_qp) const;
     /// m_i = ∫ρc(θ_n) N_i dV and f_i = ∫N_i D dV (per reference volume with
     /// J, as the capacity and the source of assemble()) into the members.
     void nodal_capacity_and_source(const std::vector<double> &source, const std::vector<double> *jacobian);
