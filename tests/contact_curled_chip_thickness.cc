@@ -5,7 +5,7 @@
 // of the tool's entry) thins to nothing. The normal to the rake face one
 // uncut thickness above the surface enters the chip's root and runs inside
 // the curl, just above its inner side, to the free end: measured along it,
-// the chip was 1.11 mm thick.
+// the chip is 1.11 mm thick.
 //
 // Independent measurement, by hand from the boundary vertices of the
 // snapshot (x, y in mm), five cross-sections from the root towards the
