@@ -79,7 +79,7 @@ namespace
   /// Returns the report.
   ThermalReport
   bounded_step(const Triangulation<2> &tria, bool lumped, const std::vector<MaterialState> &states,
-               double theta_n, double expected_generated, const std::string &tag, std::vector<double> &T)
+               double theta_start, double expected_generated, const std::string &tag, std::vector<double> &T)
   {
     ThermalParameters tp;
     tp.enabled         = true;
@@ -87,7 +87,7 @@ namespace
     HeatEquation<2> heat(tp);
     heat.setup(tria);
     heat.set_melting_temperature(jc.Tmelt);
-    T.assign(tria.n_vertices(), theta_n);
+    T.assign(tria.n_vertices(), theta_start);
     const double        before = heat.heat_content(T);
     const ThermalReport r      = heat.solve(dt, heat_source_from_states(states, tp.taylor_quinney), T);
     const double        stored = heat.heat_content(T) - before;
@@ -104,79 +104,67 @@ namespace
                 r.heat_clipped_at_melting, r.heat_removed_above_melting, r.nodes_lowered_to_melting, stored);
     return r;
   }
-} // namespace
+  const double chi = 0.9, theta_n = 1700.0;
 
-int
-main(int argc, char **argv)
-{
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const J2Plasticity model(ElasticConstants{}, std::make_unique<JohnsonCookHardening>(jc));
-  const double       chi = 0.9, rho_c = ThermalParameters().heat_capacity, theta_n = 1700.0;
-
-  // 1. The material point.
-  StressResponse      response;
-  const MaterialState hot = stretched_point(model, theta_n, 4.0, response);
-  const double        rise = chi * hot.plastic_power() * dt / rho_c;
-  check(hot.xi_rate > 0 && theta_n + rise > jc.Tmelt + 20, "point: unbounded adiabatic rise passes T_melt (K)",
-        theta_n + rise, jc.Tmelt, 0);
-  StressResponse      melted_response;
-  const MaterialState melted = stretched_point(model, jc.Tmelt, 4.0, melted_response);
-  bool                finite = true;
-  for (unsigned int i = 0; i < 3; ++i)
-    for (unsigned int j = 0; j < 3; ++j)
-      for (unsigned int k = 0; k < 3; ++k)
-        for (unsigned int l = 0; l < 3; ++l)
-          finite = finite && std::isfinite(melted_response.c_dev[i][j][k][l]);
-  const double s_tol = 1e-12 * model.shear_modulus();
-  check(melted.yield_stress == 0 && melted_response.tau_dev.norm() <= s_tol && finite,
-        "point at T_melt: sigma_y = 0, |s| = 0 (Pa), finite tangent", melted_response.tau_dev.norm(), 0, s_tol);
-  check(melted.plastic_power() == 0, "point at T_melt: no plastic heat (W/m^3)", melted.plastic_power(), 0, 0);
-
-  Triangulation<2> tria;
-  const double     side = 1e-3;
-  build_triangulation(make_initial_mesh<2>(GeometryParameters::box({0, 0}, {side, side}, {3, 3})), tria);
-  const unsigned int n_q = QGaussSimplex<2>(2).size(); // the rule of HeatEquation and MixedMechanics
-  std::vector<double> T;
-
-  // 2. The state everywhere.
-  const std::vector<MaterialState> everywhere(tria.n_active_cells() * n_q, hot);
-  const double                     generated_everywhere = chi * hot.plastic_power() * side * side * dt;
-  for (const bool lumped : {true, false})
-    {
-      const std::string tag = std::string("uniform, ") + (lumped ? "lumped" : "consistent");
-      bounded_step(tria, lumped, everywhere, theta_n, generated_everywhere, tag, T);
-      const double lowest = *std::min_element(T.begin(), T.end());
-      check(std::abs(lowest - jc.Tmelt) <= 1e-9 * jc.Tmelt, tag + ": every node at T_melt (K)", lowest, jc.Tmelt,
-            1e-9 * jc.Tmelt);
-    }
-
-  // 3. A hot spot: the state in the cells around the interior vertex at
-  // (1/3, 1/3) mm, elastic elsewhere.
-  std::vector<MaterialState> spot(tria.n_active_cells() * n_q, MaterialState());
-  double                     hot_area = 0;
-  for (const auto &cell : tria.active_cell_iterators())
-    for (const unsigned int v : cell->vertex_indices())
-      if (cell->vertex(v).distance(Point<2>(side / 3, side / 3)) < 1e-3 * side)
-        {
-          for (unsigned int q = 0; q < n_q; ++q)
-            spot[cell->active_cell_index() * n_q + q] = hot;
-          hot_area += cell->measure();
-        }
-  const double generated_spot = chi * hot.plastic_power() * hot_area * dt;
-  for (const bool lumped : {true, false})
-    {
-      const std::string   tag = std::string("hot spot, ") + (lumped ? "lumped" : "consistent");
-      const ThermalReport r   = bounded_step(tria, lumped, spot, theta_n, generated_spot, tag, T);
-      check(r.heat_clipped_at_melting > 0, tag + ": some heat is clipped (J/m)", r.heat_clipped_at_melting, 0, 0);
-      if (lumped)
-        check(r.heat_removed_above_melting == 0, tag + ": maximum principle, no guard needed (J/m)",
-              r.heat_removed_above_melting, 0, 0);
-    }
-
-  // 4. Far below T_melt the bound changes nothing; the end-of-step source.
+  /// 1. The point: the unbounded rise passes T_melt; at T_melt s = 0.
+  MaterialState
+  check_point(const J2Plasticity &model)
   {
-    StressResponse      r0;
-    const MaterialState mild = stretched_point(model, 293.15, 5e-3, r0);
+    StressResponse      response;
+    const MaterialState hot  = stretched_point(model, theta_n, 4.0, response);
+    const double        rise = chi * hot.plastic_power() * dt / ThermalParameters().heat_capacity;
+    check(hot.xi_rate > 0 && theta_n + rise > jc.Tmelt + 20, "point: unbounded adiabatic rise passes T_melt (K)",
+          theta_n + rise, jc.Tmelt, 0);
+    StressResponse      melted_response;
+    const MaterialState melted = stretched_point(model, jc.Tmelt, 4.0, melted_response);
+    bool                finite = true;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        for (unsigned int k = 0; k < 3; ++k)
+          for (unsigned int l = 0; l < 3; ++l)
+            finite = finite && std::isfinite(melted_response.c_dev[i][j][k][l]);
+    const double s_tol = 1e-12 * model.shear_modulus();
+    check(melted.yield_stress == 0 && melted_response.tau_dev.norm() <= s_tol && finite,
+          "point at T_melt: sigma_y = 0, |s| = 0 (Pa), finite tangent", melted_response.tau_dev.norm(), 0, s_tol);
+    check(melted.plastic_power() == 0, "point at T_melt: no plastic heat (W/m^3)", melted.plastic_power(), 0, 0);
+    return hot;
+  }
+
+  /// 3. The state in the cells around the interior vertex at (1/3, 1/3) mm.
+  void
+  check_hot_spot(const Triangulation<2> &tria, const MaterialState &hot, unsigned int n_q, double side)
+  {
+    std::vector<MaterialState> spot(tria.n_active_cells() * n_q, MaterialState());
+    double                     hot_area = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      for (const unsigned int v : cell->vertex_indices())
+        if (cell->vertex(v).distance(Point<2>(side / 3, side / 3)) < 1e-3 * side)
+          {
+            for (unsigned int q = 0; q < n_q; ++q)
+              spot[cell->active_cell_index() * n_q + q] = hot;
+            hot_area += cell->measure();
+          }
+    const double        generated = chi * hot.plastic_power() * hot_area * dt;
+    std::vector<double> T;
+    for (const bool lumped : {true, false})
+      {
+        const std::string   tag = std::string("hot spot, ") + (lumped ? "lumped" : "consistent");
+        const ThermalReport r   = bounded_step(tria, lumped, spot, theta_n, generated, tag, T);
+        check(r.heat_clipped_at_melting > 0, tag + ": some heat is clipped (J/m)", r.heat_clipped_at_melting, 0, 0);
+        if (lumped)
+          check(r.heat_removed_above_melting == 0, tag + ": maximum principle, no guard needed (J/m)",
+                r.heat_removed_above_melting, 0, 0);
+      }
+  }
+
+  /// 4. Far below T_melt the bound changes nothing; the end-of-step source
+  /// stays below T_melt by itself.
+  void
+  check_unclipped(const Triangulation<2> &tria, const J2Plasticity &model, const std::vector<MaterialState> &hot,
+                  unsigned int n_q)
+  {
+    StressResponse                   r0;
+    const MaterialState              mild = stretched_point(model, 293.15, 5e-3, r0);
     const std::vector<MaterialState> states(tria.n_active_cells() * n_q, mild);
     ThermalParameters                tp;
     tp.enabled = true;
@@ -196,7 +184,7 @@ main(int argc, char **argv)
     implicit.setup(tria);
     implicit.set_melting_temperature(jc.Tmelt);
     const HeatEquation<2>::SourceModel source = [&](std::size_t k, double theta, double &d_theta) {
-      const double power = model.plastic_power_at(everywhere[k], theta, d_theta);
+      const double power = model.plastic_power_at(hot[k], theta, d_theta);
       d_theta *= chi;
       return chi * power;
     };
@@ -205,6 +193,33 @@ main(int argc, char **argv)
     check(ri.converged && max_of(Ti) < jc.Tmelt && ri.heat_removed_above_melting == 0,
           "end of step, lumped: below T_melt by itself, no guard (K)", max_of(Ti), jc.Tmelt, 0);
   }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const J2Plasticity  model(ElasticConstants{}, std::make_unique<JohnsonCookHardening>(jc));
+  const MaterialState hot = check_point(model);
+
+  Triangulation<2> tria;
+  const double     side = 1e-3;
+  build_triangulation(make_initial_mesh<2>(GeometryParameters::box({0, 0}, {side, side}, {3, 3})), tria);
+  const unsigned int n_q = QGaussSimplex<2>(2).size(); // the rule of HeatEquation and MixedMechanics
+
+  // 2. The state everywhere.
+  const std::vector<MaterialState> everywhere(tria.n_active_cells() * n_q, hot);
+  std::vector<double>              T;
+  for (const bool lumped : {true, false})
+    {
+      const std::string tag = std::string("uniform, ") + (lumped ? "lumped" : "consistent");
+      bounded_step(tria, lumped, everywhere, theta_n, chi * hot.plastic_power() * side * side * dt, tag, T);
+      const double lowest = *std::min_element(T.begin(), T.end());
+      check(std::abs(lowest - jc.Tmelt) <= 1e-9 * jc.Tmelt, tag + ": every node at T_melt (K)", lowest, jc.Tmelt,
+            1e-9 * jc.Tmelt);
+    }
+  check_hot_spot(tria, hot, n_q, side);
+  check_unclipped(tria, model, everywhere, n_q);
 
   // 5. Where the bound comes from.
   check(melting_temperature(model) == jc.Tmelt, "melting_temperature(J2 + Johnson-Cook) = Tmelt (K)",
