@@ -74,7 +74,10 @@ namespace pfem_cut
       return;
     s << "  \"max_temperature\": " << in.thermal.max_temperature() << ",\n"
       << "  \"heat_linear_solves_iterative\": " << in.thermal.heat_equation()->iterative_solves << ",\n"
-      << "  \"heat_linear_solves_direct\": " << in.thermal.heat_equation()->direct_solves << ",\n";
+      << "  \"heat_linear_solves_direct\": " << in.thermal.heat_equation()->direct_solves << ",\n"
+      << "  \"plastic_heat_generated\": " << in.thermal.plastic_heat_generated() << ",\n"
+      << "  \"plastic_heat_clipped_at_melting\": " << in.thermal.plastic_heat_clipped_at_melting() << ",\n"
+      << "  \"heat_removed_above_melting\": " << in.thermal.heat_removed_above_melting() << ",\n";
   }
 
   template <int dim>
@@ -94,8 +97,8 @@ namespace pfem_cut
       }
     s << "  \"tool_travel\": " << in.forces->travel() << ",\n  \"max_penetration\": " << in.forces->max_penetration()
       << ",\n";
-    // Deformed chip thickness on the final mesh (2D; null if no chip touches
-    // the rake face one uncut thickness above the surface).
+    // Deformed chip thickness on the final mesh (2D; null if there is no
+    // chip above half an uncut thickness over the surface).
     const double t_c = chip_thickness(in.tria, *in.tool, time, in.surface_y);
     const double t_u = in.surface_y - in.tool->position(time)[1];
     if (std::isfinite(t_c))
