@@ -63,6 +63,23 @@ main(int argc, char **argv)
   expect_error("malformed boundary condition", good, {"Boundary conditions/Fixed=0 xy"}, "Boundary conditions/Fixed");
   expect_error("bad component", good, {"Boundary conditions/Fixed=0: xq"}, "Boundary conditions/Fixed");
   expect_error("jitter seed without jitter", good, {"Geometry/Jitter seed=3"}, "Geometry/Jitter seed");
+  // A condition on a boundary id that no face of the initial mesh carries
+  // would act nowhere: the message lists the ids that exist.
+  expect_error("fixed on a missing id", good, {"Boundary conditions/Fixed=7: xy"}, "Boundary conditions/Fixed: boundary id 7");
+  expect_error("velocity on a missing id", good, {"Boundary conditions/Velocity=9: y = 0 1"}, "ids: 0, 1, 2, 3");
+  expect_error("traction on a missing id", good, {"Boundary conditions/Traction=12: 0 1"}, "Boundary conditions/Traction");
+  expect_error("reaction on a missing id", good, {"Boundary conditions/Reaction boundaries=5"},
+               "Boundary conditions/Reaction boundaries");
+  expect_error("convection on a missing id", good, {"Thermal/Enabled=true", "Thermal/Convection=8: 10, 293"},
+               "Thermal/Convection: boundary id 8");
+  expect_error("prescribed temperature on a missing id", good,
+               {"Thermal/Enabled=true", "Thermal/Prescribed temperature=6: 300"}, "Thermal/Prescribed temperature");
+  expect_error("prescribed flux on a missing id", good, {"Thermal/Enabled=true", "Thermal/Prescribed flux=4: 1e3"},
+               "Thermal/Prescribed flux");
+  expect_error("validation reaction on a missing id", good,
+               {"Validation/Quantity=reaction", "Validation/Boundary id=6"}, "Validation/Boundary id");
+  expect_error("region that swallows a whole side", good,
+               {"Geometry/Boundary regions=6: y < 1e-12", "Boundary conditions/Fixed=2: xy"}, "boundary id 2 is on no face");
   std::cout << (failures ? "FAILED" : "all passed") << std::endl;
   return failures ? 1 : 0;
 }

@@ -1,4 +1,5 @@
 #include <pfem_cut/base/input_error.h>
+#include <pfem_cut/core/boundary_id_check.h>
 #include <pfem_cut/core/simulator.h>
 #include <pfem_cut/output/scene_quantities.h>
 
@@ -48,6 +49,7 @@ namespace pfem_cut
     log       = RunLog(run_parameters.quiet);
 
     const SimplexMesh<dim> mesh = make_initial_mesh<dim>(geometry);
+    check_boundary_ids(mesh, bc, thermal_parameters, validation, remesh_parameters);
     if (run_parameters.rigid_tool)
       set_up_tool(mesh);
     if (remesh_parameters.interval > 0)
