@@ -65,3 +65,17 @@ endforeach()
 if(NOT PVBATCH_EXECUTABLE)
   message(STATUS "pvbatch not found: readers_paraview_* not registered (contrib/install_dependencies.sh)")
 endif()
+
+# Input fuzzing (contrib/fuzz/): a fixed-seed corpus of mutants of the shipped
+# parameter files; 40 cases, one of each category first, must be refused in
+# one line with exit code 2 (or, where the mutant may be valid, run cleanly).
+# The whole corpus: doc/validation.md, "Input fuzzing".
+add_test(NAME input_fuzz
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/contrib/fuzz/run_corpus.py $<TARGET_FILE:pfem_cut>
+          ${CMAKE_CURRENT_BINARY_DIR}/input_fuzz --make --subset 40)
+set_tests_properties(input_fuzz PROPERTIES TIMEOUT 600)
+
+# output_errors runs the program itself for the one failure (HDF5 on a full
+# disk) after which pfem_cut ends the process at once.
+target_compile_definitions(test_output_errors PRIVATE PFEM_CUT_BINARY="$<TARGET_FILE:pfem_cut>")
+add_dependencies(test_output_errors pfem_cut)

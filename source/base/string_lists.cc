@@ -3,6 +3,7 @@
 
 #include <deal.II/base/utilities.h>
 
+#include <cmath>
 #include <sstream>
 
 namespace pfem_cut
@@ -54,6 +55,8 @@ namespace pfem_cut
             std::size_t used = 0;
             values.push_back(std::stod(token, &used));
             require_input(used == token.size(), parameter, "'" + token + "' is not a number");
+            // std::stod reads "nan" and "inf": no physical value here is either.
+            require_input(std::isfinite(values.back()), parameter, "'" + token + "' is not a finite number");
           }
         catch (const InputError &)
           {

@@ -1,4 +1,5 @@
 #include <pfem_cut/contact/rigid_tool.h>
+#include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/base/input_error.h>
 
 #include <deal.II/base/data_out_base.h>
@@ -383,6 +384,7 @@ namespace pfem_cut
     for (size_t k = 0; k < n_cells; ++k)
       f << (surface ? 9 : 4) << '\n'; // VTK_QUAD, VTK_POLY_LINE
     f << "</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+    close_written(f, filename);
   }
 
   template <int dim>
@@ -402,8 +404,7 @@ namespace pfem_cut
     const std::filesystem::path dir(directory);
     tool.write_vtu((dir / name.str()).string(), t, z0, z1);
     records.emplace_back(t, name.str());
-    std::ofstream pvd(dir / "tool.pvd");
-    DataOutBase::write_pvd_record(pvd, records);
+    write_file_checked(dir / "tool.pvd", [&](std::ostream &pvd) { DataOutBase::write_pvd_record(pvd, records); });
     return name.str();
   }
 

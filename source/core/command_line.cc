@@ -1,9 +1,11 @@
 #include <pfem_cut/core/command_line.h>
+#include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/base/input_error.h>
 #include <pfem_cut/core/simulator.h>
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -50,6 +52,21 @@ namespace pfem_cut
         }
       for (std::size_t i = 0; i < parts.size(); ++i)
         prm.leave_subsection();
+    }
+
+    /// True if `file` has a line that is neither blank nor a comment: an
+    /// empty file (e.g. truncated to nothing) would silently run the defaults.
+    bool
+    has_statements(const std::string &file)
+    {
+      std::ifstream in(file);
+      for (std::string line; std::getline(in, line);)
+        {
+          const auto first = line.find_first_not_of(" \t\r");
+          if (first != std::string::npos && line[first] != '#')
+            return true;
+        }
+      return false;
     }
 
     /// First line of a deal.II exception text that says what went wrong.
@@ -123,6 +140,7 @@ namespace pfem_cut
       {
         if (!std::filesystem::exists(file))
           throw InputError("parameter file", "no such parameter file");
+        require_input(has_statements(file), "parameter file", "sets no parameter (it is empty or only comments)");
         try
           {
             prm.parse_input(file, "", false, false);
@@ -139,6 +157,11 @@ namespace pfem_cut
       {
         std::cerr << "pfem_cut: error in " << file << ": " << e.what() << std::endl;
         return 2;
+      }
+    catch (const UnrecoverableWriteError &e)
+      {
+        std::cerr << "pfem_cut: error in " << file << ": " << e.what() << std::endl;
+        std::_Exit(1);
       }
     catch (const std::exception &e)
       {

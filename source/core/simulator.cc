@@ -1,5 +1,7 @@
+#include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/base/input_error.h>
 #include <pfem_cut/core/boundary_id_check.h>
+#include <pfem_cut/core/memory_estimate.h>
 #include <pfem_cut/core/simulator.h>
 #include <pfem_cut/output/scene_quantities.h>
 
@@ -48,6 +50,8 @@ namespace pfem_cut
     time_step = TimeStepControl(run_parameters);
     log       = RunLog(run_parameters.quiet);
 
+    check_output_directory(run_parameters.output_directory);
+    check_memory(estimate_memory(geometry, dim), available_memory());
     const SimplexMesh<dim> mesh = make_initial_mesh<dim>(geometry);
     check_boundary_ids(mesh, bc, thermal_parameters, validation, remesh_parameters);
     if (run_parameters.rigid_tool)
@@ -155,10 +159,8 @@ namespace pfem_cut
     const fs::path out = run_parameters.output_directory;
     fs::create_directories(out);
     const unsigned int stale = remove_stale_snapshots(out);
-    {
-      std::ofstream p(out / "parameters.prm");
-      prm.print_parameters(p, ParameterHandler::PRM);
-    }
+    write_file_checked(out / "parameters.prm",
+                       [&](std::ostream &p) { prm.print_parameters(p, ParameterHandler::PRM); });
     log.open(out / "log.txt");
     if (stale > 0)
       log("removed " + std::to_string(stale) + " snapshot files of an earlier run from " + out.string());

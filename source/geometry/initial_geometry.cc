@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <sstream>
 
 namespace pfem_cut
 {
@@ -49,6 +50,27 @@ namespace pfem_cut
     prm.leave_subsection();
   }
 
+  namespace
+  {
+    /// Cells and DoFs are numbered with 32-bit integers: 1e8 particles give
+    /// at most 6e8 tetrahedra and 4e8 DoFs, and far more memory than any
+    /// machine this runs on (core/memory_estimate.h refuses what does not fit
+    /// the machine at hand). The product is formed in double precision, so a
+    /// huge count cannot overflow before it is refused.
+    constexpr double max_particles = 1e8;
+
+    void
+    check_lattice_size(const std::vector<unsigned int> &subdivisions)
+    {
+      double particles = 1;
+      for (const unsigned int n : subdivisions)
+        particles *= n + 1.0;
+      std::ostringstream why;
+      why << "gives " << particles << " particles, more than the " << max_particles << " a scene may have";
+      require_input(particles <= max_particles, "Geometry/Subdivisions", why.str());
+    }
+  } // namespace
+
   void
   GeometryParameters::parse_parameters(ParameterHandler &prm, unsigned int dim)
   {
@@ -72,6 +94,7 @@ namespace pfem_cut
                   "'cook membrane' is a 2D scene; set Dimension = 2");
     require_input(subdivisions.size() == n_axes, "Geometry/Subdivisions",
                   "needs " + std::to_string(n_axes) + " values");
+    check_lattice_size(subdivisions);
     if (grading.empty())
       grading.assign(n_axes, 1.0);
     require_input(grading.size() == n_axes, "Geometry/Grading", "needs " + std::to_string(n_axes) + " values or none");

@@ -23,6 +23,18 @@ namespace pfem_cut
         }
       return mask;
     }
+    /// The entries of an "id: text; ..." parameter, each id at most once: a
+    /// second entry for an id would silently replace or merge with the first.
+    std::vector<std::pair<unsigned int, std::string>>
+    entries_by_id(const std::string &text, const std::string &parameter)
+    {
+      auto entries = parse_id_list(text, parameter);
+      for (std::size_t i = 0; i < entries.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+          require_input(entries[i].first != entries[j].first, parameter,
+                        "boundary " + std::to_string(entries[i].first) + " listed twice");
+      return entries;
+    }
   } // namespace
 
   template <int dim>
@@ -55,9 +67,9 @@ namespace pfem_cut
   {
     prm.enter_subsection("Boundary conditions");
     const std::string p = "Boundary conditions/";
-    for (const auto &[id, text] : parse_id_list(prm.get("Fixed"), p + "Fixed"))
+    for (const auto &[id, text] : entries_by_id(prm.get("Fixed"), p + "Fixed"))
       fixed[id] = parse_mask<dim>(text, p + "Fixed");
-    for (const auto &[id, text] : parse_id_list(prm.get("Velocity"), p + "Velocity"))
+    for (const auto &[id, text] : entries_by_id(prm.get("Velocity"), p + "Velocity"))
       {
         const auto eq = text.find('=');
         require_input(eq != std::string::npos, p + "Velocity", "entry '" + text + "' needs 'components = values'");
@@ -70,7 +82,7 @@ namespace pfem_cut
         velocity[id] = {mask, v};
         require_input(fixed.count(id) == 0, p + "Velocity", "id " + std::to_string(id) + " is also Fixed");
       }
-    for (const auto &[id, text] : parse_id_list(prm.get("Traction"), p + "Traction"))
+    for (const auto &[id, text] : entries_by_id(prm.get("Traction"), p + "Traction"))
       {
         const auto values = parse_doubles(text, p + "Traction");
         require_input(values.size() == dim, p + "Traction", "needs " + std::to_string(dim) + " values");
@@ -83,7 +95,11 @@ namespace pfem_cut
     for (unsigned int d = 0; d < b.size(); ++d)
       body_force[d] = b[d];
     for (const int id : Utilities::string_to_int(Utilities::split_string_list(prm.get("Reaction boundaries"))))
-      reaction_ids.push_back(id);
+      {
+        require_input(std::find(reaction_ids.begin(), reaction_ids.end(), id) == reaction_ids.end(),
+                      p + "Reaction boundaries", "boundary " + std::to_string(id) + " listed twice");
+        reaction_ids.push_back(id);
+      }
     prm.leave_subsection();
   }
 

@@ -1,4 +1,5 @@
 #include <pfem_cut/output/field_writer.h>
+#include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/output/scene_quantities.h>
 
 #include <fstream>
@@ -119,14 +120,11 @@ namespace pfem_cut
   FieldWriter<dim>::write_vtu(const DataOut<dim> &data_out, const std::string &number, double time)
   {
     const std::string name = "fields-" + number + ".vtu";
-    {
-      std::ofstream f(directory / name);
-      data_out.write_vtu(f);
-    }
+    write_file_checked(directory / name, [&](std::ostream &f) { data_out.write_vtu(f); });
     // The time series lists the VTU files only: without them there is none.
     pvd_records.emplace_back(time, name);
-    std::ofstream pvd(directory / "fields.pvd");
-    DataOutBase::write_pvd_record(pvd, pvd_records);
+    write_file_checked(directory / "fields.pvd",
+                       [&](std::ostream &pvd) { DataOutBase::write_pvd_record(pvd, pvd_records); });
   }
 
   template <int dim>
@@ -138,7 +136,8 @@ namespace pfem_cut
     const std::string          dir = parameters.output_directory;
     DataOutBase::DataOutFilter filter(DataOutBase::DataOutFilterFlags(true, true));
     data_out.write_filtered_data(filter);
-    data_out.write_hdf5_parallel(filter, dir + "/" + h5, MPI_COMM_SELF);
+    write_hdf5_checked(dir + "/" + h5,
+                       [&]() { data_out.write_hdf5_parallel(filter, dir + "/" + h5, MPI_COMM_SELF); });
     xdmf_entries.push_back(data_out.create_xdmf_entry(filter, h5, time, MPI_COMM_SELF));
     data_out.write_xdmf_file(xdmf_entries, dir + "/fields.xdmf", MPI_COMM_SELF);
   }
@@ -152,6 +151,7 @@ namespace pfem_cut
     t << "x,y\n" << std::setprecision(9);
     for (const auto &x : tool->outline(time))
       t << x[0] << "," << x[1] << "\n";
+    close_written(t, directory / ("tool-" + number + ".csv"));
   }
 
   template <int dim>
@@ -175,6 +175,7 @@ namespace pfem_cut
           nodes << "," << thermal.vertex_temperature()[v];
         nodes << "\n";
       }
+    close_written(nodes, directory / ("nodes-" + number + ".csv"));
     std::ofstream cells_file(directory / ("cells-" + number + ".csv"));
     cells_file << (dim == 2 ? "v0,v1,v2" : "v0,v1,v2,v3")
                << ",equivalent_plastic_strain,equivalent_plastic_strain_rate,von_mises\n";
@@ -185,6 +186,7 @@ namespace pfem_cut
         const unsigned int c = cell->active_cell_index();
         cells_file << cells.xi(c) << "," << cells.xi_rate(c) << "," << cells.von_mises(c) << "\n";
       }
+    close_written(cells_file, directory / ("cells-" + number + ".csv"));
   }
 
   template class FieldWriter<2>;

@@ -1,4 +1,5 @@
 #include <pfem_cut/output/force_history.h>
+#include <pfem_cut/base/checked_output.h>
 
 #include <deal.II/base/hdf5.h>
 
@@ -16,7 +17,8 @@ namespace pfem_cut
     : tool(tool)
     , contact(contact)
     , force_scale(force_scale)
-    , file(directory / "forces.csv")
+    , path(directory / "forces.csv")
+    , file(path)
   {
     file << "step,time,tool_displacement,cutting_force,feed_force,newton_iterations,n_nodes,n_cells,"
             "dt,max_penetration,active_contact_nodes,max_temperature\n";
@@ -34,19 +36,25 @@ namespace pfem_cut
     file << s.step << "," << std::setprecision(10) << std::scientific << s.time << "," << travel << "," << fc << ","
          << ff << "," << s.newton_iterations << "," << s.n_nodes << "," << s.n_cells << "," << s.dt << ","
          << rec.max_penetration << "," << rec.n_active << "," << s.max_temperature << std::endl;
+    require_written(file, path);
   }
 
   template <int dim>
   void
   ForceHistory<dim>::write_hdf5(const std::filesystem::path &path) const
   {
-    HDF5::File          h5(path.string(), HDF5::File::FileAccessMode::create, MPI_COMM_SELF);
-    std::vector<double> d, fc, ff;
-    for (const auto &f : history)
-      d.push_back(f[0]), fc.push_back(f[1]), ff.push_back(f[2]);
-    h5.write_dataset("tool_displacement", d);
-    h5.write_dataset("cutting_force", fc);
-    h5.write_dataset("feed_force", ff);
+    // A run without steps has no history: HDF5 cannot write empty datasets.
+    if (history.empty())
+      return;
+    write_hdf5_checked(path, [&]() {
+      HDF5::File          h5(path.string(), HDF5::File::FileAccessMode::create, MPI_COMM_SELF);
+      std::vector<double> d, fc, ff;
+      for (const auto &f : history)
+        d.push_back(f[0]), fc.push_back(f[1]), ff.push_back(f[2]);
+      h5.write_dataset("tool_displacement", d);
+      h5.write_dataset("cutting_force", fc);
+      h5.write_dataset("feed_force", ff);
+    });
   }
 
   template <int dim>

@@ -1,4 +1,5 @@
 #include <pfem_cut/output/run_log.h>
+#include <pfem_cut/base/checked_output.h>
 
 #include <iostream>
 #include <regex>
@@ -13,14 +14,19 @@ namespace pfem_cut
   void
   RunLog::open(const std::filesystem::path &path)
   {
+    this->path = path;
     file.open(path);
+    require_written(file, path);
   }
 
   void
   RunLog::operator()(const std::string &line) const
   {
-    if (file)
-      file << line << std::endl;
+    if (file.is_open())
+      {
+        file << line << std::endl;
+        require_written(file, path);
+      }
     if (!quiet)
       std::cout << line << std::endl;
   }

@@ -1,4 +1,5 @@
 #include <pfem_cut/output/statistics_writer.h>
+#include <pfem_cut/base/checked_output.h>
 
 #include <iomanip>
 
@@ -10,6 +11,7 @@ namespace pfem_cut
                                           double                           force_scale)
     : reaction_ids(reaction_ids)
     , force_scale(force_scale)
+    , path(path)
     , file(path)
   {
     file << "step,time,newton_iterations,n_nodes,n_cells";
@@ -37,6 +39,7 @@ namespace pfem_cut
           file << "," << r[d];
       }
     file << "," << validation_value << "\n";
+    require_written(file, path);
   }
 
   template class StatisticsWriter<2>;

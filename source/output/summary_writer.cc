@@ -1,6 +1,7 @@
 #include <pfem_cut/contact/chip_thickness.h>
 #include <pfem_cut/output/scene_quantities.h>
 #include <pfem_cut/output/summary_writer.h>
+#include <pfem_cut/base/checked_output.h>
 
 #include <cmath>
 #include <fstream>
@@ -29,6 +30,7 @@ namespace pfem_cut
     write_forces(s, time);
     write_phases(s);
     write_totals(s, totals);
+    close_written(s, file);
   }
 
   template <int dim>

@@ -14,7 +14,8 @@ namespace pfem_cut
   std::vector<std::pair<unsigned int, std::string>>
   parse_id_list(const std::string &text, const std::string &parameter);
 
-  /// Splits on white space and commas, converting each token to double.
+  /// Splits on white space and commas, converting each token to a finite
+  /// double; throws InputError naming `parameter` otherwise.
   std::vector<double>
   parse_doubles(const std::string &text, const std::string &parameter);
 } // namespace pfem_cut

@@ -53,6 +53,7 @@ namespace pfem_cut
     const RigidTool<dim>      &tool;
     const PenaltyContact<dim> &contact;
     double                     force_scale;
+    std::filesystem::path      path;
     std::ofstream              file;
     /// (tool displacement, cutting force, feed force) per step [m, N, N].
     std::vector<std::array<double, 3>> history;

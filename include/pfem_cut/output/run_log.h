@@ -18,6 +18,7 @@ namespace pfem_cut
 
   private:
     bool                  quiet;
+    std::filesystem::path path;
     mutable std::ofstream file;
   };
 

@@ -26,6 +26,7 @@ namespace pfem_cut
   private:
     std::vector<unsigned int> reaction_ids;
     double                    force_scale;
+    std::filesystem::path     path;
     std::ofstream             file;
   };
 } // namespace pfem_cut
