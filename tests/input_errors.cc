@@ -80,6 +80,16 @@ main(int argc, char **argv)
                {"Validation/Quantity=reaction", "Validation/Boundary id=6"}, "Validation/Boundary id");
   expect_error("region that swallows a whole side", good,
                {"Geometry/Boundary regions=6: y < 1e-12", "Boundary conditions/Fixed=2: xy"}, "boundary id 2 is on no face");
+  // Resolutions beyond the machine are refused before anything is built.
+  expect_error("absurd subdivisions", good, {"Geometry/Subdivisions=100000, 100000"}, "Geometry/Subdivisions: gives");
+  expect_error("more memory than available", good,
+               {"Dimension=3", "Geometry/Lower corner=0, 0, 0", "Geometry/Upper corner=1, 1, 1",
+                "Geometry/Subdivisions=300, 300, 300"},
+               "MemAvailable");
+  expect_error("only comments", "# nothing set\n\n", {}, "parameter file: sets no parameter");
+  expect_error("nan in a boundary velocity", good, {"Boundary conditions/Velocity=3: y = 0 nan"},
+               "Boundary conditions/Velocity: 'nan' is not a finite number");
+  expect_error("boundary listed twice", good, {"Boundary conditions/Fixed=2: x; 2: y"}, "boundary 2 listed twice");
   std::cout << (failures ? "FAILED" : "all passed") << std::endl;
   return failures ? 1 : 0;
 }

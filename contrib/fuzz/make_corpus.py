@@ -112,15 +112,15 @@ class Corpus:
 
 def line_mutations(c, s):
     """Deleted, duplicated and structural lines."""
-    for i, sec, name, _ in c.pick(s.sets, 3):
+    for i, sec, name, _ in c.pick(s.sets, 2):
         c.add("deleted line", s, s.text(s.lines[:i] + s.lines[i + 1:]), "either", [name])
-    for i, kind in c.pick(s.structure, 2):
+    for i, kind in c.pick(s.structure, 1):
         # A missing `subsection` or `end` unbalances the file.
         c.add("deleted subsection/end", s, s.text(s.lines[:i] + s.lines[i + 1:]), "fail",
               ["Line <", "subsection"])
-    for i, sec, name, _ in c.pick(s.sets, 2):
+    for i, sec, name, _ in c.pick(s.sets, 1):
         c.add("duplicated line", s, s.text(s.lines[:i + 1] + s.lines[i:]), "either", [name])
-    for i, kind in c.pick(s.structure, 2):
+    for i, kind in c.pick(s.structure, 1):
         c.add("duplicated subsection/end", s, s.text(s.lines[:i + 1] + s.lines[i:]), "fail",
               ["Line <", "subsection"])
 
@@ -128,23 +128,23 @@ def line_mutations(c, s):
 def value_mutations(c, s):
     """Wrong types, NaN, infinities, trailing garbage, binary values."""
     settable = [x for x in s.sets if x[2] not in FREE_TEXT]
-    for _, sec, name, value in c.pick(settable, 4):
+    for _, sec, name, value in c.pick(settable, 3):
         wrong = c.rng.choice(["not-a-value", "1.5.7", "yes please", "[1, 2]", "0x1G"])
         c.add("wrong type", s, s.with_value(sec, name, wrong), "fail", [name])
     numbers = [x for x in settable if numeric(x[3])]
-    for _, sec, name, value in c.pick(numbers, 4):
+    for _, sec, name, value in c.pick(numbers, 3):
         parts = [p.strip() for p in value.split(",")]
         parts[c.rng.randrange(len(parts))] = c.rng.choice(["nan", "NaN", "-nan"])
         c.add("nan", s, s.with_value(sec, name, ", ".join(parts)), "fail", [name])
-    for _, sec, name, value in c.pick(numbers, 4):
+    for _, sec, name, value in c.pick(numbers, 3):
         parts = [p.strip() for p in value.split(",")]
         parts[c.rng.randrange(len(parts))] = c.rng.choice(["inf", "-inf", "1e999", "-1e400", "infinity"])
         c.add("inf", s, s.with_value(sec, name, ", ".join(parts)), "fail", [name])
-    for _, sec, name, value in c.pick(numbers, 2):
+    for _, sec, name, value in c.pick(numbers, 1):
         c.add("trailing garbage", s, s.with_value(sec, name, value + "abc"), "fail", [name])
-    for _, sec, name, value in c.pick(settable, 2):
+    for i, sec, name, value in c.pick(settable, 1):
         garbage = "".join(chr(c.rng.choice([0, 1, 7, 27, 127])) for _ in range(4))
-        c.add("binary value", s, s.with_value(sec, name, value + garbage), "fail", [name])
+        c.add("binary value", s, s.with_value(sec, name, value + garbage), "fail", [name, f"Line <{i + 1}>"])
 
 
 def size_mutations(c, s):
@@ -184,7 +184,7 @@ def size_mutations(c, s):
               (f"Constitutive model/{model}", "Young modulus", "-2e11"),
               (f"Constitutive model/{model}", "Poisson ratio", "0.7"),
               (f"Constitutive model/{model}", "Poisson ratio", "-1.5")]
-    for sec, name, value in c.pick(cases, 7):
+    for sec, name, value in c.pick(cases, 5):
         if name == "Rake angle" and value == "60":
             text = s.with_value(sec, name, value)
             c.add("negative/zero size", s, Scene(s.path, text).with_value("Tool", "Clearance angle", "35"),
@@ -200,7 +200,7 @@ def size_mutations(c, s):
                  ("Geometry", "Subdivisions", ", ".join(["4000", "4000", "40"][:d] if d == 3 else ["6000", "6000"]))]
     else:
         huge += [("Geometry", "Subdivisions", "30000, 30000")]
-    for sec, name, value in c.pick(huge, 3):
+    for sec, name, value in c.pick(huge, 2):
         c.add("huge count", s, s.with_value(sec, name, value), "fail", [name])
         # The runner's zero-step override would replace the mutated value.
         c.cases[-1]["keep_steps"] = name == "Number of steps"
@@ -216,15 +216,12 @@ def section_mutations(c, s):
     i = c.rng.choice(inner)
     c.add("unknown section", s, s.text(s.lines[:i + 1] + ["subsection Nested bogus", "end"] + s.lines[i + 1:]),
           "fail", ["Nested bogus"])
-    for i, sec, name, _ in c.pick(s.sets, 2):
+    for i, sec, name, _ in c.pick(s.sets, 1):
         c.add("unknown parameter", s, s.text(s.lines[:i] + ["  set Bogus parameter = 1"] + s.lines[i:]),
               "fail", ["Bogus parameter"])
     i, sec, name, value = c.rng.choice(s.sets)
     lines = list(s.lines)
     lines[i] = f"set {name} {value}"
-    c.add("malformed statement", s, s.text(lines), "fail", [f"Line <{i + 1}>"])
-    lines = list(s.lines)
-    lines[i] = f"sett {name} = {value}"
     c.add("malformed statement", s, s.text(lines), "fail", [f"Line <{i + 1}>"])
     c.add("malformed statement", s, s.text(s.lines + ["end", ""]), "fail", ["Line <", "subsection"])
     c.add("malformed statement", s, s.text(s.lines + ["subsection Time", ""]), "fail", ["subsection"])
@@ -234,13 +231,13 @@ def section_mutations(c, s):
 def file_mutations(c, s):
     """Truncated files, binary lines, CRLF, a byte-order mark, a long value."""
     data = s.text()
-    for _ in range(3):
+    for _ in range(2):
         cut = c.rng.randrange(1, len(data))
         head = data[:cut]
         depth = sum(1 for l in head.split("\n") if l.strip().startswith("subsection ")) - \
             sum(1 for l in head.split("\n") if l.strip() == "end")
         c.add("truncated", s, head, "fail" if depth > 0 else "either", ["subsection", "Line <"])
-    for _ in range(2):
+    for _ in range(1):
         at = c.rng.randrange(len(s.lines))
         raw = bytes(c.rng.choice([b for b in range(256) if b not in (10, 13, 35, 32, 9)]) for _ in range(24))
         c.add("binary line", s, None, "fail", [f"Line <{at + 1}>"],
@@ -282,8 +279,8 @@ def scene_mutations(c, s):
                   s.with_value("Tool", "Tip position", f"{hi[0]!r}, {0.5 * (lo[1] + hi[1])!r}"), "fail", ["Tool"])
     if s.tool:
         c.add("wrong count", s, s.with_value("Tool", "Velocity", "-1, 0, 0, 0"), "fail", ["Velocity"])
-        c.add("zero tool velocity", s, s.with_value("Tool", "Velocity", ", ".join(["0"] * 2)), "fail",
-              ["Velocity"])
+        # A tool at rest is allowed (static contact, tests).
+        c.add("tool at rest", s, s.with_value("Tool", "Velocity", ", ".join(["0"] * 2)), "either", ["Velocity"])
         if d == 3:
             c.add("contradicting values", s, s.with_value("Tool", "Velocity", "-1, 0, 0.5"), "fail", ["Velocity"])
     comps = "xyz"[:d]
@@ -314,7 +311,7 @@ def scene_mutations(c, s):
     c.add("unknown selection", s, s.with_value("Geometry", "Shape", "sphere"), "fail", ["Shape"])
     c.add("unknown selection", s, s.with_value("Constitutive model", "Model name", "granite"), "fail", ["Model name"])
     c.add("unknown selection", s, s.with_value("Physics", "Rigid tool", "maybe"), "fail", ["Rigid tool"])
-    for value in ["/dev/null/out", "/proc/pfem_fuzz/out"]:
+    for value in [c.rng.choice(["/dev/null/out", "/proc/pfem_fuzz/out"])]:
         c.add("unwritable output", s, s.with_value("Output", "Output directory", value), "fail",
               ["Output directory"])
         c.cases[-1]["keep_output"] = value

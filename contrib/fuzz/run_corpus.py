@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """Runs pfem_cut on every case of a corpus made by make_corpus.py.
 
-    contrib/fuzz/run_corpus.py PFEM_CUT CORPUS_DIR [--make] [--subset N] [--work DIR]
+    contrib/fuzz/run_corpus.py PFEM_CUT CORPUS_DIR [--make] [--subset N] [--jobs J] [--work DIR]
 
 --make first writes the corpus into CORPUS_DIR (make_corpus.py, fixed seed);
---subset N runs N cases: the first of every category, then every k-th case.
+--subset N runs N cases: the first of every category, then every k-th case;
+--only CATEGORY runs that category only (repeatable); --jobs J runs J cases
+at a time (default 1).
 
 A case passes when pfem_cut
   * ends within 5 s of CPU time (user + system; a wall-clock limit of 30 s
@@ -21,11 +23,12 @@ import argparse
 import json
 import os
 import re
-import resource
 import shutil
 import subprocess
 import sys
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 CPU_LIMIT = 5.0
 WALL_LIMIT = 30.0
@@ -42,15 +45,8 @@ def run_case(pfem_cut, corpus, work, case):
         args += ["--set", "Output/Output directory=" + out]
     if case["expect"] == "either" or not case.get("keep_steps"):
         args += ["--set", "Time/Number of steps=0"]
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.time()
-    try:
-        p = subprocess.run(args, capture_output=True, timeout=WALL_LIMIT)
-        rc, stdout, stderr = p.returncode, p.stdout, p.stderr
-    except subprocess.TimeoutExpired as e:
-        rc, stdout, stderr = "timeout", e.stdout or b"", e.stderr or b""
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    rc, stdout, stderr, cpu = run_timed(args)
     wall = time.time() - start
     problems = judge(case, prm, rc, stdout.decode("utf-8", "replace"), stderr.decode("utf-8", "replace"),
                      os.path.exists(out))
@@ -59,6 +55,27 @@ def run_case(pfem_cut, corpus, work, case):
     if rc == 0:
         shutil.rmtree(out, ignore_errors=True)
     return problems, rc, cpu, wall, stderr.decode("utf-8", "replace").strip()
+
+
+def run_timed(args):
+    """Exit code (negative: the signal; "timeout"), stdout, stderr and the CPU
+    seconds (user + system) of one run."""
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    out, err = [], []
+    readers = [threading.Thread(target=lambda f, b: b.append(f.read()), args=(f, b))
+               for f, b in ((p.stdout, out), (p.stderr, err))]
+    for r in readers:
+        r.start()
+    timer = threading.Timer(WALL_LIMIT, p.kill)
+    timer.start()
+    _, status, usage = os.wait4(p.pid, 0)
+    timed_out = not timer.is_alive()
+    timer.cancel()
+    p.returncode = os.waitstatus_to_exitcode(status)
+    for r in readers:
+        r.join()
+    rc = "timeout" if timed_out else p.returncode
+    return rc, out[0], err[0], usage.ru_utime + usage.ru_stime
 
 
 def judge(case, prm, rc, stdout, stderr, out_exists):
@@ -108,6 +125,8 @@ def main():
     ap.add_argument("corpus")
     ap.add_argument("--make", action="store_true", help="write the corpus first (make_corpus.py)")
     ap.add_argument("--subset", type=int, default=0, help="run this many cases only")
+    ap.add_argument("--only", action="append", default=[], help="run this category only (repeatable)")
+    ap.add_argument("--jobs", type=int, default=1, help="cases run at a time")
     ap.add_argument("--work", default=None, help="folder for the cases' output folders")
     args = ap.parse_args()
     here = os.path.dirname(os.path.abspath(__file__))
@@ -115,14 +134,18 @@ def main():
         subprocess.run([sys.executable, os.path.join(here, "make_corpus.py"), args.corpus], check=True)
     with open(os.path.join(args.corpus, "manifest.json")) as f:
         cases = json.load(f)
+    if args.only:
+        cases = [c for c in cases if c["category"] in args.only]
     if args.subset:
         cases = subset(cases, args.subset)
     work = args.work or os.path.join(args.corpus, "work")
     os.makedirs(work, exist_ok=True)
     totals, failed, max_cpu = {}, 0, 0.0
     start = time.time()
-    for case in cases:
-        problems, rc, cpu, wall, message = run_case(os.path.abspath(args.pfem_cut), args.corpus, work, case)
+    pfem_cut = os.path.abspath(args.pfem_cut)
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        results = list(pool.map(lambda case: run_case(pfem_cut, args.corpus, work, case), cases))
+    for case, (problems, rc, cpu, wall, message) in zip(cases, results):
         max_cpu = max(max_cpu, cpu)
         t = totals.setdefault(case["category"], [0, 0, 0])
         t[0] += 1

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -54,19 +55,27 @@ namespace pfem_cut
         prm.leave_subsection();
     }
 
-    /// True if `file` has a line that is neither blank nor a comment: an
-    /// empty file (e.g. truncated to nothing) would silently run the defaults.
-    bool
-    has_statements(const std::string &file)
+    /// Throws InputError unless `file` is text with at least one statement:
+    /// an empty file (e.g. truncated to nothing) would silently run the
+    /// defaults, and a control character (a binary file) would cut deal.II's
+    /// error message short at a NUL byte.
+    void
+    check_parameter_text(const std::string &file)
     {
       std::ifstream in(file);
+      bool          statements = false;
+      unsigned int  number     = 0;
       for (std::string line; std::getline(in, line);)
         {
+          ++number;
+          for (const unsigned char c : line)
+            require_input(c >= 0x20 || c == '\t' || c == '\r', "parameter file",
+                          "Line <" + std::to_string(number) + "> contains the control character " +
+                            std::to_string(int(c)) + " (not a text file?)");
           const auto first = line.find_first_not_of(" \t\r");
-          if (first != std::string::npos && line[first] != '#')
-            return true;
+          statements |= first != std::string::npos && line[first] != '#';
         }
-      return false;
+      require_input(statements, "parameter file", "sets no parameter (it is empty or only comments)");
     }
 
     /// First line of a deal.II exception text that says what went wrong.
@@ -87,7 +96,13 @@ namespace pfem_cut
         out.erase(out.begin());
       while (!out.empty() && (out.back() == ' ' || out.back() == '-'))
         out.pop_back();
-      return out.size() > 400 ? out.substr(0, 400) + "..." : out;
+      // A huge value would push the entry's name past the cut below.
+      std::istringstream words(out);
+      std::string        shortened;
+      for (std::string word; words >> word;)
+        shortened += (shortened.empty() ? "" : " ") +
+                     (word.size() > 200 ? word.substr(0, 20) + "...(" + std::to_string(word.size()) + " characters)" : word);
+      return shortened.size() > 400 ? shortened.substr(0, 400) + "..." : shortened;
     }
   } // namespace
 
@@ -140,7 +155,7 @@ namespace pfem_cut
       {
         if (!std::filesystem::exists(file))
           throw InputError("parameter file", "no such parameter file");
-        require_input(has_statements(file), "parameter file", "sets no parameter (it is empty or only comments)");
+        check_parameter_text(file);
         try
           {
             prm.parse_input(file, "", false, false);

@@ -32,11 +32,11 @@ namespace pfem_cut
     with_unit(double bytes)
     {
       std::ostringstream s;
-      s << std::setprecision(3);
+      s << std::fixed;
       if (bytes >= 1e9)
-        s << bytes / 1e9 << " GB";
+        s << std::setprecision(1) << bytes / 1e9 << " GB";
       else
-        s << bytes / 1e6 << " MB";
+        s << std::setprecision(0) << bytes / 1e6 << " MB";
       return s.str();
     }
   } // namespace

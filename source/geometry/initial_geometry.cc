@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <iostream>
 #include <map>
 #include <sstream>
 
@@ -117,14 +118,22 @@ namespace pfem_cut
       {
         (void)id;
         FunctionParser<3> f(1);
+        // deal.II parses the expression at its first evaluation and prints
+        // muparser's report to std::cerr first: evaluate once, silenced.
+        std::ostringstream muparser_report;
+        std::streambuf    *cerr_buffer = std::cerr.rdbuf(muparser_report.rdbuf());
+        bool               parsed      = true;
         try
           {
             f.initialize("x,y,z", expr, {});
+            f.value(Point<3>());
           }
         catch (...)
           {
-            throw InputError("Geometry/Boundary regions", "cannot parse expression '" + expr + "'");
+            parsed = false;
           }
+        std::cerr.rdbuf(cerr_buffer);
+        require_input(parsed, "Geometry/Boundary regions", "cannot parse expression '" + expr + "'");
       }
   }
 
