@@ -101,7 +101,8 @@ namespace pfem_cut
       std::string        shortened;
       for (std::string word; words >> word;)
         shortened += (shortened.empty() ? "" : " ") +
-                     (word.size() > 200 ? word.substr(0, 20) + "...(" + std::to_string(word.size()) + " characters)" : word);
+                     (word.size() > 200 ? word.substr(0, 20) + "...(" + std::to_string(word.size()) + " characters)" :
+                                          word);
       return shortened.size() > 400 ? shortened.substr(0, 400) + "..." : shortened;
     }
   } // namespace
