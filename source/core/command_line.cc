@@ -1,13 +1,16 @@
 #include <pfem_cut/core/command_line.h>
+#include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/base/input_error.h>
 #include <pfem_cut/core/simulator.h>
 #include <pfem_cut/output/checkpoint.h>
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -55,6 +58,29 @@ namespace pfem_cut
         prm.leave_subsection();
     }
 
+    /// Throws InputError unless `file` is text with at least one statement:
+    /// an empty file (e.g. truncated to nothing) would silently run the
+    /// defaults, and a control character (a binary file) would cut deal.II's
+    /// error message short at a NUL byte.
+    void
+    check_parameter_text(const std::string &file)
+    {
+      std::ifstream in(file);
+      bool          statements = false;
+      unsigned int  number     = 0;
+      for (std::string line; std::getline(in, line);)
+        {
+          ++number;
+          for (const unsigned char c : line)
+            require_input(c >= 0x20 || c == '\t' || c == '\r', "parameter file",
+                          "Line <" + std::to_string(number) + "> contains the control character " +
+                            std::to_string(int(c)) + " (not a text file?)");
+          const auto first = line.find_first_not_of(" \t\r");
+          statements |= first != std::string::npos && line[first] != '#';
+        }
+      require_input(statements, "parameter file", "sets no parameter (it is empty or only comments)");
+    }
+
     /// First line of a deal.II exception text that says what went wrong.
     std::string
     essence(const std::string &what)
@@ -73,7 +99,14 @@ namespace pfem_cut
         out.erase(out.begin());
       while (!out.empty() && (out.back() == ' ' || out.back() == '-'))
         out.pop_back();
-      return out.size() > 400 ? out.substr(0, 400) + "..." : out;
+      // A huge value would push the entry's name past the cut below.
+      std::istringstream words(out);
+      std::string        shortened;
+      for (std::string word; words >> word;)
+        shortened += (shortened.empty() ? "" : " ") +
+                     (word.size() > 200 ? word.substr(0, 20) + "...(" + std::to_string(word.size()) + " characters)" :
+                                          word);
+      return shortened.size() > 400 ? shortened.substr(0, 400) + "..." : shortened;
     }
     /// What the command line asks for.
     struct Arguments
@@ -151,6 +184,7 @@ namespace pfem_cut
         {
           if (!std::filesystem::exists(a.file))
             throw InputError("parameter file", "no such parameter file");
+          check_parameter_text(a.file);
           try
             {
               prm.parse_input(a.file, "", false, false);
@@ -203,6 +237,11 @@ namespace pfem_cut
       {
         std::cerr << "pfem_cut: error in " << source << ": " << e.what() << std::endl;
         return 2;
+      }
+    catch (const UnrecoverableWriteError &e)
+      {
+        std::cerr << "pfem_cut: error in " << file << ": " << e.what() << std::endl;
+        std::_Exit(1);
       }
     catch (const std::exception &e)
       {

@@ -1,5 +1,6 @@
 #include <pfem_cut/output/csv_file.h>
 #include <pfem_cut/output/statistics_writer.h>
+#include <pfem_cut/base/checked_output.h>
 
 #include <iomanip>
 
@@ -12,6 +13,7 @@ namespace pfem_cut
                                           std::uintmax_t                   continue_at)
     : reaction_ids(reaction_ids)
     , force_scale(force_scale)
+    , path(path)
     , file(open_csv(path, continue_at))
   {
     if (continue_at > 0)
@@ -41,6 +43,7 @@ namespace pfem_cut
           file << "," << r[d];
       }
     file << "," << validation_value << std::endl;
+    require_written(file, path);
   }
 
   template class StatisticsWriter<2>;

@@ -19,6 +19,7 @@ namespace pfem_cut
 
   private:
     bool                  quiet;
+    std::filesystem::path path;
     mutable std::ofstream file;
   };
 
