@@ -145,7 +145,8 @@ main(int argc, char **argv)
   expect_full_disk("full disk: parameters.prm", uniaxial, "parameters.prm", two_steps);
   expect_full_disk("full disk: log.txt", uniaxial, "log.txt", two_steps);
   expect_full_disk("full disk: statistics.csv", uniaxial, "statistics.csv", two_steps);
-  expect_full_disk("full disk: summary.json", uniaxial, "summary.json", two_steps);
+  // summary.json is written to summary.json.tmp and renamed (atomic).
+  expect_full_disk("full disk: summary.json", uniaxial, "summary.json.tmp", two_steps);
   expect_full_disk("full disk: fields-00001.vtu", uniaxial, "fields-00001.vtu", two_steps);
   expect_full_disk_hdf5();
   expect_full_disk("full disk: nodes-00001.csv", uniaxial, "nodes-00001.csv",

@@ -240,7 +240,7 @@ namespace pfem_cut
       }
     catch (const UnrecoverableWriteError &e)
       {
-        std::cerr << "pfem_cut: error in " << file << ": " << e.what() << std::endl;
+        std::cerr << "pfem_cut: error in " << source << ": " << e.what() << std::endl;
         std::_Exit(1);
       }
     catch (const std::exception &e)
