@@ -31,6 +31,19 @@ namespace
     return result;
   }
 
+  /// The checks of a case that the gap rule fixes: success, the area kept,
+  /// gap cells removed within [lo, hi].
+  void
+  check_kept_open(const std::string &name, const RemeshResult<2> &open, unsigned int lo, unsigned int hi)
+  {
+    check(open.report.success, name + ", gaps kept open: remesh succeeds", open.report.success, 1, 0);
+    check(std::abs(open.report.relative_change) < 1e-9, name + ", gaps kept open: |area change|",
+          std::abs(open.report.relative_change), 0, 1e-9);
+    check(open.report.gap_removed_cells >= lo && open.report.gap_removed_cells <= hi,
+          name + ", gaps kept open: gap cells removed (" + std::to_string(lo) + ".." + std::to_string(hi) + ")",
+          open.report.gap_removed_cells, lo, hi - lo);
+  }
+
   /// prm/cut2d.prm at h = 0.2 mm with TOL refinement (TOL 20 kW/m, element
   /// sizes 0.1–0.4 mm), before the remesh of step 242: the α-shape filled
   /// the notch between the refined chip's back and the coarse workpiece
@@ -51,11 +64,7 @@ namespace
           1e-3);
     p.keep_gaps_open = true;
     const auto open  = replay("coarse_fine_notch_2d.txt", p);
-    check(open.report.success, "notch, gaps kept open: remesh succeeds", open.report.success, 1, 0);
-    check(std::abs(open.report.relative_change) < 1e-9, "notch, gaps kept open: |area change|",
-          std::abs(open.report.relative_change), 0, 1e-9);
-    check(open.report.gap_removed_cells >= 1 && open.report.gap_removed_cells <= 20,
-          "notch, gaps kept open: gap cells removed (1..20)", open.report.gap_removed_cells, 6, 14);
+    check_kept_open("notch", open, 1, 20);
     check(open.report.bodies == 1, "notch, gaps kept open: one body", open.report.bodies, 1, 0);
   }
 
@@ -74,11 +83,7 @@ namespace
           "curled chip, gaps bridged: area gain > 1%", bridged.report.relative_change, 0.0221, 1e-3);
     p.keep_gaps_open = true;
     const auto open  = replay("curled_chip_closing_2d.txt", p);
-    check(open.report.success, "curled chip, gaps kept open: remesh succeeds", open.report.success, 1, 0);
-    check(std::abs(open.report.relative_change) < 1e-9, "curled chip, gaps kept open: |area change|",
-          std::abs(open.report.relative_change), 0, 1e-9);
-    check(open.report.gap_removed_cells >= 10 && open.report.gap_removed_cells <= 60,
-          "curled chip, gaps kept open: gap cells removed (10..60)", open.report.gap_removed_cells, 28, 32);
+    check_kept_open("curled chip", open, 10, 60);
   }
 } // namespace
 

@@ -181,6 +181,16 @@ namespace pfem_cut
         cells[k].vertices.assign(mesh.cells[c].begin(), mesh.cells[c].end());
       }
 
+    const SubCellData subcell = boundary_subcell_data(mesh);
+
+    tria.clear();
+    tria.create_triangulation(mesh.vertices, cells, subcell);
+  }
+
+  template <int dim>
+  SubCellData
+  boundary_subcell_data(const SimplexMesh<dim> &mesh)
+  {
     SubCellData subcell;
     for (const auto &face : mesh.boundary_faces)
       {
@@ -192,11 +202,11 @@ namespace pfem_cut
         else
           subcell.boundary_quads.push_back(f);
       }
-
-    tria.clear();
-    tria.create_triangulation(mesh.vertices, cells, subcell);
+    return subcell;
   }
 
+  template SubCellData boundary_subcell_data(const SimplexMesh<2> &);
+  template SubCellData boundary_subcell_data(const SimplexMesh<3> &);
   template struct SimplexMesh<2>;
   template struct SimplexMesh<3>;
   template std::vector<SimplexMesh<2>::BoundaryFace> boundary_faces_of(const SimplexMesh<2> &);

@@ -532,17 +532,7 @@ namespace pfem_cut
     std::vector<CellData<dim>> cells(mesh.cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c)
       cells[c].vertices.assign(mesh.cells[c].begin(), mesh.cells[c].end());
-    SubCellData subcell;
-    for (const auto &face : mesh.boundary_faces)
-      {
-        CellData<dim - 1> f;
-        f.vertices.assign(face.vertices.begin(), face.vertices.end());
-        f.boundary_id = face.id;
-        if constexpr (dim == 2)
-          subcell.boundary_lines.push_back(f);
-        else
-          subcell.boundary_quads.push_back(f);
-      }
+    const SubCellData subcell = boundary_subcell_data(mesh);
     tria.clear();
     tria.create_triangulation(mesh.vertices, cells, subcell);
     // The numbering of everything that follows (DoFs, material points,

@@ -57,6 +57,11 @@ namespace pfem_cut
   build_triangulation(const SimplexMesh<dim> &mesh, Triangulation<dim> &tria,
                       double min_relative_measure = 1e-12);
 
+  /// The boundary faces of `mesh` with their ids, as deal.II takes them
+  /// (boundary lines in 2D, boundary quads in 3D).
+  template <int dim>
+  SubCellData boundary_subcell_data(const SimplexMesh<dim> &mesh);
+
   /// The vertex lists of the cells in the order in which build_triangulation()
   /// passes them to deal.II (dim+1 per cell, flattened): active cell c of the
   /// triangulation it builds has vertices [c·(dim+1), (c+1)·(dim+1)), unless
