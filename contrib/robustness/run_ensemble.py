@@ -178,14 +178,14 @@ def run_one(run, args):
 
 def run_all(runs, args):
     """Longest first (by estimated cost), --jobs at a time."""
-    todo = [r for r in runs if not (args.resume and os.path.exists(os.path.join(args.out, r.name, "run.json")))]
-    todo.sort(key=lambda r: -r.estimated_cpu_seconds())
-    total = len(todo)
+    pending = [r for r in runs if not (args.resume and os.path.exists(os.path.join(args.out, r.name, "run.json")))]
+    pending.sort(key=lambda r: -r.estimated_cpu_seconds())
+    total = len(pending)
     print("%d runs to do (%d skipped), estimated %.0f CPU s" %
-          (total, len(runs) - total, sum(r.estimated_cpu_seconds() for r in todo)), flush=True)
+          (total, len(runs) - total, sum(r.estimated_cpu_seconds() for r in pending)), flush=True)
     pool = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs))
     try:
-        futures = {pool.submit(run_one, r, args): r for r in todo}
+        futures = {pool.submit(run_one, r, args): r for r in pending}
         for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
             report_progress(done, total, futures[future], future)
     finally:

@@ -45,7 +45,7 @@ namespace pfem_cut
                       "2D: penalty contact of the workpiece with itself, node to segment with the same "
                       "Penalty, so that a curled chip closing on the workpiece surface slides on it instead "
                       "of passing through (the alpha-shape keeps the gap open: Remeshing/Keep gaps open). "
-                      "Not implemented in 3D (doc/contact.md).");
+                      "2D only: in 3D the parameter has no effect (doc/contact.md).");
     prm.leave_subsection();
   }
 
