@@ -145,6 +145,49 @@ namespace
     umfpack_di_free_symbolic(&symbolic);
   }
 
+  /// UMFPACK's fill-reducing strategy and ordering on the same matrix: the
+  /// factor's entries and flops (UMFPACK's own counts, independent of the
+  /// machine's load) and the median time of the numeric factorization.
+  void
+  umfpack_orderings(Epetra_CrsMatrix &A, const double *b, double *x, unsigned int repeats)
+  {
+    int    *row_ptr = nullptr, *cols = nullptr;
+    double *values  = nullptr;
+    A.ExtractCrsDataPointers(row_ptr, cols, values);
+    const int n = A.NumMyRows();
+    struct Choice
+    {
+      const char *name;
+      int         strategy, ordering;
+    };
+    const Choice choices[] = {{"auto strategy, AMD/COLAMD (default)", UMFPACK_STRATEGY_AUTO, UMFPACK_ORDERING_AMD},
+                              {"symmetric strategy, AMD", UMFPACK_STRATEGY_SYMMETRIC, UMFPACK_ORDERING_AMD},
+                              {"symmetric strategy, METIS", UMFPACK_STRATEGY_SYMMETRIC, UMFPACK_ORDERING_METIS},
+                              {"unsymmetric strategy, COLAMD", UMFPACK_STRATEGY_UNSYMMETRIC, UMFPACK_ORDERING_AMD},
+                              {"unsymmetric strategy, METIS", UMFPACK_STRATEGY_UNSYMMETRIC, UMFPACK_ORDERING_METIS}};
+    std::printf(" UMFPACK strategy and ordering (numeric factorization, IRSTEP = 0):\n");
+    for (const Choice &c : choices)
+      {
+        double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+        umfpack_di_defaults(control);
+        control[UMFPACK_IRSTEP]   = 0;
+        control[UMFPACK_STRATEGY] = c.strategy;
+        control[UMFPACK_ORDERING] = c.ordering;
+        void *symbolic = nullptr, *numeric = nullptr;
+        umfpack_di_symbolic(n, n, row_ptr, cols, values, &symbolic, control, nullptr);
+        const double t = median_seconds(repeats, [&] {
+          if (numeric)
+            umfpack_di_free_numeric(&numeric);
+          umfpack_di_numeric(row_ptr, cols, values, symbolic, &numeric, control, info);
+        });
+        umfpack_di_solve(UMFPACK_At, row_ptr, cols, values, x, b, numeric, control, nullptr);
+        std::printf("  %-40s %8.2f ms  L+U %9.0f entries  %10.3e flops  residual %.1e\n", c.name, 1e3 * t,
+                    info[UMFPACK_LNZ] + info[UMFPACK_UNZ], info[UMFPACK_FLOPS], relative_residual(A, x, b));
+        umfpack_di_free_numeric(&numeric);
+        umfpack_di_free_symbolic(&symbolic);
+      }
+  }
+
   template <int dim>
   void
   run(const std::vector<unsigned int> &n, unsigned int repeats, unsigned int klu_repeats)
@@ -236,7 +279,9 @@ namespace
     report("IRSTEP = 2 (default): numeric", num2, repeats, num0 + sol0);
     report("IRSTEP = 2 (default): solve", sol2, repeats, num0 + sol0);
     report("IRSTEP = 2 (default): numeric + solve", num2 + sol2, repeats, num0 + sol0);
-    std::printf("  relative residual: %.1e (IRSTEP 0), %.1e (IRSTEP 2)\n\n", res0, res2);
+    std::printf("  relative residual: %.1e (IRSTEP 0), %.1e (IRSTEP 2)\n", res0, res2);
+    umfpack_orderings(A, b, x, repeats);
+    std::printf("\n");
   }
 } // namespace
 

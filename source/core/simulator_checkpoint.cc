@@ -71,6 +71,8 @@ namespace pfem_cut
 
     c.layout_predictions = {{mechanics->layout_predictions_used, mechanics->layout_predictions_failed}};
     c.mechanics_seconds  = {{mechanics->assembly_seconds, mechanics->solve_seconds, mechanics->contact_seconds}};
+    const LuReuseSolver::Statistics &lu = mechanics->linear_solve_statistics();
+    c.linear_solves = {{lu.factorizations, lu.reused_solves, lu.gmres_iterations, lu.rejected_reuses}};
     if (const auto *heat = thermal->heat_equation())
       c.heat_solves = {{heat->iterative_solves, heat->direct_solves}};
     if (forces)
@@ -111,6 +113,8 @@ namespace pfem_cut
     mechanics->assembly_seconds          = c.mechanics_seconds[0];
     mechanics->solve_seconds             = c.mechanics_seconds[1];
     mechanics->contact_seconds           = c.mechanics_seconds[2];
+    mechanics->set_linear_solve_statistics(
+      {c.linear_solves[0], c.linear_solves[1], c.linear_solves[2], c.linear_solves[3]});
     if (auto *heat = thermal->heat_equation())
       heat->iterative_solves = c.heat_solves[0], heat->direct_solves = c.heat_solves[1];
     step                 = c.step;

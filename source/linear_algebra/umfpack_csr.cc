@@ -12,6 +12,38 @@ namespace pfem_cut
 {
   using namespace dealii;
 
+  namespace
+  {
+    /// No iterative refinement: Newton corrects what a refinement step
+    /// would, and the callers scale their systems. The cut2d forces agree to
+    /// 10 digits with and without it, and the 2D solves are 19–31% cheaper
+    /// (doc/performance_kernels.md).
+    void
+    umfpack_control(double (&control)[UMFPACK_CONTROL])
+    {
+      umfpack_di_defaults(control);
+      control[UMFPACK_IRSTEP] = 0;
+    }
+
+    struct CsrArrays
+    {
+      int    *row_ptr = nullptr, *cols = nullptr;
+      double *values = nullptr;
+      int     n      = 0;
+    };
+
+    CsrArrays
+    csr_arrays(Epetra_CrsMatrix &A)
+    {
+      if (!A.StorageOptimized())
+        A.OptimizeStorage();
+      CsrArrays csr;
+      A.ExtractCrsDataPointers(csr.row_ptr, csr.cols, csr.values);
+      csr.n = A.NumMyRows();
+      return csr;
+    }
+  } // namespace
+
   UmfpackCsr::~UmfpackCsr()
   {
     reset();
@@ -20,41 +52,51 @@ namespace pfem_cut
   void
   UmfpackCsr::reset()
   {
+    if (numeric)
+      umfpack_di_free_numeric(&numeric);
     if (symbolic)
       umfpack_di_free_symbolic(&symbolic);
+    numeric  = nullptr;
     symbolic = nullptr;
+  }
+
+  void
+  UmfpackCsr::factorize(Epetra_CrsMatrix &A, const char *what)
+  {
+    const CsrArrays csr = csr_arrays(A);
+    double          control[UMFPACK_CONTROL];
+    umfpack_control(control);
+    if (!symbolic)
+      {
+        for (int r = 0; r < csr.n; ++r)
+          AssertThrow(std::is_sorted(csr.cols + csr.row_ptr[r], csr.cols + csr.row_ptr[r + 1]),
+                      ExcMessage(std::string(what) + ": the CSR columns of the Trilinos matrix are not sorted"));
+        const int status =
+          umfpack_di_symbolic(csr.n, csr.n, csr.row_ptr, csr.cols, csr.values, &symbolic, control, nullptr);
+        AssertThrow(status == UMFPACK_OK,
+                    ExcMessage(std::string(what) + ": UMFPACK symbolic factorization failed: " + std::to_string(status)));
+      }
+    if (numeric)
+      umfpack_di_free_numeric(&numeric);
+    const int status = umfpack_di_numeric(csr.row_ptr, csr.cols, csr.values, symbolic, &numeric, control, nullptr);
+    AssertThrow(status == UMFPACK_OK || status == UMFPACK_WARNING_singular_matrix,
+                ExcMessage(std::string(what) + ": UMFPACK numeric factorization failed: " + std::to_string(status)));
+  }
+
+  void
+  UmfpackCsr::apply_inverse(Epetra_CrsMatrix &A, const double *b, double *x) const
+  {
+    Assert(numeric != nullptr, ExcMessage("UmfpackCsr::apply_inverse without factors"));
+    const CsrArrays csr = csr_arrays(A);
+    double          control[UMFPACK_CONTROL];
+    umfpack_control(control);
+    umfpack_di_solve(UMFPACK_At, csr.row_ptr, csr.cols, csr.values, x, b, numeric, control, nullptr);
   }
 
   void
   UmfpackCsr::solve(Epetra_CrsMatrix &A, const double *b, double *x, const char *what)
   {
-    if (!A.StorageOptimized())
-      A.OptimizeStorage();
-    int    *row_ptr = nullptr, *cols = nullptr;
-    double *values  = nullptr;
-    A.ExtractCrsDataPointers(row_ptr, cols, values);
-    const int n = A.NumMyRows();
-    // No iterative refinement: Newton corrects what a refinement step would,
-    // and the callers scale their systems. The cut2d forces agree to 10
-    // digits with and without it, and the 2D solves are 19–31% cheaper
-    // (doc/performance_kernels.md).
-    double control[UMFPACK_CONTROL];
-    umfpack_di_defaults(control);
-    control[UMFPACK_IRSTEP] = 0;
-    if (!symbolic)
-      {
-        for (int r = 0; r < n; ++r)
-          AssertThrow(std::is_sorted(cols + row_ptr[r], cols + row_ptr[r + 1]),
-                      ExcMessage(std::string(what) + ": the CSR columns of the Trilinos matrix are not sorted"));
-        const int status = umfpack_di_symbolic(n, n, row_ptr, cols, values, &symbolic, control, nullptr);
-        AssertThrow(status == UMFPACK_OK,
-                    ExcMessage(std::string(what) + ": UMFPACK symbolic factorization failed: " + std::to_string(status)));
-      }
-    void     *numeric = nullptr;
-    const int status  = umfpack_di_numeric(row_ptr, cols, values, symbolic, &numeric, control, nullptr);
-    AssertThrow(status == UMFPACK_OK || status == UMFPACK_WARNING_singular_matrix,
-                ExcMessage(std::string(what) + ": UMFPACK numeric factorization failed: " + std::to_string(status)));
-    umfpack_di_solve(UMFPACK_At, row_ptr, cols, values, x, b, numeric, control, nullptr);
-    umfpack_di_free_numeric(&numeric);
+    factorize(A, what);
+    apply_inverse(A, b, x);
   }
 } // namespace pfem_cut

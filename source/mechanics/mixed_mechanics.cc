@@ -18,9 +18,9 @@ namespace pfem_cut
     prm.enter_subsection("Solver");
     prm.declare_entry("Max Newton iterations", "25", Patterns::Integer(1),
                       "Newton-Raphson iterations before the step counts as failed.");
-    prm.declare_entry("Residual tolerance", "1e-8", Patterns::Double(0),
+    prm.declare_entry("Residual tolerance", "1e-5", Patterns::Double(0),
                       "Relative residual: |R_u| / force scale and |R_p| / volume-change scale.");
-    prm.declare_entry("Increment tolerance", "1e-6", Patterns::Double(0),
+    prm.declare_entry("Increment tolerance", "1e-4", Patterns::Double(0),
                       "Relative Newton correction |δu| / |Δu|.");
     prm.declare_entry("Linear solver", "umfpack", Patterns::Selection("umfpack|direct|gmres"),
                       "'umfpack': UMFPACK on the Trilinos matrix's CSR arrays (no copy), symbolic "
@@ -28,6 +28,11 @@ namespace pfem_cut
                       "Trilinos Amesos with MUMPS. 'gmres': Trilinos GMRES with ILU(1), for large 3D runs.");
     prm.declare_entry("Iterative tolerance", "1e-10", Patterns::Double(0),
                       "Relative tolerance of the GMRES solve.");
+    prm.declare_entry("Factorization reuse iterations", "10", Patterns::Integer(0),
+                      "'umfpack': at most this many GMRES iterations, preconditioned with the LU "
+                      "factors of an earlier Newton iteration on the same mesh, before the tangent is "
+                      "factorized anew; GMRES solves to a relative residual of 0.1 times the Newton "
+                      "residual (inexact Newton). 0: a new factorization at every Newton iteration.");
     prm.declare_entry("PPP alpha", "1", Patterns::Double(0),
                       "α of the Polynomial Pressure Projection term (α/μ)∫(N−Ñ)(N−Ñ)ᵀ (Eq. 4). "
                       "Dimensionless and mesh-independent; 1 as in Dohrmann & Bochev. 0 = no PPP.");
@@ -48,6 +53,7 @@ namespace pfem_cut
     increment_tolerance       = prm.get_double("Increment tolerance");
     linear_solver             = prm.get("Linear solver");
     iterative_tolerance       = prm.get_double("Iterative tolerance");
+    reuse_iterations          = prm.get_integer("Factorization reuse iterations");
     ppp_alpha                 = prm.get_double("PPP alpha");
     extrapolate_initial_guess = prm.get_bool("Extrapolate initial guess");
     threads                   = prm.get_integer("Threads");

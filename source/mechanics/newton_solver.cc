@@ -74,7 +74,7 @@ namespace pfem_cut
 
   template <int dim>
   void
-  MixedMechanics<dim>::solve_linear(dealii::Vector<double> &du)
+  MixedMechanics<dim>::solve_linear(dealii::Vector<double> &du, double r)
   {
     Timer                        timer;
     const IndexSet               all = complete_index_set(dof_handler.n_dofs());
@@ -90,8 +90,11 @@ namespace pfem_cut
 
     if (parameters.linear_solver == "umfpack")
       {
+        // Inexact Newton: a linear residual η|b| with η ∝ r leaves the
+        // quadratic rate, r_{k+1} ≈ (η/r_k + C) r_k², intact.
+        const double   eta      = std::clamp(0.1 * r, 1e-12, 1e-2);
         Epetra_Vector &x_vector = *x.trilinos_vector()(0);
-        umfpack.solve(A, &bv[0], &x_vector[0], "mechanics");
+        umfpack.solve(A, &bv[0], &x_vector[0], eta, parameters.reuse_iterations, "mechanics");
       }
     else if (parameters.linear_solver == "direct")
       {
@@ -232,7 +235,7 @@ namespace pfem_cut
                              std::to_string(r) + ")";
             return report;
           }
-        solve_linear(du);
+        solve_linear(du, r);
         solution += du;
         line_search.start_from(r, last_residual_norms);
         increment_ratio   = relative_correction(du);

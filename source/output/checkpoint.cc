@@ -16,7 +16,7 @@ namespace pfem_cut
   namespace
   {
     /// Raised to 2 when the layout of the file changes.
-    constexpr unsigned int format_version = 2;
+    constexpr unsigned int format_version = 3;
 
     template <typename T>
     hid_t
@@ -261,6 +261,7 @@ namespace pfem_cut
       f.write("counters/mechanics_seconds",
               std::vector<double>(s.mechanics_seconds.begin(), s.mechanics_seconds.end()));
       f.write("counters/heat_solves", std::vector<unsigned int>(s.heat_solves.begin(), s.heat_solves.end()));
+      f.write("counters/linear_solves", std::vector<unsigned int>(s.linear_solves.begin(), s.linear_solves.end()));
     }
 
     template <int dim>
@@ -325,8 +326,9 @@ namespace pfem_cut
       const auto layout = f.read<unsigned int>("counters/layout_predictions");
       const auto mechanics_seconds = f.read<double>("counters/mechanics_seconds");
       const auto heat = f.read<unsigned int>("counters/heat_solves");
+      const auto linear_solves = f.read<unsigned int>("counters/linear_solves");
       if (run.size() != 5 || pfem.size() != 7 || pfem_seconds.size() != 3 || layout.size() != 2 ||
-          mechanics_seconds.size() != 3 || heat.size() != 2)
+          mechanics_seconds.size() != 3 || heat.size() != 2 || linear_solves.size() != 4)
         throw std::runtime_error("checkpoint: the counters have the wrong size");
       s.totals = RunTotals{s.step, run[0], run[1], run[2], run[3], run[4], f.read_scalar<double>("counters/wall_seconds")};
       s.pfem_statistics = PfemStatistics{pfem[0], pfem[1], pfem[2], pfem[3], pfem[4], pfem[5],
@@ -336,6 +338,7 @@ namespace pfem_cut
       std::copy(layout.begin(), layout.end(), s.layout_predictions.begin());
       std::copy(mechanics_seconds.begin(), mechanics_seconds.end(), s.mechanics_seconds.begin());
       std::copy(heat.begin(), heat.end(), s.heat_solves.begin());
+      std::copy(linear_solves.begin(), linear_solves.end(), s.linear_solves.begin());
     }
 
     template <int dim>

@@ -128,12 +128,17 @@ namespace pfem_cut
   void
   SummaryWriter<dim>::write_totals(std::ostream &s, const RunTotals &totals) const
   {
+    const LuReuseSolver::Statistics &lu = in.mechanics.linear_solve_statistics();
     s << "  \"steps\": " << totals.steps << ",\n  \"newton_iterations_total\": " << totals.newton_iterations
       << ",\n  \"line_search_cuts_total\": " << totals.line_search_cuts
       << ",\n  \"residual_only_assemblies_repeated\": " << totals.extra_assemblies
       << ",\n  \"predictor_resets\": " << totals.predictor_resets
       << ",\n  \"layout_predictions_used\": " << in.mechanics.layout_predictions_used
       << ",\n  \"layout_predictions_failed\": " << in.mechanics.layout_predictions_failed
+      << ",\n  \"linear_factorizations\": " << lu.factorizations
+      << ",\n  \"linear_solves_on_kept_factors\": " << lu.reused_solves
+      << ",\n  \"gmres_iterations_on_kept_factors\": " << lu.gmres_iterations
+      << ",\n  \"kept_factors_rejected\": " << lu.rejected_reuses
       << ",\n  \"wall_seconds\": " << totals.wall_seconds << ",\n  \"n_nodes\": " << in.tria.n_vertices()
       << ",\n  \"n_cells\": " << in.tria.n_active_cells() << ",\n  \"n_dofs\": " << in.mechanics.n_dofs()
       << "\n}\n";

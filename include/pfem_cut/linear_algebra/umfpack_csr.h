@@ -9,7 +9,9 @@ namespace pfem_cut
    * CSR of A is CSC of Aᵀ, so it solves with UMFPACK_At. The symbolic
    * factorization depends only on the sparsity pattern and is kept until
    * reset() (call it whenever the pattern changes, i.e. after every remesh);
-   * the numeric factorization is made on every solve().
+   * the numeric factorization is made by factorize() (and solve()) and kept
+   * until the next one, so that apply_inverse() can use the factors of an
+   * earlier matrix of the same pattern (LuReuseSolver).
    *
    * Measured on a 14,553-DoF 2D u–p tangent (doc/performance_kernels.md):
    * 51 ms per factorization and solve, against 2.0× that for Amesos_Mumps,
@@ -25,17 +27,31 @@ namespace pfem_cut
     UmfpackCsr(const UmfpackCsr &)            = delete;
     UmfpackCsr &operator=(const UmfpackCsr &) = delete;
 
-    /// Forget the symbolic factorization (new sparsity pattern).
+    /// Forget the symbolic and numeric factorizations (new sparsity pattern).
     void reset();
 
     /**
-     * Solves A x = b. The columns of every CSR row must be sorted (checked
-     * once per pattern); A must be square, with its storage optimized.
-     * `what` names the system in error messages.
+     * LU-factorizes A and keeps the factors. The columns of every CSR row
+     * must be sorted (checked once per pattern); A must be square, with its
+     * storage optimized. `what` names the system in error messages.
      */
+    void factorize(Epetra_CrsMatrix &A, const char *what);
+
+    /// Whether factorize() has run since the last reset().
+    bool has_factors() const { return numeric != nullptr; }
+
+    /**
+     * x = (LU)⁻¹ b with the kept factors. A is the matrix the factors were
+     * made of or a later one of the same pattern: UMFPACK reads only its
+     * index arrays (there is no iterative refinement).
+     */
+    void apply_inverse(Epetra_CrsMatrix &A, const double *b, double *x) const;
+
+    /// factorize(A), then x = A⁻¹ b.
     void solve(Epetra_CrsMatrix &A, const double *b, double *x, const char *what);
 
   private:
     void *symbolic = nullptr;
+    void *numeric  = nullptr;
   };
 } // namespace pfem_cut

@@ -13,7 +13,7 @@
 #include <pfem_cut/base/newton_report.h>
 #include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/linear_algebra/p1_csr_layout.h>
-#include <pfem_cut/linear_algebra/umfpack_csr.h>
+#include <pfem_cut/linear_algebra/lu_reuse_solver.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
 
 #include <array>
@@ -29,10 +29,13 @@ namespace pfem_cut
   struct SolverParameters
   {
     unsigned int max_iterations  = 25;
-    double       residual_tolerance  = 1e-8;
-    double       increment_tolerance = 1e-6;
+    double       residual_tolerance  = 1e-5;
+    double       increment_tolerance = 1e-4;
     std::string  linear_solver   = "umfpack";
     double       iterative_tolerance = 1e-10;
+    /// 'umfpack': GMRES iterations on the last LU factors of the mesh
+    /// before a new factorization (0: factorize at every Newton iteration).
+    unsigned int reuse_iterations = 10;
     /// α of the PPP term (α/μ)∫(N−Ñ)(N−Ñ)ᵀ (Eq. 4); 0 switches PPP off.
     double       ppp_alpha = 1.0;
     bool         extrapolate_initial_guess = true;
@@ -114,6 +117,10 @@ namespace pfem_cut
     /// matrix gets their blocks, so that add_stiffness(a, b) lands.
     void set_vertex_couplings(const std::vector<std::array<unsigned int, 2>> &pairs);
     unsigned int layout_predictions_used = 0, layout_predictions_failed = 0;
+    /// Factorizations and reuses of the 'umfpack' linear solve.
+    const LuReuseSolver::Statistics &linear_solve_statistics() const { return umfpack.statistics(); }
+    /// For a restart from a checkpoint.
+    void set_linear_solve_statistics(const LuReuseSolver::Statistics &s) { umfpack.set_statistics(s); }
 
     const ConstitutiveModel &constitutive_model() const { return model; }
 
@@ -263,11 +270,14 @@ namespace pfem_cut
     /// The failure message of a step that did not converge, with the vertex
     /// of the largest out-of-balance force.
     void describe_nonconvergence(NewtonReport &report) const;
-    void   solve_linear(dealii::Vector<double> &du);
+    /// du = −K⁻¹ R, the linear solve to a relative residual tied to the
+    /// Newton residual r (inexact Newton where the factors are reused).
+    void   solve_linear(dealii::Vector<double> &du, double r);
     /// contact_measure = boundary measure, interior vertices filled in.
     void update_contact_measure();
-    /// 'umfpack': the direct solver, its symbolic factorization kept per mesh.
-    UmfpackCsr umfpack;
+    /// 'umfpack': the direct solver, its symbolic factorization kept per
+    /// mesh, its numeric factors reused by GMRES across Newton iterations.
+    LuReuseSolver umfpack;
 
     const ConstitutiveModel &model;
     const SolverParameters  &parameters;

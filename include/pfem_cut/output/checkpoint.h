@@ -52,6 +52,9 @@ namespace pfem_cut
     std::array<unsigned int, 2> layout_predictions{}; ///< used, failed
     std::array<double, 3>       mechanics_seconds{};  ///< assembly, solve, contact
     std::array<unsigned int, 2> heat_solves{};        ///< iterative, direct
+    /// LuReuseSolver::Statistics: factorizations, reused solves, GMRES
+    /// iterations, rejected reuses.
+    std::array<unsigned int, 4> linear_solves{};
 
     // The output so far.
     std::vector<std::array<double, 3>> force_history; ///< ForceHistory rows

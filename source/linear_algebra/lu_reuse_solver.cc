@@ -1,0 +1,96 @@
+#include <pfem_cut/linear_algebra/lu_reuse_solver.h>
+
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
+
+#include <Epetra_CrsMatrix.h>
+
+#include <algorithm>
+
+namespace pfem_cut
+{
+  using namespace dealii;
+
+  namespace
+  {
+    /// y = A x on the CSR arrays of a serial Epetra matrix.
+    struct CsrOperator
+    {
+      Epetra_CrsMatrix &A;
+      int              *row_ptr = nullptr, *cols = nullptr;
+      double           *values  = nullptr;
+
+      explicit CsrOperator(Epetra_CrsMatrix &matrix)
+        : A(matrix)
+      {
+        A.ExtractCrsDataPointers(row_ptr, cols, values);
+      }
+
+      void
+      vmult(Vector<double> &y, const Vector<double> &x) const
+      {
+        const int n = A.NumMyRows();
+        for (int r = 0; r < n; ++r)
+          {
+            double s = 0;
+            for (int k = row_ptr[r]; k < row_ptr[r + 1]; ++k)
+              s += values[k] * x[cols[k]];
+            y[r] = s;
+          }
+      }
+    };
+
+    /// The kept LU factors of an earlier matrix as a preconditioner.
+    struct KeptFactors
+    {
+      const UmfpackCsr &lu;
+      Epetra_CrsMatrix &A;
+
+      void
+      vmult(Vector<double> &y, const Vector<double> &x) const
+      {
+        lu.apply_inverse(A, x.begin(), y.begin());
+      }
+    };
+  } // namespace
+
+  bool
+  LuReuseSolver::gmres_on_kept_factors(Epetra_CrsMatrix &A, const double *b, double *x, double tolerance,
+                                       unsigned int max_iterations)
+  {
+    const unsigned int n = A.NumMyRows();
+    rhs.reinit(n, true);
+    solution.reinit(n);
+    std::copy(b, b + n, rhs.begin());
+    // Right preconditioning: GMRES measures the true residual |A x − b|.
+    SolverControl control(max_iterations, tolerance * rhs.l2_norm(), false, false);
+    SolverGMRES<Vector<double>> gmres(control,
+                                      SolverGMRES<Vector<double>>::AdditionalData(max_iterations + 2, true));
+    try
+      {
+        gmres.solve(CsrOperator(A), solution, rhs, KeptFactors{lu, A});
+      }
+    catch (const SolverControl::NoConvergence &)
+      {
+        counts.gmres_iterations += control.last_step();
+        ++counts.rejected_reuses;
+        return false;
+      }
+    counts.gmres_iterations += control.last_step();
+    ++counts.reused_solves;
+    std::copy(solution.begin(), solution.end(), x);
+    return true;
+  }
+
+  void
+  LuReuseSolver::solve(Epetra_CrsMatrix &A, const double *b, double *x, double tolerance,
+                       unsigned int max_iterations, const char *what)
+  {
+    if (!A.StorageOptimized())
+      A.OptimizeStorage();
+    if (lu.has_factors() && max_iterations > 0 && gmres_on_kept_factors(A, b, x, tolerance, max_iterations))
+      return;
+    lu.solve(A, b, x, what);
+    ++counts.factorizations;
+  }
+} // namespace pfem_cut
