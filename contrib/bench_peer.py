@@ -215,7 +215,7 @@ def peer_frames(run_dir):
     return counts, t_max, points
 
 
-def peer_results(run_dir, stdout_path):
+def peer_results(run_dir, stdout_path, t_final):
     forces = read_peer_forces(run_dir)
     counts, t_max, points = peer_frames(run_dir)
     chip = float("nan")
@@ -226,14 +226,14 @@ def peer_results(run_dir, stdout_path):
     with open(stdout_path) as f:
         out = f.read()
     dt = re.search(r"dt ([0-9.eE+-]+), num_part", out)
-    steps = re.findall(r"#increments (\d+)", out)
     runtime = re.search(r"Runtime: ([0-9.]+)", out)
     return {"forces": [(t * PEER_VC, fc, ff) for t, fc, ff in forces],
             "particles_mean": statistics.mean(counts) if counts else float("nan"),
             "particles_final": counts[-1] if counts else float("nan"),
             "max_temperature": t_max, "chip_thickness": chip,
             "dt": float(dt.group(1)) if dt else float("nan"),
-            "steps": int(steps[-1]) if steps else 0,
+            # The loop runs while time <= t_final (simulation_time::finished).
+            "steps": int(t_final / float(dt.group(1))) + 1 if dt else 0,
             "loop_seconds": float(runtime.group(1)) if runtime else float("nan"),
             "frames": len(counts)}
 
@@ -255,7 +255,7 @@ def run_peer(args, work):
     run = timed_run([binary, "-m", "1"], run_dir, stdout_path, args.nice)
     if run["exit_status"] != 0:
         sys.exit("the peer stopped with status %d (%s)" % (run["exit_status"], stdout_path))
-    result = peer_results(run_dir, stdout_path)
+    result = peer_results(run_dir, stdout_path, t_final)
     result.update(run)
     result.update({"build_s": build_s, "t_final": t_final, "run_dir": run_dir})
     return result
@@ -319,7 +319,7 @@ def pfem_results(out_dir, scene):
         front = scene["front_x0"] - rows[-1]["tool_displacement"]
         across = [(front - n["x"], n["y"]) for n in read_csv(snapshots[-1])]
         chip = chip_thickness(across, scene["top"], scene["feed"], scene["spacing"], 0.0)
-    nodes = [r["n_nodes"] for r in rows]
+    nodes = [int(r["n_nodes"]) for r in rows]
     own_chip = summary.get("chip_thickness")
     return {"forces": forces, "particles_mean": statistics.mean(nodes) if nodes else float("nan"),
             "particles_final": nodes[-1] if nodes else float("nan"),
@@ -385,7 +385,9 @@ def chip_thickness(across, top, feed, spacing, pad):
 
 
 def steady(forces, window):
-    inside = [(fc, ff) for s, fc, ff in forces if window[0] <= s <= window[1]]
+    """Mean Fc and Ff over the samples in the travel window (1 nm of slack:
+    pfem_cut's travel is a sum of steps, 6.9999997 µm after 7 of 1 µm)."""
+    inside = [(fc, ff) for s, fc, ff in forces if window[0] - 1e-9 <= s <= window[1] + 1e-9]
     if not inside:
         return float("nan"), float("nan"), 0
     return (statistics.mean(fc for fc, _ in inside), statistics.mean(ff for _, ff in inside),
