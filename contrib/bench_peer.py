@@ -122,8 +122,10 @@ def check_peer_source(src):
     for tool in ("g++", "make"):
         if shutil.which(tool) is None:
             raise Missing("%s is not installed (needed to build the peer)" % tool)
-    if not os.path.isfile("/usr/include/glm/glm.hpp"):
-        raise Missing("GLM headers are missing (/usr/include/glm/glm.hpp): apt-get install libglm-dev")
+    probe = subprocess.run(["g++", "-fsyntax-only", "-x", "c++", "-"], input="#include <glm/glm.hpp>\n",
+                           capture_output=True, text=True)
+    if probe.returncode != 0:
+        raise Missing("g++ finds no GLM headers (glm/glm.hpp): apt-get install libglm-dev")
 
 
 def copy_peer_sources(src, dst):
