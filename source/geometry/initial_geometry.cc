@@ -1,5 +1,6 @@
 #include <pfem_cut/base/input_error.h>
 #include <pfem_cut/base/string_lists.h>
+#include <pfem_cut/geometry/graded_cloud.h>
 #include <pfem_cut/geometry/initial_geometry.h>
 
 #include <deal.II/base/function_parser.h>
@@ -43,6 +44,18 @@ namespace pfem_cut
                       "nodes on a box face move only within the face, edges along the edge, corners "
                       "stay. 0 = the regular lattice. In 3D a regular lattice is degenerate for "
                       "Delaunay (eight co-spherical nodes per cell), see doc/cutting3d.md.");
+    prm.declare_entry("Fine region", "", Patterns::List(Patterns::Double()),
+                      "Box only, 2D: lower and upper corner [m] (x0, y0, x1, y1) of the region "
+                      "where the particles keep the spacing of Subdivisions; away from it the "
+                      "spacing grows with the distance d as h0 + Coarsening rate · d (nested "
+                      "lattices of spacings h0·2^l, Delaunay-triangulated). Put the whole path of "
+                      "the tool and the chip in it: particles are not refined later unless "
+                      "Remeshing/Adaptive refinement is on. Empty = the uniform lattice.");
+    prm.declare_entry("Coarsening rate", "0.5", Patterns::Double(0),
+                      "Growth of the particle spacing per unit distance from the Fine region "
+                      "(dimensionless; 0.5 doubles the spacing within two spacings).");
+    prm.declare_entry("Maximum spacing", "0", Patterns::Double(0),
+                      "Largest particle spacing of the graded cloud [m]; 0 = no bound but the box.");
     prm.declare_entry("Jitter seed", "0", Patterns::Integer(0, 1000000),
                       "Box only: selects the pseudo-random sequence of 'Jitter' (0 = the default "
                       "sequence). Different seeds give statistically equivalent lattices: "
@@ -73,6 +86,22 @@ namespace pfem_cut
   } // namespace
 
   void
+  GeometryParameters::check_fine_region(unsigned int dim) const
+  {
+    require_input(shape == "box" && dim == 2, "Geometry/Fine region",
+                  "only for Shape = box in 2D (a cube lattice is degenerate for 3D Delaunay)");
+    require_input(fine_region.size() == 4, "Geometry/Fine region", "needs 4 values: x0, y0, x1, y1");
+    require_input(jitter == 0, "Geometry/Fine region", "cannot be combined with Jitter");
+    for (const double g : grading)
+      require_input(g == 1.0, "Geometry/Fine region", "cannot be combined with Grading");
+    require_input(coarsening_rate > 0, "Geometry/Coarsening rate", "must be > 0 with a Fine region");
+    for (unsigned int d = 0; d < 2; ++d)
+      require_input(fine_region[d] < fine_region[2 + d] && fine_region[d] < upper[d] &&
+                      fine_region[2 + d] > lower[d],
+                    "Geometry/Fine region", "must be a non-empty box that overlaps the workpiece");
+  }
+
+  void
   GeometryParameters::parse_parameters(ParameterHandler &prm, unsigned int dim)
   {
     prm.enter_subsection("Geometry");
@@ -84,6 +113,9 @@ namespace pfem_cut
     jitter           = prm.get_double("Jitter");
     jitter_seed      = prm.get_integer("Jitter seed");
     cluster_point    = Utilities::string_to_double(Utilities::split_string_list(prm.get("Cluster point")));
+    fine_region      = Utilities::string_to_double(Utilities::split_string_list(prm.get("Fine region")));
+    coarsening_rate  = prm.get_double("Coarsening rate");
+    maximum_spacing  = prm.get_double("Maximum spacing");
     for (const int s : Utilities::string_to_int(Utilities::split_string_list(prm.get("Subdivisions"))))
       subdivisions.push_back(s);
     prm.leave_subsection();
@@ -114,6 +146,8 @@ namespace pfem_cut
           require_input(cluster_point[d] >= lower[d] && cluster_point[d] <= upper[d], "Geometry/Cluster point",
                         "must lie inside the box");
       }
+    if (!fine_region.empty())
+      check_fine_region(dim);
     for (const auto &[id, expr] : parse_id_list(boundary_regions, "Geometry/Boundary regions"))
       {
         (void)id;
@@ -173,13 +207,13 @@ namespace pfem_cut
                 // Alternate the diagonal so the mesh has no preferred direction.
                 if ((i + j) % 2 == 0)
                   {
-                    mesh.cells.push_back({a, b, d});
-                    mesh.cells.push_back({a, d, c});
+                    mesh.cells.push_back({{a, b, d}});
+                    mesh.cells.push_back({{a, d, c}});
                   }
                 else
                   {
-                    mesh.cells.push_back({a, b, c});
-                    mesh.cells.push_back({b, d, c});
+                    mesh.cells.push_back({{a, b, c}});
+                    mesh.cells.push_back({{b, d, c}});
                   }
               }
         }
@@ -359,7 +393,13 @@ namespace pfem_cut
   SimplexMesh<dim>
   make_initial_mesh(const GeometryParameters &p)
   {
-    SimplexMesh<dim> mesh = lattice_mesh<dim>(p);
+    SimplexMesh<dim> mesh;
+    if constexpr (dim == 2)
+      if (!p.fine_region.empty())
+        mesh = graded_box_mesh(GradedBox{p.lower, p.upper, p.subdivisions, {p.fine_region[0], p.fine_region[1]},
+                                         {p.fine_region[2], p.fine_region[3]}, p.coarsening_rate, p.maximum_spacing});
+    if (mesh.vertices.empty())
+      mesh = lattice_mesh<dim>(p);
     // Boundary faces: the faces that belong to exactly one cell.
     mesh.boundary_faces = boundary_faces_of(mesh);
     assign_boundary_ids(mesh, p);

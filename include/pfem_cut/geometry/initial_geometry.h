@@ -11,7 +11,8 @@ namespace pfem_cut
 {
   /**
    * The initial workpiece: a structured simplex mesh of a box (rectangle in
-   * 2D) or of Cook's membrane, with boundary ids, from "subsection Geometry".
+   * 2D) or of Cook's membrane, or a box filled with a graded particle cloud
+   * (fine only in a region), with boundary ids, from "subsection Geometry".
    *
    * Box faces get deal.II's ids: x-: 0, x+: 1, y-: 2, y+: 3, z-: 4, z+: 5.
    * Cook's membrane (2D): left (clamped) 0, right (loaded) 1, bottom 2, top 3.
@@ -35,9 +36,19 @@ namespace pfem_cut
     double                    jitter = 0;
     /// Which pseudo-random sequence the jitter follows (0 = the original).
     unsigned int              jitter_seed = 0;
+    /// Box only (2D): the region [lower corner, upper corner] where the
+    /// particles keep the lattice spacing; empty = the whole box
+    /// (GradedBox, geometry/graded_cloud.h).
+    std::vector<double>       fine_region;
+    /// Growth of the particle spacing per unit distance from the fine region.
+    double                    coarsening_rate = 0.5;
+    /// Largest particle spacing of the graded cloud [m] (0: no bound).
+    double                    maximum_spacing = 0;
 
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm, unsigned int dim);
+    /// The checks of Fine region and its companions (one-line input errors).
+    void        check_fine_region(unsigned int dim) const;
 
     /// A uniform box [lower, upper] with the given cells per axis (for scenes
     /// set up in code, e.g. tests).
