@@ -61,19 +61,7 @@ namespace
   double
   relative_residual(Epetra_CrsMatrix &A, const std::vector<double> &x, const std::vector<double> &b)
   {
-    int    *row_ptr, *cols;
-    double *values;
-    A.ExtractCrsDataPointers(row_ptr, cols, values);
-    double r2 = 0, b2 = 0;
-    for (int i = 0; i < n; ++i)
-      {
-        double s = -b[i];
-        for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k)
-          s += values[k] * x[cols[k]];
-        r2 += s * s;
-        b2 += b[i] * b[i];
-      }
-    return std::sqrt(r2 / b2);
+    return csr_relative_residual(A, x.data(), b.data());
   }
 
   /// Multiplies the diagonal entry of row r by f.

@@ -17,6 +17,7 @@
 #include <pfem_cut/base/newton_report.h>
 #include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/constitutive/j2_plasticity.h>
+#include <pfem_cut/linear_algebra/lu_reuse_solver.h>
 #include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
@@ -104,19 +105,7 @@ namespace
   double
   relative_residual(Epetra_CrsMatrix &A, const double *x, const double *b)
   {
-    int    *row_ptr = nullptr, *cols = nullptr;
-    double *values  = nullptr;
-    A.ExtractCrsDataPointers(row_ptr, cols, values);
-    double r2 = 0, b2 = 0;
-    for (int i = 0; i < A.NumMyRows(); ++i)
-      {
-        double s = -b[i];
-        for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k)
-          s += values[k] * x[cols[k]];
-        r2 += s * s;
-        b2 += b[i] * b[i];
-      }
-    return std::sqrt(r2 / b2);
+    return csr_relative_residual(A, x, b);
   }
 
   /// UMFPACK on the CSR arrays as UmfpackCsr calls it, with `irstep`

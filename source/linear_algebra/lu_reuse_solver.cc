@@ -6,6 +6,7 @@
 #include <Epetra_CrsMatrix.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace pfem_cut
 {
@@ -53,6 +54,24 @@ namespace pfem_cut
       }
     };
   } // namespace
+
+  double
+  csr_relative_residual(Epetra_CrsMatrix &A, const double *x, const double *b)
+  {
+    int    *row_ptr = nullptr, *cols = nullptr;
+    double *values  = nullptr;
+    A.ExtractCrsDataPointers(row_ptr, cols, values);
+    double r2 = 0, b2 = 0;
+    for (int i = 0; i < A.NumMyRows(); ++i)
+      {
+        double s = -b[i];
+        for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k)
+          s += values[k] * x[cols[k]];
+        r2 += s * s;
+        b2 += b[i] * b[i];
+      }
+    return std::sqrt(r2 / b2);
+  }
 
   bool
   LuReuseSolver::gmres_on_kept_factors(Epetra_CrsMatrix &A, const double *b, double *x, double tolerance,

@@ -8,6 +8,11 @@ class Epetra_CrsMatrix;
 
 namespace pfem_cut
 {
+  /// |A x − b| / |b| on the CSR arrays of a serial Epetra matrix: the
+  /// measure LuReuseSolver's GMRES stops on.
+  double
+  csr_relative_residual(Epetra_CrsMatrix &A, const double *x, const double *b);
+
   /**
    * Newton's linear solve A x = b on one sparsity pattern, refactorizing
    * only where that pays. The LU factors of an earlier tangent of the same
