@@ -162,15 +162,20 @@ namespace
         control[UMFPACK_IRSTEP]   = 0;
         control[UMFPACK_STRATEGY] = c.strategy;
         control[UMFPACK_ORDERING] = c.ordering;
-        void *symbolic = nullptr, *numeric = nullptr;
-        umfpack_di_symbolic(n, n, row_ptr, cols, values, &symbolic, control, nullptr);
+        void        *symbolic = nullptr, *numeric = nullptr;
+        const double t_symbolic = median_seconds(repeats, [&] {
+          if (symbolic)
+            umfpack_di_free_symbolic(&symbolic);
+          umfpack_di_symbolic(n, n, row_ptr, cols, values, &symbolic, control, nullptr);
+        });
         const double t = median_seconds(repeats, [&] {
           if (numeric)
             umfpack_di_free_numeric(&numeric);
           umfpack_di_numeric(row_ptr, cols, values, symbolic, &numeric, control, info);
         });
         umfpack_di_solve(UMFPACK_At, row_ptr, cols, values, x, b, numeric, control, nullptr);
-        std::printf("  %-40s %8.2f ms  L+U %9.0f entries  %10.3e flops  residual %.1e\n", c.name, 1e3 * t,
+        std::printf("  %-40s symbolic %8.2f ms  numeric %8.2f ms  L+U %9.0f entries  %10.3e flops  residual %.1e\n",
+                    c.name, 1e3 * t_symbolic, 1e3 * t,
                     info[UMFPACK_LNZ] + info[UMFPACK_UNZ], info[UMFPACK_FLOPS], relative_residual(A, x, b));
         umfpack_di_free_numeric(&numeric);
         umfpack_di_free_symbolic(&symbolic);
