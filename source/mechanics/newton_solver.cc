@@ -74,7 +74,7 @@ namespace pfem_cut
 
   template <int dim>
   void
-  MixedMechanics<dim>::solve_linear(dealii::Vector<double> &du, double r)
+  MixedMechanics<dim>::solve_linear(dealii::Vector<double> &du, double r, bool reuse_factors)
   {
     Timer                        timer;
     const IndexSet               all = complete_index_set(dof_handler.n_dofs());
@@ -94,7 +94,7 @@ namespace pfem_cut
         // quadratic rate, r_{k+1} ≈ (η/r_k + C) r_k², intact.
         const double   eta      = std::clamp(0.1 * r, 1e-12, 1e-2);
         Epetra_Vector &x_vector = *x.trilinos_vector()(0);
-        umfpack.solve(A, &bv[0], &x_vector[0], eta, parameters.reuse_iterations, "mechanics");
+        umfpack.solve(A, &bv[0], &x_vector[0], eta, reuse_factors ? parameters.reuse_iterations : 0, "mechanics");
       }
     else if (parameters.linear_solver == "direct")
       {
@@ -235,7 +235,14 @@ namespace pfem_cut
                              std::to_string(r) + ")";
             return report;
           }
-        solve_linear(du, r);
+        // The kept factors only while Newton converges: after a
+        // backtracked step, or where the residual did not halve, the exact
+        // tangent (a hard step near the tool must not also carry an
+        // inexact direction).
+        const std::size_t n_r = report.residuals.size();
+        const bool        converging =
+          line_search.backtracks == 0 && (n_r < 2 || r < 0.5 * report.residuals[n_r - 2]);
+        solve_linear(du, r, converging);
         solution += du;
         line_search.start_from(r, last_residual_norms);
         increment_ratio   = relative_correction(du);

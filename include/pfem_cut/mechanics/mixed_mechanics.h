@@ -271,8 +271,9 @@ namespace pfem_cut
     /// of the largest out-of-balance force.
     void describe_nonconvergence(NewtonReport &report) const;
     /// du = −K⁻¹ R, the linear solve to a relative residual tied to the
-    /// Newton residual r (inexact Newton where the factors are reused).
-    void   solve_linear(dealii::Vector<double> &du, double r);
+    /// Newton residual r (inexact Newton where the factors are reused;
+    /// `reuse_factors` false: a new factorization).
+    void   solve_linear(dealii::Vector<double> &du, double r, bool reuse_factors);
     /// contact_measure = boundary measure, interior vertices filled in.
     void update_contact_measure();
     /// 'umfpack': the direct solver, its symbolic factorization kept per
