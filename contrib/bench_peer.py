@@ -448,7 +448,13 @@ def table_rows(peer, pfem, travel_mm, window):
     ]
 
 
-def markdown(args, peer, pfem):
+def portable(command, work):
+    """A command line as the page shows it: paths in the repository relative
+    to its root, paths in the work directory under WORK/ (no machine's paths)."""
+    return command.replace(work + os.sep, "WORK/").replace(REPO + os.sep, "")
+
+
+def markdown(args, peer, pfem, work):
     travel_mm = args.travel * 1e3
     lines = ["## pfem_cut and mfree_iwf-ul-cut-refine side by side: %.4g mm of travel" % travel_mm, "",
              "Made by `contrib/bench_peer.py` on %s (%s), %s UTC. Steady window: %.4g–%.4g µm of tool travel."
@@ -462,11 +468,11 @@ def markdown(args, peer, pfem):
         lines.append("Peer: model 1, Δt = %s s, %d VTK frames, its own loop time %s s (the wall time above "
                      "includes its start-up and output); build %.0f s (not counted). `%s`."
                      % ("%.4g" % peer["dt"], peer["frames"], fmt(peer["loop_seconds"]),
-                        peer["build_s"], peer["command"]))
+                        peer["build_s"], portable(peer["command"], work)))
     if pfem:
         lines.append("pfem_cut: status %s, %d steps (%d requested), %s Δt cut-backs, %s Newton iterations; "
                      "`%s`." % (pfem["status"], pfem["steps"], pfem["requested_steps"], pfem["cut_backs"],
-                                pfem["newton_iterations"], pfem["command"]))
+                                pfem["newton_iterations"], portable(pfem["command"], work)))
     lines.append("")
     return "\n".join(lines)
 
@@ -535,7 +541,7 @@ def main():
     finally:
         if not args.work_dir and not args.keep:
             shutil.rmtree(work, ignore_errors=True)
-    text = markdown(args, peer, pfem)
+    text = markdown(args, peer, pfem, work)
     if args.markdown:
         with open(args.markdown, "w") as f:
             f.write(text)
