@@ -2,11 +2,12 @@
 // [0,1]×[1.1,2.1] pushed by Δu into the lower one [0,1]×[0,1]:
 //  1. the vertex (0.5, 1.1) of the upper square's bottom (split in two
 //     segments) moved to y = 0.99 lies 0.01 behind the lower square's top
-//     segment: f = ε_N A g n with A = 0.5 (its boundary length) and n = +y,
+//     segment: f = p(g) A n with A = 0.5 (its boundary length), n = +y and
+//     the tool contact's smoothed pressure p(g) = ε_N g²/(2δ) (δ = 0.02 > g),
 //     and the segment's two vertices carry −f in the projection's weights;
-//     the forces sum to zero;
+//     the forces sum to zero; with δ = 0.004 < g, p = ε_N (g − δ/2);
 //  2. the tangent −∂f/∂x of the vertex's and of the segment vertices'
-//     forces with respect to the vertex (its own block ε_N A n⊗n and the
+//     forces with respect to the vertex (its own block p'(g) A n⊗n and the
 //     reactions' blocks) against a difference quotient, and the layout
 //     couplings (self_contact_couplings) hold those pairs;
 //  3. without penetration, and with the squares at rest (the corners of one
@@ -65,8 +66,11 @@ main(int argc, char **argv)
   const SimplexMesh<2>            mesh = two_squares();
   Triangulation<2>                tria;
   build_triangulation(mesh, tria);
-  const double   penalty = 1e3;
-  SelfContact<2> contact(penalty, nullptr);
+  const double      penalty = 1e3;
+  ContactParameters law;
+  law.penalty           = penalty;
+  law.penalty_smoothing = 0.02;
+  SelfContact<2> contact(law, nullptr);
   contact.set_mesh(tria);
   const std::vector<Point<2>> x = tria.get_vertices();
   unsigned int                mid = 0, a = 0, b = 0;
@@ -85,10 +89,10 @@ main(int argc, char **argv)
   // 1. The middle vertex 0.01 behind the lower square's top.
   du[mid][1]       = -0.11;
   const Forces hit = evaluate(contact, x, du);
-  const double g = 0.01, A = 0.5, f_expected = penalty * A * g;
+  const double g = 0.01, A = 0.5, f_expected = penalty * A * g * g / (2 * law.penalty_smoothing);
   check(contact.n_active() == 1, "pushed in: active vertices", contact.n_active(), 1, 0);
   check(std::abs(hit.f.at(mid)[1] - f_expected) < 1e-9 * f_expected && std::abs(hit.f.at(mid)[0]) < 1e-12,
-        "pushed in: f_y = eps A g on the vertex", hit.f.at(mid)[1], f_expected, 1e-9);
+        "pushed in: f_y = eps A g^2/(2 delta) on the vertex", hit.f.at(mid)[1], f_expected, 1e-9);
   check(std::abs(hit.f.at(a)[1] + 0.5 * f_expected) < 1e-9 * f_expected &&
           std::abs(hit.f.at(b)[1] + 0.5 * f_expected) < 1e-9 * f_expected,
         "pushed in: the segment's vertices carry -f/2 each", hit.f.at(a)[1], -0.5 * f_expected, 1e-9);
@@ -98,6 +102,17 @@ main(int argc, char **argv)
   check(sum.norm() < 1e-12 * f_expected, "pushed in: the forces sum to zero", sum.norm(), 0, 1e-12 * f_expected);
   check(contact.max_penetration() > 0.01 - 1e-12 && contact.max_penetration() < 0.01 + 1e-12,
         "pushed in: max penetration", contact.max_penetration(), 0.01, 1e-12);
+
+  {
+    ContactParameters sharp = law;
+    sharp.penalty_smoothing = 0.004;
+    SelfContact<2> linear(sharp, nullptr);
+    linear.set_mesh(tria);
+    const double f_linear = penalty * A * (g - 0.5 * sharp.penalty_smoothing);
+    const double f_y      = evaluate(linear, x, du).f.at(mid)[1];
+    check(std::abs(f_y - f_linear) < 1e-9 * f_linear, "pushed in, delta < g: f_y = eps A (g - delta/2)", f_y,
+          f_linear, 1e-9);
+  }
 
   // 2. Tangent −∂f/∂x against a difference quotient.
   // The vertex slid to x = 0.3 as well, so that ξ ≠ 1/2 and its change

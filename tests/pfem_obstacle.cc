@@ -6,7 +6,9 @@
 // groove (the tool); with the groove's disk as the obstacle, no kept simplex
 // reaches deeper than `Obstacle depth factor` × its h (checked at centroids
 // and edge midpoints with the nominal spacing), the arc particles stay on the
-// boundary, and an obstacle far from the body changes nothing.
+// boundary, and an obstacle far from the body changes nothing. A cloud whose
+// previous cells the tool ploughed into keeps their area outside the groove
+// (Keep material at obstacle).
 #include <pfem_cut/pfem/remesher.h>
 
 #include <cmath>
@@ -167,6 +169,55 @@ main()
       check(deepest_vertex < 1e-9 * R, "refined (" + name + "): no particle inside the groove (depth/R < 1e-9)",
             deepest_vertex / R, 0);
     }
+  {
+    // The tool ploughed into previous cells: the cloud comes from the plain
+    // mesh, whose chords between the sparse arc particles (3h apart) reach
+    // 0.28 h into the groove. Cutting those cells away with their area
+    // (Keep material at obstacle = false) loses the material between the
+    // chords and the grid (3% of the area, measured above); with the rule
+    // their deep chords get particles on the arc (projected along the
+    // finite-difference gradient of the distance: to 1e-8 R here) and the
+    // body keeps what lies outside the groove.
+    ParticleCloud<2> ploughed = cloud;
+    {
+      const Remesher<2>     plain(prm);
+      const RemeshResult<2> r = plain.remesh(cloud, area);
+      for (const auto &c : r.mesh.cells)
+        for (const unsigned int v : c)
+          ploughed.previous_cells.push_back(r.source[v]);
+    }
+    const double exact = 0.5 - 0.5 * pi * R * R;
+    RemeshParameters cutting = prm;
+    cutting.keep_material_at_obstacle = RemeshParameters::RuleSetting::off;
+    Remesher<2> cut(cutting);
+    cut.set_obstacle(disk_distance);
+    const RemeshResult<2> lost = cut.remesh(ploughed, area);
+    RemeshParameters keeping_parameters = prm;
+    keeping_parameters.keep_material_at_obstacle = RemeshParameters::RuleSetting::on;
+    Remesher<2> keeping(keeping_parameters);
+    keeping.set_obstacle(disk_distance);
+    const RemeshResult<2> kept = keeping.remesh(ploughed, area);
+    const double          a_lost = lost.mesh.total_measure() / exact, a_kept = kept.mesh.total_measure() / exact;
+    check(lost.report.success && a_lost < 0.98, "ploughed, cells cut: area / (block - half disk) < 0.98", a_lost,
+          0.98);
+    check(kept.report.success && std::abs(a_kept - 1) < 0.005,
+          "ploughed, material kept: |area / (block - half disk) - 1| < 0.005", a_kept, 1);
+    double       farthest_new = 0;
+    unsigned int n_new        = 0;
+    for (unsigned int k = 0; k < kept.source.size(); ++k)
+      if (kept.source[k] >= cloud.size())
+        {
+          ++n_new;
+          farthest_new = std::max(farthest_new, std::abs(disk_distance(kept.mesh.vertices[k])));
+        }
+    check(n_new > 0 && n_new == kept.report.inserted_preserving, "ploughed, material kept: particles inserted",
+          n_new, kept.report.inserted_preserving);
+    check(farthest_new < 1e-6 * R, "ploughed, material kept: new particles on the arc (|distance|/R < 1e-6)",
+          farthest_new / R, 0);
+    check(deepest(kept.mesh) <= prm.obstacle_depth_factor * h * 1.5,
+          "ploughed, material kept: depth/h <= 1.5 x Obstacle depth factor", deepest(kept.mesh) / h,
+          1.5 * prm.obstacle_depth_factor);
+  }
   std::printf(failures ? "%d FAILED\n" : "all passed\n", failures);
   return failures ? 1 : 0;
 }

@@ -259,25 +259,25 @@ namespace
     const double chamfer_area = 0.5 * d * d, chamfer_perimeter = (std::sqrt(2.0) - 2.0) * d;
     // L: [0,2]x[0,1] ∪ [0,1]x[1,2], one re-entrant corner.
     check_shape<2>("2D L-shape",
-                   grid_cloud<2>([&](const Point<2> &x) { return in(x[1], 0, 1) || in(x[0], 0, 1); }, {20, 20}, d),
+                   grid_cloud<2>([&](const Point<2> &x) { return in(x[1], 0, 1) || in(x[0], 0, 1); }, {{20, 20}}, d),
                    3.0 + chamfer_area, 8.0 + chamfer_perimeter, 1, 3 * chamfer_area);
     // C: [0,2]^2 minus the open slot (0.6,2]x(0.8,1.2): a gap of 4 spacings,
     // two re-entrant corners.
     check_shape<2>("2D C-shape, gap 0.4 = 4h",
                    grid_cloud<2>([&](const Point<2> &x) { return !(x[0] > 0.6 + 1e-9 && x[1] > 0.8 + 1e-9 && x[1] < 1.2 - 1e-9); },
-                                 {20, 20}, d),
+                                 {{20, 20}}, d),
                    4.0 - 1.4 * 0.4 + 2 * chamfer_area, 8.0 + 2 * 1.4 + 2 * chamfer_perimeter, 1, 6 * chamfer_area);
     // Two squares 0.4 = 4h apart.
     check_shape<2>("2D two blobs",
-                   grid_cloud<2>([&](const Point<2> &x) { return !(x[0] > 1 + 1e-9 && x[0] < 1.4 - 1e-9); }, {24, 10}, d),
+                   grid_cloud<2>([&](const Point<2> &x) { return !(x[0] > 1 + 1e-9 && x[0] < 1.4 - 1e-9); }, {{24, 10}}, d),
                    2.0, 8.0, 2, 0.0);
     // 3D L (extruded by 0.4; re-entrant edge of length 0.4) and two cubes.
     check_shape<3>("3D L-shape",
-                   grid_cloud<3>([&](const Point<3> &x) { return in(x[1], 0, 0.5) || in(x[0], 0, 0.5); }, {10, 10, 4}, d),
+                   grid_cloud<3>([&](const Point<3> &x) { return in(x[1], 0, 0.5) || in(x[0], 0, 0.5); }, {{10, 10, 4}}, d),
                    (0.75 + chamfer_area) * 0.4, 2 * (0.75 + chamfer_area) + 0.4 * (4.0 + chamfer_perimeter), 1,
                    3 * chamfer_area * 0.4);
     check_shape<3>("3D two blobs",
-                   grid_cloud<3>([&](const Point<3> &x) { return !(x[0] > 0.5 + 1e-9 && x[0] < 0.9 - 1e-9); }, {14, 5, 5}, d),
+                   grid_cloud<3>([&](const Point<3> &x) { return !(x[0] > 0.5 + 1e-9 && x[0] < 0.9 - 1e-9); }, {{14, 5, 5}}, d),
                    2 * 0.125, 2 * 6 * 0.25, 2, 0.0);
   }
 
@@ -336,7 +336,7 @@ namespace
     check_equal(chip.previous_cells.size(), 3 * 1325, "chip pocket: cell indices read");
 
     RemeshParameters plain;
-    plain.preserve_material = RemeshParameters::PreserveMaterial::off;
+    plain.preserve_material = RemeshParameters::RuleSetting::off;
     const auto r0           = Remesher<2>(plain).remesh(chip, area, 1);
     std::printf("[chip pocket, plain alpha-shape] %s\n", r0.report.summary().c_str());
     check(!r0.report.success && r0.report.relative_change < -0.01,
@@ -662,7 +662,7 @@ namespace
     {
       const double d = 0.1;
       const auto   blobs =
-        grid_cloud<2>([&](const Point<2> &x) { return x[0] < 1 + 1e-9 || x[0] > 2.2 - 1e-9; }, {24, 10}, d);
+        grid_cloud<2>([&](const Point<2> &x) { return x[0] < 1 + 1e-9 || x[0] > 2.2 - 1e-9; }, {{24, 10}}, d);
       RemeshParameters p;
       p.min_cells_per_body = 100;  // the strip has 2 x 10 x 2 = 40 cells
       p.max_measure_change = 0.5;  // let the lost strip's area (1/6) through to the body check

@@ -22,8 +22,8 @@ namespace pfem_cut
   } // namespace
 
   template <int dim>
-  SelfContact<dim>::SelfContact(double penalty, const RigidTool<dim> *tool, unsigned int excluded_hops)
-    : penalty(penalty)
+  SelfContact<dim>::SelfContact(const ContactParameters &law, const RigidTool<dim> *tool, unsigned int excluded_hops)
+    : law(law)
     , tool(tool)
     , excluded_hops(excluded_hops)
   {}
@@ -122,12 +122,17 @@ namespace pfem_cut
               if (!(g < 0) || -g > 0.25 * l || g_n < -0.05 * l || nv * n > -0.3 || near_along_boundary(v, s) ||
                   near_tool(a, t_n + dt, A) || near_tool(b, t_n + dt, A))
                 continue;
-              const Tensor<1, 2> f = penalty * A * (-g) * n;
+              // The tool contact's smoothed law: with the plain ε_N g the
+              // stiffness jumps by ε_N A at first touch, and a vertex whose
+              // equilibrium lies at g ≈ 0 makes Newton cycle (doc/contact.md).
+              double             slope;
+              const double       g_eff = law.effective_penetration(-g, slope);
+              const Tensor<1, 2> f     = slope * g_eff * A * n;
               system.add_force(v, f);
               system.add_force(segments[s][0], -(1 - xi) * f);
               system.add_force(segments[s][1], -xi * f);
               // −∂f/∂x at v, and at a and b through f and ξ(x), ∂ξ/∂x = t/l².
-              const Tensor<2, 2> K = penalty * A * outer_product(n, n), F = outer_product(f, t / l2);
+              const Tensor<2, 2> K = slope * A * outer_product(n, n), F = outer_product(f, t / l2);
               system.add_stiffness(v, v, K);
               system.add_stiffness(segments[s][0], v, -(1 - xi) * K - F);
               system.add_stiffness(segments[s][1], v, -xi * K + F);

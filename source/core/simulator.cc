@@ -88,7 +88,7 @@ namespace pfem_cut
     nodal_forces.add(contact.get());
     if (dim == 2 && contact_parameters.self_contact)
       {
-        self_contact = std::make_unique<SelfContact<dim>>(contact_parameters.penalty, tool.get());
+        self_contact = std::make_unique<SelfContact<dim>>(contact_parameters, tool.get());
         nodal_forces.add(self_contact.get());
       }
     // The tool must start outside the workpiece and cut into it.

@@ -110,34 +110,6 @@ namespace pfem_cut::remeshing
       return w;
     }
 
-    /// A new surface particle between two particles that touch a convex tool
-    /// edge lies on their chord, inside the tool by the sagitta l²/8R (3 µm
-    /// for l = 0.1 mm on a 0.4 mm edge radius: ten times the penetration the
-    /// penalty holds). It goes onto the tool surface along the distance's
-    /// gradient instead, so that the contact force it brings is that of its
-    /// neighbours, not a jump of ε_N times the sagitta.
-    template <int dim>
-    Point<dim>
-    out_of_obstacle(const RemeshState<dim> &s, const Point<dim> &p, double length)
-    {
-      if (!s.obstacle)
-        return p;
-      const double phi = s.obstacle(p);
-      if (!(phi < 0))
-        return p;
-      const double   h = 1e-3 * length;
-      Tensor<1, dim> gradient;
-      for (unsigned int d = 0; d < dim; ++d)
-        {
-          Point<dim> a = p, b = p;
-          a[d] -= h;
-          b[d] += h;
-          gradient[d] = (s.obstacle(b) - s.obstacle(a)) / (2 * h);
-        }
-      const double g2 = gradient.norm_square();
-      return g2 > 0 ? Point<dim>(p - (phi / g2) * gradient) : p;
-    }
-
     /// The particles of Section 3.2's insertion: one per element with
     /// P_K > TOL; the longest-edge rule splits each such edge once, on the
     /// surface for a boundary edge (the new particle inherits the tags both
@@ -167,8 +139,12 @@ namespace pfem_cut::remeshing
           Point<dim>    p;
           for (unsigned int v = 0; v <= dim; ++v)
             p += w[v] * x[v];
+          // On a convex tool edge the chord lies inside the tool by the
+          // sagitta l²/8R (3 µm for l = 0.1 mm, R = 0.4 mm: ten times the
+          // penetration the penalty holds); on the surface, the new particle
+          // brings the contact force of its neighbours, not a jump.
           if (on_surface)
-            p = out_of_obstacle(s, p, s.mean_edge[c]);
+            p = s.onto_obstacle_surface(p, s.mean_edge[c]);
           const std::size_t first = add.values.size();
           add.values.resize(first + nf, 0.0);
           for (unsigned int v = 0; v <= dim; ++v)
@@ -187,7 +163,7 @@ namespace pfem_cut::remeshing
           const Point<dim> &xa = s.cloud.positions[a], &xb = s.cloud.positions[b];
           const bool on_surface = std::binary_search(boundary_edges.begin(), boundary_edges.end(), Edge(a, b));
           const Point<dim> mid(0.5 * (xa + xb));
-          add.points.push_back(on_surface ? out_of_obstacle(s, mid, xa.distance(xb)) : mid);
+          add.points.push_back(on_surface ? s.onto_obstacle_surface(mid, xa.distance(xb)) : mid);
           add.tags.push_back(on_surface ? (s.cloud.boundary_tags[a] & s.cloud.boundary_tags[b]) : 0);
           for (unsigned int f = 0; f < nf; ++f)
             add.values.push_back(0.5 * (s.cloud.field(a, f) + s.cloud.field(b, f)));

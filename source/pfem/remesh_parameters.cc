@@ -68,11 +68,21 @@ namespace pfem_cut
                       "nearing the workpiece): it is removed, so that the alpha-shape never adds "
                       "material, and surfaces that meet are held apart by contact (doc/pfem.md). false = "
                       "the paper's alpha-shape, which joins surfaces closer than about 2*Alpha*h.");
-    prm.declare_entry("Minimum cells per body", "2", Patterns::Integer(1),
-                      "Bodies with fewer cells are dropped (counted as volume loss). A body of one cell "
-                      "is a flake that the alpha-shape leaves hanging at a vertex of the surface next to "
-                      "the tool (4e-12 m² at 0.05 mm particles): counted as a body, its loss at the next "
-                      "remesh stopped the run (doc/failure_classes.md).");
+    prm.declare_entry("Keep material at obstacle", "false", Patterns::Selection("auto|true|false"),
+                      "With a rigid tool: a previous cell that the Obstacle depth factor test removes is "
+                      "material into which the tool ploughed between two particles (the penalty holds "
+                      "particles, not edges, out of the tool). Its edges that reach deeper get particles "
+                      "on the tool surface, and only the pieces inside the tool go (doc/pfem.md). false = "
+                      "the cell is removed with its area (2.2% of cut2d at 0.075 mm over the run). auto = "
+                      "true in 2D only. Off by default: with it more refined runs of the robustness "
+                      "ensemble stopped (doc/failure_classes.md).");
+    prm.declare_entry("Minimum cells per body", "8", Patterns::Integer(1),
+                      "Bodies with fewer cells are flakes: dropped as they form, their area counted in "
+                      "the per-remesh change. A flake of one cell hangs at a vertex of the surface next "
+                      "to the tool (4e-12 m² at 0.05 mm particles); counted as a body, a flake that lost "
+                      "its last cells at a later remesh stopped the run as a lost body (with 1: the "
+                      "0.05 mm cut2d; with 2: three refined runs of the robustness ensemble; "
+                      "doc/failure_classes.md).");
     prm.leave_subsection();
   }
 
@@ -101,10 +111,12 @@ namespace pfem_cut
     max_measure_change     = prm.get_double("Maximum volume loss fraction");
     {
       keep_gaps_open       = prm.get_bool("Keep gaps open");
-      const std::string pm = prm.get("Preserve material");
-      preserve_material    = pm == "true"  ? PreserveMaterial::on :
-                             pm == "false" ? PreserveMaterial::off :
-                                             PreserveMaterial::automatic;
+      const auto setting = [&](const std::string &name) {
+        const std::string v = prm.get(name);
+        return v == "true" ? RuleSetting::on : v == "false" ? RuleSetting::off : RuleSetting::automatic;
+      };
+      keep_material_at_obstacle = setting("Keep material at obstacle");
+      preserve_material = setting("Preserve material");
     }
     min_cells_per_body     = prm.get_integer("Minimum cells per body");
     prm.leave_subsection();

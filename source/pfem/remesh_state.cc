@@ -31,6 +31,28 @@ namespace pfem_cut::remeshing
   }
 
   template <int dim>
+  Point<dim>
+  RemeshState<dim>::onto_obstacle_surface(const Point<dim> &p, double length) const
+  {
+    if (!obstacle)
+      return p;
+    const double phi = obstacle(p);
+    if (!(phi < 0))
+      return p;
+    const double   h = 1e-3 * length;
+    Tensor<1, dim> gradient;
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        Point<dim> a = p, b = p;
+        a[d] -= h;
+        b[d] += h;
+        gradient[d] = (obstacle(b) - obstacle(a)) / (2 * h);
+      }
+    const double g2 = gradient.norm_square();
+    return g2 > 0 ? Point<dim>(p - (phi / g2) * gradient) : p;
+  }
+
+  template <int dim>
   void
   RemeshState<dim>::triangulate(unsigned int first_new)
   {

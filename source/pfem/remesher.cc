@@ -164,7 +164,10 @@ namespace pfem_cut
     state.triangulate(0);
     // Section 3.1: α-shape and quality control by node removal.
     run_quality_control(state);
-    // The α-shape keeps material that grew (doc/pfem.md).
+    // The α-shape keeps material at the tool and material that grew
+    // (doc/pfem.md).
+    if (parameters.keeps_material_at_obstacle(dim))
+      keep_material_at_obstacle(state);
     if (parameters.preserves_material(dim))
       preserve_grown_material(state);
     // Section 3.2: refinement and coarsening by plastic power.

@@ -2,6 +2,7 @@
 
 #include <deal.II/grid/tria.h>
 
+#include <pfem_cut/contact/penalty_contact.h>
 #include <pfem_cut/contact/rigid_tool.h>
 #include <pfem_cut/geometry/simplex_mesh.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
@@ -45,8 +46,10 @@ namespace pfem_cut
   class SelfContact : public NodalContribution<dim>
   {
   public:
-    /// `tool` (may be null) at t_n + Δt: see the class comment.
-    SelfContact(double penalty, const RigidTool<dim> *tool, unsigned int excluded_hops = 6);
+    /// `law`: ε_N and the smoothing δ of the tool contact (the pressure and
+    /// its slope continuous at first touch); `tool` (may be null) at
+    /// t_n + Δt: see the class comment.
+    SelfContact(const ContactParameters &law, const RigidTool<dim> *tool, unsigned int excluded_hops = 6);
 
     /// The boundary segments of a new mesh, oriented with the body on
     /// their left (outward normal to the right of b − a).
@@ -71,7 +74,7 @@ namespace pfem_cut
     /// Whether x lies within `band` of the tool at time t.
     bool near_tool(const Point<dim> &x, double t, double band) const;
 
-    double                                  penalty;
+    ContactParameters                       law;
     const RigidTool<dim>                   *tool;
     unsigned int                            excluded_hops;
     std::vector<std::array<unsigned int, 2>> segments;

@@ -1,7 +1,10 @@
 #pragma once
-// "Material that grew" (RemeshParameters::preserve_material, doc/pfem.md):
-// simplices the α test removes although they lie inside the previous mesh
-// get a particle instead. Internal to the remesher.
+// Material the α-shape would remove although it is there: simplices that
+// grew inside the previous mesh ("Material that grew",
+// RemeshParameters::preserve_material) and previous cells into which the
+// tool has ploughed ("Material at the tool",
+// RemeshParameters::keep_material_at_obstacle, doc/pfem.md) get particles
+// instead. Internal to the remesher.
 
 #include <pfem_cut/pfem/remesh_state.h>
 
@@ -22,4 +25,16 @@ namespace pfem_cut::remeshing
   template <int dim>
   void
   preserve_grown_material(RemeshState<dim> &state);
+
+  /// A previous cell that the obstacle test removes is material into which
+  /// the tool has ploughed between two particles (the penalty acts on
+  /// particles, not on edges). Each of its edges whose midpoint lies deeper
+  /// than the test's limit gets particles on the tool surface, enough that
+  /// every piece of the chord stays within half the limit; the quality
+  /// control runs again. The pieces left inside the tool are removed as
+  /// before. Does nothing without an obstacle or previous cells
+  /// (RemeshParameters::keep_material_at_obstacle).
+  template <int dim>
+  void
+  keep_material_at_obstacle(RemeshState<dim> &state);
 } // namespace pfem_cut::remeshing

@@ -56,6 +56,19 @@ namespace pfem_cut
     types::boundary_id free_surface_id = 100;
     /// The remesh fails if |measure_after/measure_before − 1| exceeds this.
     double max_measure_change = 0.01;
+    /// How a rule of the α-shape is set: on, off, or `automatic` (on in 2D,
+    /// off in 3D).
+    enum class RuleSetting
+    {
+      automatic,
+      on,
+      off
+    };
+    /// Whether a rule set to `setting` applies in dimension `dim`.
+    static bool applies(RuleSetting setting, unsigned int dim)
+    {
+      return setting == RuleSetting::on || (setting == RuleSetting::automatic && dim == 2);
+    }
     /// A simplex that fails the α test but whose centroid lies inside the
     /// previous mesh (ParticleCloud::previous_cells) is material that grew,
     /// not a gap between surfaces: it gets a particle at its centroid instead
@@ -63,18 +76,8 @@ namespace pfem_cut
     /// `automatic` = on in 2D, off in 3D: in 3D the rule inserted 351
     /// particles into the cut3d scene and made it fail at 96% of the travel
     /// (47 Δt cut-backs, against 0 without it; doc/pfem.md).
-    enum class PreserveMaterial
-    {
-      automatic,
-      on,
-      off
-    } preserve_material = PreserveMaterial::automatic;
-    /// Whether the rule applies in dimension `dim`.
-    bool preserves_material(unsigned int dim) const
-    {
-      return preserve_material == PreserveMaterial::on ||
-             (preserve_material == PreserveMaterial::automatic && dim == 2);
-    }
+    RuleSetting preserve_material = RuleSetting::automatic;
+    bool preserves_material(unsigned int dim) const { return applies(preserve_material, dim); }
     /// A simplex that the α test keeps but whose centroid lies outside the
     /// previous mesh bridges a gap between two surfaces (the notch at the
     /// chip root, a curled chip nearing the workpiece, coarse particles
@@ -83,12 +86,24 @@ namespace pfem_cut
     /// "Gaps stay open"). false = the paper's α-shape, which joins surfaces
     /// closer than about 2αh.
     bool keep_gaps_open = true;
+    /// A previous cell that reaches into the obstacle is material into
+    /// which the tool ploughed between particles: its deep edges get
+    /// particles on the tool surface instead of the cell being removed
+    /// (doc/pfem.md, "Material at the tool"). Off by default: it keeps the
+    /// area and steadies the forces of cut2d, but in the robustness ensemble
+    /// more refined runs stopped with it (doc/failure_classes.md).
+    RuleSetting keep_material_at_obstacle = RuleSetting::off;
+    bool keeps_material_at_obstacle(unsigned int dim) const { return applies(keep_material_at_obstacle, dim); }
     /// Whether the remesher needs the cells the particles come from.
-    bool uses_previous_cells(unsigned int dim) const { return keep_gaps_open || preserves_material(dim); }
+    bool uses_previous_cells(unsigned int dim) const
+    {
+      return keep_gaps_open || keeps_material_at_obstacle(dim) || preserves_material(dim);
+    }
     /// Bodies (connected components) with fewer cells are dropped (counted
     /// as measure loss): a lone cell would make the stiffness singular, and
-    /// a one-cell flake hanging at a vertex of the surface is no body.
-    unsigned int min_cells_per_body = 2;
+    /// a flake of a few cells hanging at the surface is no body; counted as
+    /// one, its loss at a later remesh stops the run (doc/failure_classes.md).
+    unsigned int min_cells_per_body = 8;
     /// A simplex that reaches into a rigid obstacle (the tool) deeper than
     /// this times h is not material: removed by the α-shape (doc/pfem.md).
     double obstacle_depth_factor = 0.1;

@@ -97,6 +97,12 @@ namespace pfem_cut::remeshing
     Simplex<dim>
     simplex(const Cell &cell) const;
 
+    /// p itself if it lies outside the obstacle (or there is none), else
+    /// its projection onto the obstacle's surface along the distance's
+    /// gradient (central differences of step 1e-3·length).
+    Point<dim>
+    onto_obstacle_surface(const Point<dim> &p, double length) const;
+
     /// Triangulates the alive particles again; the particles from
     /// `first_new` on that coincide with another one are dropped as
     /// duplicates.
