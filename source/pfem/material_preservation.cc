@@ -65,11 +65,12 @@ namespace pfem_cut::remeshing
     /// the tool"). Such a cell is material: the node-to-surface penalty
     /// holds its particles out of the tool but not its edges, so the tool
     /// goes into it as the particles spread round the edge arc, until the
-    /// obstacle test removes it with all its area (at 0.075 mm, 0.18 mm²
-    /// of cut2d over 500 steps, and the feed force 12% low). Cut at k − 1
-    /// points projected onto the tool surface, it keeps the part outside
-    /// the tool; the pieces inside the tool fail the obstacle test again
-    /// and go (they are not previous cells).
+    /// obstacle test removes it with all its area (2.2% of the area of
+    /// cut2d at 0.075 mm over its 500 steps). Cut at k − 1 points projected
+    /// onto the tool surface, it keeps the part outside the tool; the pieces
+    /// inside the tool fail the obstacle test again and go (they are not
+    /// previous cells). An edge shared by several such cells is cut once,
+    /// with the smallest of their limits.
     template <int dim>
     NewParticles<dim>
     obstacle_chord_particles(const RemeshState<dim> &s)
@@ -90,15 +91,15 @@ namespace pfem_cut::remeshing
                                 s.parameters.obstacle_depth_factor * s.cell_h[c]);
         }
       std::sort(chords.begin(), chords.end());
-      const unsigned int  nf = s.cloud.n_fields();
+      const unsigned int nf = s.cloud.n_fields();
       for (std::size_t k = 0; k < chords.size(); ++k)
         {
           if (k > 0 && chords[k].first == chords[k - 1].first)
             continue;
-          const auto [a, b]     = chords[k].first;
-          const Point<dim> &xa  = s.cloud.positions[a], &xb = s.cloud.positions[b];
-          const unsigned int n  = chord_pieces(s, xa, xb, chords[k].second);
-          const double       l  = xa.distance(xb);
+          const auto [a, b]    = chords[k].first;
+          const Point<dim>  &xa = s.cloud.positions[a], &xb = s.cloud.positions[b];
+          const unsigned int n = chord_pieces(s, xa, xb, chords[k].second);
+          const double       l = xa.distance(xb);
           for (unsigned int i = 1; i < n; ++i)
             {
               const double t = double(i) / n;

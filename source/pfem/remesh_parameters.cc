@@ -110,13 +110,13 @@ namespace pfem_cut
     free_surface_id        = prm.get_integer("Free surface id");
     max_measure_change     = prm.get_double("Maximum volume loss fraction");
     {
-      keep_gaps_open       = prm.get_bool("Keep gaps open");
       const auto setting = [&](const std::string &name) {
         const std::string v = prm.get(name);
         return v == "true" ? RuleSetting::on : v == "false" ? RuleSetting::off : RuleSetting::automatic;
       };
+      keep_gaps_open            = prm.get_bool("Keep gaps open");
       keep_material_at_obstacle = setting("Keep material at obstacle");
-      preserve_material = setting("Preserve material");
+      preserve_material         = setting("Preserve material");
     }
     min_cells_per_body     = prm.get_integer("Minimum cells per body");
     prm.leave_subsection();
