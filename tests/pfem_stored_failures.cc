@@ -65,6 +65,18 @@ namespace
           open.report.gap_removed_cells, lo, hi - lo);
   }
 
+  /// Boundary vertices of `mesh` on more than two boundary edges: pinches,
+  /// where two surfaces touch at one particle.
+  unsigned int
+  pinched_vertices(const SimplexMesh<2> &mesh)
+  {
+    std::vector<unsigned int> edges(mesh.vertices.size(), 0);
+    for (const auto &face : mesh.boundary_faces)
+      for (const unsigned int v : face.vertices)
+        ++edges[v];
+    return std::count_if(edges.begin(), edges.end(), [](unsigned int e) { return e > 2; });
+  }
+
   /// prm/cut2d.prm at h = 0.2 mm with TOL refinement (TOL 20 kW/m, element
   /// sizes 0.1–0.4 mm), before the remesh of step 242: the α-shape filled
   /// the notch between the refined chip's back and the coarse workpiece
@@ -113,11 +125,14 @@ namespace
   /// particles and the run stopped ("a body was lost"). Counted only from
   /// two cells on (Minimum cells per body = 2), the flake is no body, and
   /// the same remesh succeeds with the area kept to 3e-5 (the flake and the
-  /// α-shape's usual trim).
+  /// α-shape's usual trim). The flake hangs on two pinched vertices; with
+  /// Separate pinched surfaces (the default) the three cells of the smaller
+  /// fans go as well, 2.5e-10 m² (4e-5 of the scene's area).
   void
   one_cell_flake()
   {
     RemeshParameters p;
+    p.separate_pinches   = false;
     p.min_cells_per_body = 1;
     const auto counted   = replay("one_cell_flake_2d.txt", p, 1);
     check(!counted.report.success && counted.report.message.find("a body was lost") != std::string::npos,
@@ -128,6 +143,44 @@ namespace
           "flake below Minimum cells per body = 2: remesh succeeds, one body", dropped.report.bodies, 1, 0);
     check(std::abs(dropped.report.relative_change) < 1e-4, "flake below the minimum: |area change| < 1e-4",
           dropped.report.relative_change, 0, 1e-4);
+    p.separate_pinches  = true;
+    const auto separated = replay("one_cell_flake_2d.txt", p, 1);
+    check(separated.report.success && separated.report.bodies == 1 && pinched_vertices(separated.mesh) == 0,
+          "flake, pinches separated: remesh succeeds, one body, no pinch", separated.report.bodies, 1, 0);
+    const double lost = separated.report.measure_before - separated.report.measure_after;
+    check(lost > 0 && lost < 4e-10, "flake, pinches separated: area removed < 4e-10 m^2", lost, 2.5e-10, 1.5e-10);
+  }
+  /// cut2d at 0.075 mm with TOL refinement (20 kW/m, 0.0375–0.15 mm; jitter
+  /// seed 1), the remesh of step 442, cropped to 0.25 mm around the tip of
+  /// the slit between the curled chip and the workpiece surface: the kept
+  /// cells there meet the surface at one particle in two fans, welding the
+  /// chip to the surface (±4 GPa of pressure at the pinch and its
+  /// neighbour; Newton stalled there at the minimum Δt and the run
+  /// stopped). Separate pinched surfaces removes the chip's fan: the
+  /// boundary is a manifold again, for 6.3e-10 m² (1e-4 of the scene's
+  /// area).
+  void
+  curled_chip_pinch()
+  {
+    RemeshParameters p;
+    p.adaptive_refinement  = true;
+    p.refinement_tolerance = 20000;
+    p.min_element_size     = 0.0375e-3;
+    p.max_element_size     = 0.15e-3;
+    p.separate_pinches     = false;
+    const auto pinched     = replay("curled_chip_pinch_2d.txt", p);
+    check(pinched.report.success && pinched_vertices(pinched.mesh) == 1,
+          "curled chip pinch, rule off: one pinched boundary vertex", pinched_vertices(pinched.mesh), 1, 0);
+    p.separate_pinches   = true;
+    const auto separated = replay("curled_chip_pinch_2d.txt", p);
+    check(separated.report.success, "curled chip pinch, rule on: remesh succeeds", separated.report.success, 1, 0);
+    check(pinched_vertices(separated.mesh) == 0, "curled chip pinch, rule on: no pinched vertex",
+          pinched_vertices(separated.mesh), 0, 0);
+    check(separated.report.pinch_removed_cells >= 1 && separated.report.pinch_removed_cells <= 4,
+          "curled chip pinch, rule on: cells removed (1..4)", separated.report.pinch_removed_cells, 1, 3);
+    const double lost = separated.report.measure_before - separated.report.measure_after;
+    check(lost > 0 && lost < 1e-9, "curled chip pinch, rule on: area removed < 1e-9 m^2", lost, 6.3e-10, 3.7e-10);
+    check(separated.report.bodies == 1, "curled chip pinch, rule on: one body", separated.report.bodies, 1, 0);
   }
 } // namespace
 
@@ -137,5 +190,6 @@ main()
   coarse_fine_notch();
   curled_chip_closing();
   one_cell_flake();
+  curled_chip_pinch();
   return test_checks::finish();
 }

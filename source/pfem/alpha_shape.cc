@@ -3,6 +3,7 @@
 #include <pfem_cut/pfem/sliver_edge_removal.h>
 
 #include <algorithm>
+#include <numeric>
 #include <limits>
 
 namespace pfem_cut::remeshing
@@ -209,6 +210,104 @@ namespace pfem_cut::remeshing
         }
     }
 
+    /// The pinch rule (2D, RemeshParameters::separate_pinches): a
+    /// boundary vertex whose kept cells form two or more fans (cells joined
+    /// through edges at the vertex) is a pinch, where two surfaces touch at
+    /// one particle: a curled chip that met the workpiece surface, welded to
+    /// it at that particle. The welded particle drags both surfaces along
+    /// and makes the boundary non-manifold, so that self-contact cannot tell
+    /// its two surfaces apart. The fans other than the one with the most
+    /// previous cells (ties: the largest area) are removed, so the surfaces
+    /// separate and meet in contact instead (doc/pfem.md, step 5, "Pinches"). Measured
+    /// on cut2d at 0.075 mm with TOL refinement (jitter seed 1): a pinch at
+    /// the tip of the slit between the curled chip and the surface, ±4 GPa
+    /// of pressure at its two particles, and Newton stalled there at the
+    /// minimum Δt.
+    template <int dim>
+    void
+    separate_pinches(RemeshState<dim> &s)
+    {
+      s.report.pinch_removed_cells = 0;
+      if (dim != 2 || !s.parameters.separate_pinches)
+        return;
+      const unsigned int n_old = s.input.size();
+      const auto         is_previous = [&](unsigned int c) {
+        for (const unsigned int v : s.cells[c])
+          if (v >= n_old)
+            return false;
+        return s.previous && s.previous->has_cell(s.cells[c]);
+      };
+      // Removing a fan can pinch one of its other vertices: a few passes.
+      for (unsigned int pass = 0; pass < 4; ++pass)
+        {
+          // Boundary edges per vertex; more than two: a pinch.
+          std::vector<unsigned int> boundary_edges(s.cloud.size(), 0);
+          for (unsigned int c = 0; c < s.cells.size(); ++c)
+            if (s.keep[c])
+              for (unsigned int i = 0; i <= dim; ++i)
+                if (s.is_boundary_face(c, i))
+                  for (unsigned int k = 0; k <= dim; ++k)
+                    if (k != i)
+                      ++boundary_edges[s.cells[c][k]];
+          std::vector<std::vector<unsigned int>> star(s.cloud.size());
+          for (unsigned int c = 0; c < s.cells.size(); ++c)
+            if (s.keep[c])
+              for (const unsigned int v : s.cells[c])
+                if (boundary_edges[v] > 2)
+                  star[v].push_back(c);
+          unsigned int removed = 0;
+          for (unsigned int v = 0; v < s.cloud.size(); ++v)
+            {
+              if (star[v].size() < 2)
+                continue;
+              // Fans: the cells of v's star joined through faces at v.
+              std::vector<unsigned int> fan(star[v].size());
+              std::iota(fan.begin(), fan.end(), 0u);
+              const auto root = [&](unsigned int k) {
+                while (fan[k] != k)
+                  k = fan[k] = fan[fan[k]];
+                return k;
+              };
+              for (unsigned int a = 0; a < star[v].size(); ++a)
+                for (unsigned int i = 0; i <= dim; ++i)
+                  {
+                    const int n = s.nbr[star[v][a]][i];
+                    if (s.cells[star[v][a]][i] == v || n < 0 || !s.keep[n])
+                      continue;
+                    const auto b = std::find(star[v].begin(), star[v].end(), unsigned(n)) - star[v].begin();
+                    if (b < long(star[v].size()))
+                      fan[root(a)] = root(b);
+                  }
+              // The fan to keep: most previous cells, then largest area.
+              std::vector<std::pair<unsigned int, double>> weight(star[v].size(), {0u, 0.0});
+              for (unsigned int a = 0; a < star[v].size(); ++a)
+                {
+                  weight[root(a)].first += is_previous(star[v][a]);
+                  weight[root(a)].second += s.measure[star[v][a]];
+                }
+              unsigned int keep_root = root(0), n_fans = 0;
+              for (unsigned int a = 0; a < star[v].size(); ++a)
+                if (root(a) == a)
+                  {
+                    ++n_fans;
+                    if (weight[a] > weight[keep_root])
+                      keep_root = a;
+                  }
+              if (n_fans < 2)
+                continue;
+              for (unsigned int a = 0; a < star[v].size(); ++a)
+                if (root(a) != keep_root && s.keep[star[v][a]])
+                  {
+                    s.keep[star[v][a]] = 0;
+                    ++removed;
+                  }
+            }
+          s.report.pinch_removed_cells += removed;
+          if (removed == 0)
+            break;
+        }
+    }
+
     /// Boundary particles: vertices of faces between a kept simplex and a
     /// removed one or the outside.
     template <int dim>
@@ -242,6 +341,7 @@ namespace pfem_cut::remeshing
     remove_obstacle_cells(s, queue);
     carve_from_outside(s, queue);
     remove_gap_cells(s);
+    separate_pinches(s);
     mark_boundary_particles(s);
     s.report.seconds_alpha += seconds_since(ta);
   }

@@ -68,6 +68,12 @@ namespace pfem_cut
                       "nearing the workpiece): it is removed, so that the alpha-shape never adds "
                       "material, and surfaces that meet are held apart by contact (doc/pfem.md). false = "
                       "the paper's alpha-shape, which joins surfaces closer than about 2*Alpha*h.");
+    prm.declare_entry("Separate pinched surfaces", "true", Patterns::Bool(),
+                      "2D: where two surfaces touch at one particle (a curled chip that met the workpiece "
+                      "surface), the kept cells around it form two fans and the boundary is not a manifold. "
+                      "The fans other than the one with the most previous cells are removed, so that the "
+                      "surfaces separate and meet in self-contact instead of being welded at that particle "
+                      "(doc/pfem.md). No effect in 3D. false = keep the pinch.");
     prm.declare_entry("Keep material at obstacle", "false", Patterns::Selection("auto|true|false"),
                       "With a rigid tool: a previous cell that the Obstacle depth factor test removes is "
                       "material into which the tool ploughed between two particles (the penalty holds "
@@ -115,6 +121,7 @@ namespace pfem_cut
         return v == "true" ? RuleSetting::on : v == "false" ? RuleSetting::off : RuleSetting::automatic;
       };
       keep_gaps_open            = prm.get_bool("Keep gaps open");
+      separate_pinches          = prm.get_bool("Separate pinched surfaces");
       keep_material_at_obstacle = setting("Keep material at obstacle");
       preserve_material         = setting("Preserve material");
     }
@@ -158,6 +165,7 @@ namespace pfem_cut
       << "), cells " << cells
       << " (alpha removed " << alpha_removed_cells
       << (gap_removed_cells ? ", gap " + std::to_string(gap_removed_cells) : std::string())
+      << (pinch_removed_cells ? ", pinch " + std::to_string(pinch_removed_cells) : std::string())
       << (flipped_sliver ? ", slivers flipped " + std::to_string(flipped_sliver) : std::string()) << "), bodies "
       << bodies << (bodies_merged ? " (" + std::to_string(bodies_merged) + " merged)" : std::string())
       << ", measure " << measure_before

@@ -86,6 +86,11 @@ namespace pfem_cut
     /// "Gaps stay open"). false = the paper's α-shape, which joins surfaces
     /// closer than about 2αh.
     bool keep_gaps_open = true;
+    /// 2D: where two surfaces touch at one particle (the kept cells around
+    /// it form two or more fans), the fans other than the one with the most
+    /// previous cells go, so that the surfaces meet in self-contact instead
+    /// of being welded at that particle (doc/pfem.md, "Pinches").
+    bool separate_pinches = true;
     /// A previous cell that reaches into the obstacle is material into
     /// which the tool ploughed between particles: its deep edges get
     /// particles on the tool surface instead of the cell being removed
@@ -153,6 +158,9 @@ namespace pfem_cut
     /// Kept by the α test but in a gap outside the previous mesh
     /// (RemeshParameters::keep_gaps_open).
     unsigned int gap_removed_cells = 0;
+    /// Removed where two surfaces touched at one particle (2D,
+    /// RemeshParameters::separate_pinches).
+    unsigned int pinch_removed_cells = 0;
     unsigned int cells = 0, boundary_faces = 0, bodies = 0;
     /// Bodies that joined another one (fewer bodies than before, with no
     /// particle dropped: a separated fragment that touched the body again).
