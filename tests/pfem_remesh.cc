@@ -281,6 +281,48 @@ namespace
                    2 * 0.125, 2 * 6 * 0.25, 2, 0.0);
   }
 
+  // -------------------------------------------------------------- crowded particles
+  /// The short-edge test against a cluster of particles that sets its own
+  /// h_p: four particles on a square of side 3 µm inside a cell of a 50 µm
+  /// lattice. Their cells have mean edges of about 3–4 µm, so 0.2 h_p is
+  /// below their spacing and the plain test keeps them all. With refinement
+  /// the minimum element size (25 µm here) is the floor of h, and the
+  /// cluster goes down to edges of at least 0.2 × 25 µm. Interior particles
+  /// only: the area is kept exactly either way.
+  void
+  test_crowded_particles()
+  {
+    const double d    = 0.05e-3;
+    auto         cloud = grid_cloud<2>([](const Point<2> &) { return true; }, {{20, 10}}, d);
+    const double side = 3e-6;
+    for (const auto &o : {Point<2>(0, 0), Point<2>(side, 0), Point<2>(0, side), Point<2>(side, side)})
+      cloud.add_particle(Point<2>(10.3 * d, 5.4 * d) + o, 0);
+    const double area = 20 * d * 10 * d;
+    const auto   shortest = [](const SimplexMesh<2> &m) {
+      double l = 1e30;
+      for (const auto &c : m.cells)
+        for (unsigned int i = 0; i < 3; ++i)
+          l = std::min(l, m.vertices[c[i]].distance(m.vertices[c[(i + 1) % 3]]));
+      return l;
+    };
+    RemeshParameters plain;
+    const auto       kept = Remesher<2>(plain).remesh(cloud, area, 0);
+    std::printf("[crowded, plain short-edge test] %s\n", kept.report.summary().c_str());
+    check(std::abs(shortest(kept.mesh) - side) < 1e-12, "crowded, plain test: the 3 um edges stay",
+          shortest(kept.mesh), side);
+    RemeshParameters refined;
+    refined.adaptive_refinement = true;
+    refined.min_element_size    = 0.5 * d;
+    const auto floored          = Remesher<2>(refined).remesh(cloud, area, 0);
+    std::printf("[crowded, floor 25 um] %s\n", floored.report.summary().c_str());
+    check(shortest(floored.mesh) >= 0.2 * refined.min_element_size,
+          "crowded, with the minimum element size as floor: shortest edge >= 5 um", shortest(floored.mesh),
+          0.2 * refined.min_element_size);
+    check_equal(floored.report.removed_short_edge, 3, "crowded, floor: particles of the cluster removed");
+    check(std::abs(floored.report.measure_after - area) < 1e-12 * area, "crowded, floor: area kept",
+          std::abs(floored.report.measure_after - area), 1e-12 * area);
+  }
+
   // -------------------------------------------------------------- material that grew
   /// Remeshing/Preserve material. (a) The hard case that motivated it
   /// (tests/data/chip_back_pocket_2d.csv): the particles and cells of the
@@ -725,6 +767,7 @@ main()
       test_undeformed<3>();
       test_alpha_shapes();
       test_preserve_material();
+      test_crowded_particles();
       test_quality<2>();
       test_quality<3>();
       test_refinement<2>();

@@ -1,4 +1,6 @@
 // Quality control by node removal (Section 3.1).
+#include <algorithm>
+
 #include <pfem_cut/pfem/alpha_shape.h>
 #include <pfem_cut/pfem/node_removal.h>
 
@@ -43,12 +45,19 @@ namespace pfem_cut::remeshing
     };
 
     /// One node of every kept edge shorter than the critical length factor
-    /// times the mean h_p of its ends.
+    /// times the mean h_p of its ends, or, with refinement, times the
+    /// minimum element size if that is larger. h_p is the smallest mean edge
+    /// of a particle's cells, so a cluster of close particles sets its own
+    /// h_p and passes the test: at the tool edge, where the chip's particles
+    /// crowd, cut2d at 0.075 mm with refinement (0.0375–0.15 mm, seed 1)
+    /// had an edge of 2.7 µm among cells of 10 µm and stalled there at the
+    /// minimum Δt; the size field's floor removes such clusters.
     template <int dim>
     void
     choose_short_edge_nodes(RemeshState<dim> &s, std::vector<char> &removed, std::vector<unsigned int> &victims)
     {
       const VictimChoice<dim> choice(s);
+      const double h_floor = s.parameters.adaptive_refinement ? s.parameters.min_element_size : 0.0;
       for (unsigned int c = 0; c < s.cells.size(); ++c)
         if (s.keep[c])
           for (const auto &e : edges<dim>())
@@ -57,7 +66,7 @@ namespace pfem_cut::remeshing
               if (removed[a] || removed[b])
                 continue;
               const double l = s.cloud.positions[a].distance(s.cloud.positions[b]);
-              if (!(l < s.parameters.critical_length_factor * 0.5 * (s.node_h[a] + s.node_h[b])))
+              if (!(l < s.parameters.critical_length_factor * std::max(0.5 * (s.node_h[a] + s.node_h[b]), h_floor)))
                 continue;
               const unsigned int pair[2] = {a, b};
               const unsigned int v       = choice.pick(pair, 2);

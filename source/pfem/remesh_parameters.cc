@@ -45,7 +45,9 @@ namespace pfem_cut
                       "An interior particle whose cells all have plastic power below this times TOL "
                       "is removed (respecting Maximum element size).");
     prm.declare_entry("Minimum element size", "0", Patterns::Double(),
-                      "No refinement of elements whose mean edge length is below this [m].");
+                      "No refinement of elements whose mean edge length is below this [m]. With "
+                      "Adaptive refinement also the floor of h in the short-edge test: one node of an "
+                      "edge shorter than Critical length factor times this is removed.");
     prm.declare_entry("Maximum element size", "1e30", Patterns::Double(),
                       "No coarsening that would make elements larger than this (mean edge) [m].");
     prm.declare_entry("Insertion rule", "centroid", Patterns::Selection("centroid|circumcenter|longest edge"),
