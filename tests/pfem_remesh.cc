@@ -699,20 +699,31 @@ namespace
     std::printf("[merge] %s\n", r2.report.summary().c_str());
     check(r2.report.success && r2.report.bodies == 1 && r2.report.bodies_merged == 1,
           "2 bodies before, 1 after, no particle dropped: a merge, reported, not a failure", r2.report.bodies_merged, 1);
-    // A body that really goes: the 0.2 x 1 strip of two blobs 1.2 apart is
-    // below Minimum cells per body (its particles are dropped).
+    // A body below Minimum cells per body goes with its particles: the
+    // 0.2 x 1 strip of two blobs 1.2 apart (40 cells) at a minimum of 100.
+    // That is what the minimum asks for, so the body count does not fail;
+    // the measure check decides whether the loss (1/6 of the area here) is
+    // acceptable. (The α-shape isolating particles of a body is a failure:
+    // pfem_stored_failures, one-cell flake.)
     {
       const double d = 0.1;
       const auto   blobs =
         grid_cloud<2>([&](const Point<2> &x) { return x[0] < 1 + 1e-9 || x[0] > 2.2 - 1e-9; }, {{24, 10}}, d);
       RemeshParameters p;
-      p.min_cells_per_body = 100;  // the strip has 2 x 10 x 2 = 40 cells
-      p.max_measure_change = 0.5;  // let the lost strip's area (1/6) through to the body check
-      const auto r3 = Remesher<2>(p).remesh(blobs, 1.2, 2);
-      std::printf("[fail: body] %s\n", r3.report.summary().c_str());
-      check(!r3.report.success && r3.report.message.find("a body was lost") != std::string::npos &&
-              r3.report.removed_small_body > 0,
-            "a body dropped with its particles is reported as failure", r3.report.removed_small_body, 1);
+      p.min_cells_per_body = 100; // the strip has 2 x 10 x 2 = 40 cells
+      const auto r3        = Remesher<2>(p).remesh(blobs, 1.2, 2);
+      std::printf("[fail: small body, default measure check] %s\n", r3.report.summary().c_str());
+      check(!r3.report.success && r3.report.message.find("area/volume changed") != std::string::npos &&
+              r3.report.removed_small_body == 33,
+            "a body below the minimum dropped, 1/6 of the area: the measure check fails", r3.report.removed_small_body,
+            33);
+      p.max_measure_change = 0.5; // let the strip's area (1/6) through
+      const auto r4        = Remesher<2>(p).remesh(blobs, 1.2, 2);
+      std::printf("[small body dropped] %s\n", r4.report.summary().c_str());
+      check(r4.report.success && r4.report.bodies == 1 && r4.report.bodies_merged == 0 &&
+              std::abs(r4.report.relative_change + 1.0 / 6.0) < 1e-12,
+            "a body below the minimum dropped within the measure limit: success, 1 body, -1/6 of the area",
+            r4.report.relative_change, -1.0 / 6.0);
     }
 
     auto expect_error = [](const std::string &param, const std::function<void(RemeshParameters &)> &set) {

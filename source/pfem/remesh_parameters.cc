@@ -85,8 +85,9 @@ namespace pfem_cut
                       "true in 2D only. Off by default: with it more refined runs of the robustness "
                       "ensemble stopped (doc/failure_classes.md).");
     prm.declare_entry("Minimum cells per body", "8", Patterns::Integer(1),
-                      "Bodies with fewer cells are flakes: dropped as they form, their area counted in "
-                      "the per-remesh change. A flake of one cell hangs at a vertex of the surface next "
+                      "Bodies with fewer cells are flakes: dropped as they form or when a body shrinks "
+                      "below this, their area counted in the per-remesh change (a lost body is only one "
+                      "whose particles the alpha-shape isolated). A flake of one cell hangs at a vertex of the surface next "
                       "to the tool (4e-12 m² at 0.05 mm particles); counted as a body, a flake that lost "
                       "its last cells at a later remesh stopped the run as a lost body (with 1: the "
                       "0.05 mm cut2d; with 2: three refined runs of the robustness ensemble; "

@@ -92,9 +92,10 @@ namespace pfem_cut
     }
 
     /// Never lets an empty, inverted or zero-measure mesh through, and never
-    /// runs on silently after losing material. Fewer bodies: lost, if
-    /// particles were dropped with their cells (the α-shape or the
-    /// small-body rule removed a body), else merged (a separated fragment
+    /// runs on silently after losing material. Fewer bodies: lost, if the
+    /// α-shape isolated particles; dropped, if only a fragment below
+    /// Minimum cells per body went (a 3D fragment of 8 tetrahedra that lost
+    /// cells stopped the 3D cut at seed 2 as "lost"); else merged (a separated fragment
     /// touched its body again and the Delaunay joined them, PFEM's contact
     /// between bodies; the measure check bounds the gap filled). cut2d with
     /// TOL refinement at 0.1 mm: a 3-cell fragment of the entry corner
@@ -127,12 +128,15 @@ namespace pfem_cut
         }
       if (why.str().empty() && bodies_before > 0 && rep.bodies < bodies_before)
         {
-          if (rep.removed_isolated + rep.removed_small_body > 0)
+          if (rep.removed_isolated > 0)
             why << "a body was lost: " << bodies_before << " before, " << rep.bodies << " after ("
                 << rep.removed_isolated << " particles isolated by the alpha-shape, " << rep.removed_small_body
                 << " in bodies below Remeshing/Minimum cells per body)";
-          else
+          else if (rep.removed_small_body == 0)
             rep.bodies_merged = bodies_before - rep.bodies;
+          // Else a fragment shrank below Minimum cells per body and was
+          // dropped: no chip has so few cells, and its measure is in the
+          // change checked above.
         }
       rep.success = why.str().empty();
       rep.message = why.str();
