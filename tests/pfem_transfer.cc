@@ -1,7 +1,9 @@
 // PFEM variable transfer (Section 3, points 2 and 6): Gauss → node smoothing,
 // remesh (with refinement), node → Gauss interpolation. Checks: a linear
 // field is transferred exactly through the whole chain (2D, 3D); the
-// internal variables keep their bounds (ξ ≥ 0, det b̄ᵉ = 1, b̄ᵉ SPD).
+// internal variables keep their bounds (ξ ≥ 0, det b̄ᵉ = 1, b̄ᵉ SPD); the
+// increment transfer keeps each particle's values through remesh cycles on
+// one mesh, where the plain fit diffuses a kink.
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/grid/tria.h>
 
@@ -200,6 +202,101 @@ namespace
         check(dq < 1e-12 && mq >= 0, D + " kinked, " + m + ": back at Gauss points |det b_e - 1|, xi >= 0", dq, 1e-12);
       }
   }
+  /// Largest |ξ| difference and largest |b̄ᵉ| component difference between
+  /// the state values at first + k of two clouds.
+  template <int dim>
+  std::array<double, 2>
+  state_difference(const ParticleCloud<dim> &a, unsigned int fa, const ParticleCloud<dim> &b, unsigned int fb)
+  {
+    std::array<double, 2> d{};
+    for (unsigned int v = 0; v < a.size(); ++v)
+      {
+        d[0] = std::max(d[0], std::abs(a.field(v, fa + 7) - b.field(v, fb + 7)));
+        for (unsigned int k = 0; k < 6; ++k)
+          d[1] = std::max(d[1], std::abs(a.field(v, fa + k) - b.field(v, fb + k)));
+      }
+    return d;
+  }
+
+  /// Remesh cycles on one mesh with a kinked plastic strain and a strongly
+  /// varying b̄ᵉ at the particles (Remeshing/State transfer): each cycle
+  /// interpolates the particles' values to the Gauss points, changes them by
+  /// `increment` (ξ only), and transfers them back. The plain fit replaces
+  /// the particles' values by a smoothed copy at every cycle and so diffuses
+  /// the kink; the increment transfer gives back each particle's own value
+  /// plus the increment, exactly.
+  template <int dim>
+  void
+  test_increment_transfer()
+  {
+    const std::string D    = std::to_string(dim) + "D";
+    auto              mesh = dim == 2 ? pfem_test::block<dim>({12, 10}, {1.2, 1.0}) :
+                                        pfem_test::block<dim>({5, 5, 4}, {1.0, 1.0, 0.8});
+    const auto        tags = boundary_tags_of(mesh);
+    for (unsigned int v = 0; v < mesh.vertices.size(); ++v)
+      if (tags[v] == 0)
+        for (unsigned int d = 0; d < dim; ++d)
+          mesh.vertices[v][d] += 0.25 * rnd() / 10;
+    Triangulation<dim> tria;
+    build_triangulation(mesh, tria);
+    const QGaussSimplex<dim> quadrature(2);
+    const NeoHooke           model;
+    const StateLayout       &layout = model.state_layout();
+
+    // The particles' values: ξ = 2 max(0, x − 0.5), b̄ᵉ strongly varying.
+    ParticleCloud<dim> initial = make_particle_cloud(mesh);
+    unsigned int       f0      = initial.add_field(layout.value_names()[0]);
+    for (unsigned int k = 1; k < layout.n_values(); ++k)
+      initial.add_field(layout.value_names()[k]);
+    for (unsigned int v = 0; v < initial.size(); ++v)
+      {
+        MaterialState s;
+        s.xi     = 2 * std::max(0.0, initial.positions[v][0] - 0.5);
+        s.be_bar = be_field(initial.positions[v], 2.0);
+        model.pack_state(s, initial.fields_of(v) + f0);
+      }
+    const unsigned int cycles = 50;
+    for (const double increment : {0.0, 0.01})
+      {
+        // full: the state fields are the particles' values.
+        ParticleCloud<dim> full = initial;
+        // increment: the particles' own values in the history fields too.
+        ParticleCloud<dim> kept = initial;
+        const auto         names = transfer::history_field_names(layout);
+        const unsigned int h0    = kept.add_field(names[0]);
+        for (unsigned int k = 1; k < names.size(); ++k)
+          kept.add_field(names[k]);
+        for (unsigned int v = 0; v < kept.size(); ++v)
+          std::copy(kept.fields_of(v) + f0, kept.fields_of(v) + f0 + layout.n_values(), kept.fields_of(v) + h0);
+        std::vector<MaterialState> states;
+        for (unsigned int c = 0; c < cycles; ++c)
+          {
+            transfer::interpolate_to_quadrature(tria, quadrature, full, model, states);
+            for (auto &s : states)
+              s.xi += increment;
+            transfer::smooth_to_vertices(tria, quadrature, states, model, full);
+            transfer::interpolate_to_quadrature(tria, quadrature, kept, model, states);
+            for (auto &s : states)
+              s.xi += increment;
+            transfer::smooth_increment_to_vertices(tria, quadrature, states, model, kept);
+          }
+        // The exact result: the initial values, ξ + cycles · increment.
+        ParticleCloud<dim> exact = initial;
+        for (unsigned int v = 0; v < exact.size(); ++v)
+          exact.field(v, f0 + 7) += cycles * increment;
+        const auto        d_full = state_difference(full, f0, exact, f0);
+        const auto        d_kept = state_difference(kept, f0, exact, f0);
+        const auto        d_hist = state_difference(kept, h0, kept, f0);
+        const std::string what   = D + " " + std::to_string(cycles) + " remesh cycles, dxi = " +
+                                 std::to_string(increment).substr(0, 4) + ": ";
+        check(d_kept[0] < 1e-12 && d_kept[1] < 1e-12, what + "increment transfer keeps xi, b_e (max error)",
+              std::max(d_kept[0], d_kept[1]), 1e-12);
+        check(d_hist[0] == 0 && d_hist[1] == 0, what + "history fields = state fields", d_hist[0] + d_hist[1], 0);
+        // The plain fit diffuses the kink of ξ (a jump in slope of 2, cells
+        // of 0.1 in 2D and 0.2 in 3D): measured 0.393 in 2D, 0.418 in 3D.
+        check(d_full[0] > 0.02, what + "plain fit moves the kinked xi (max change)", d_full[0], 0.02);
+      }
+  }
 } // namespace
 
 int
@@ -209,6 +306,8 @@ main()
     {
       test_chain<2>();
       test_chain<3>();
+      test_increment_transfer<2>();
+      test_increment_transfer<3>();
     }
   catch (const std::exception &e)
     {

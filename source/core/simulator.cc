@@ -70,6 +70,9 @@ namespace pfem_cut
     mechanics_fields = std::make_unique<MechanicsParticleFields<dim>>(*mechanics, displacement);
     if (thermal->enabled())
       thermal_fields = std::make_unique<ThermalParticleFields<dim>>(*thermal);
+    if (remesh_parameters.interval > 0 &&
+        remesh_parameters.state_transfer == RemeshParameters::StateTransfer::increment)
+      state_history = std::make_unique<ParticleStateHistory<dim>>(*model);
     if (remesh_parameters.interval > 0)
       set_up_pfem(boundary_tags_of(mesh));
   }
@@ -149,6 +152,8 @@ namespace pfem_cut
     std::vector<ParticleFieldCarrier<dim> *> carriers{mechanics_fields.get()};
     if (thermal_fields)
       carriers.push_back(thermal_fields.get());
+    if (state_history)
+      carriers.push_back(state_history.get());
     return carriers;
   }
 

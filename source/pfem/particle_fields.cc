@@ -1,4 +1,7 @@
 #include <pfem_cut/pfem/particle_fields.h>
+#include <pfem_cut/pfem/transfer.h>
+
+#include <algorithm>
 
 namespace pfem_cut
 {
@@ -112,10 +115,50 @@ namespace pfem_cut
       thermal.remeshed(cloud.get_field(cloud.field_index("T")));
   }
 
+  template <int dim>
+  ParticleStateHistory<dim>::ParticleStateHistory(const ConstitutiveModel &model)
+    : model(model)
+  {}
+
+  template <int dim>
+  std::vector<std::string>
+  ParticleStateHistory<dim>::field_names() const
+  {
+    return transfer::history_field_names(model.state_layout());
+  }
+
+  template <int dim>
+  void
+  ParticleStateHistory<dim>::pack(ParticleCloud<dim> &cloud) const
+  {
+    const unsigned int nf    = model.state_layout().n_values();
+    const unsigned int first = cloud.field_index(field_names()[0]);
+    std::vector<double> virgin(nf);
+    model.pack_state(MaterialState(), virgin.data());
+    for (unsigned int v = 0; v < cloud.size(); ++v)
+      {
+        const double *from = values.empty() ? virgin.data() : values.data() + std::size_t(v) * nf;
+        std::copy(from, from + nf, cloud.fields_of(v) + first);
+      }
+  }
+
+  template <int dim>
+  void
+  ParticleStateHistory<dim>::unpack(const ParticleCloud<dim> &cloud)
+  {
+    const unsigned int nf    = model.state_layout().n_values();
+    const unsigned int first = cloud.field_index(field_names()[0]);
+    values.resize(std::size_t(cloud.size()) * nf);
+    for (unsigned int v = 0; v < cloud.size(); ++v)
+      std::copy(cloud.fields_of(v) + first, cloud.fields_of(v) + first + nf, values.data() + std::size_t(v) * nf);
+  }
+
   template std::vector<std::string> carried_field_names(const std::vector<ParticleFieldCarrier<2> *> &);
   template std::vector<std::string> carried_field_names(const std::vector<ParticleFieldCarrier<3> *> &);
   template class MechanicsParticleFields<2>;
   template class MechanicsParticleFields<3>;
   template class ThermalParticleFields<2>;
   template class ThermalParticleFields<3>;
+  template class ParticleStateHistory<2>;
+  template class ParticleStateHistory<3>;
 } // namespace pfem_cut

@@ -44,6 +44,7 @@ namespace pfem_cut
                           bool                        keep_state_before_remesh,
                           TimerOutput                &timer)
     : interval(parameters.interval)
+    , state_transfer(parameters.state_transfer)
     , tria(tria)
     , mechanics(mechanics)
     , remesher(parameters)
@@ -143,8 +144,12 @@ namespace pfem_cut
       save_state_before_remesh(cloud);
     {
       TimerOutput::Scope sub(timer, "remeshing: smoothing Gauss -> nodes");
-      transfer::smooth_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(),
-                                   mechanics.constitutive_model(), cloud);
+      if (state_transfer == RemeshParameters::StateTransfer::increment)
+        transfer::smooth_increment_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(),
+                                               mechanics.constitutive_model(), cloud);
+      else
+        transfer::smooth_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(),
+                                     mechanics.constitutive_model(), cloud);
     }
 
     // Points 4–5: Delaunay, α-shape, quality control, refinement.

@@ -84,6 +84,15 @@ namespace pfem_cut
                       "the cell is removed with its area (2.2% of cut2d at 0.075 mm over the run). auto = "
                       "true in 2D only. Off by default: with it more refined runs of the robustness "
                       "ensemble stopped (doc/failure_classes.md).");
+    prm.declare_entry("State transfer", "full", Patterns::Selection("full|increment"),
+                      "How the material state (b_e, J, plastic strain, its rate, yield stress, plastic "
+                      "power) goes from the Gauss points to the particles at a remesh (Section 3, point "
+                      "2). full: the particle takes the smoothed Gauss values (the paper); the smoothing "
+                      "diffuses the history a little at every remesh, and over a cut the plastic strain "
+                      "spreads into the bulk by many cell sizes, most where cells are coarse. increment: "
+                      "the particle keeps its own state and adds the smoothed change since the last "
+                      "remesh (as FLIP does in particle-in-cell codes), so that only the step's change is "
+                      "smoothed (doc/pfem.md, Transfer).");
     prm.declare_entry("Minimum cells per body", "8", Patterns::Integer(1),
                       "Bodies with fewer cells are flakes: dropped as they form or when a body shrinks "
                       "below this, their area counted in the per-remesh change (a lost body is only one "
@@ -129,6 +138,7 @@ namespace pfem_cut
       preserve_material         = setting("Preserve material");
     }
     min_cells_per_body     = prm.get_integer("Minimum cells per body");
+    state_transfer         = prm.get("State transfer") == "increment" ? StateTransfer::increment : StateTransfer::full;
     prm.leave_subsection();
     check();
   }

@@ -99,6 +99,25 @@ namespace pfem_cut
           }
       }
 
+      /// The bounds of a particle's value plus its increment: where the sum
+      /// leaves them (a tensor that is not SPD, a positive scalar ≤ 0), the
+      /// field takes the plain fit `now` instead; then as enforce_vertex_bounds.
+      void
+      enforce_increment_bounds(const StateLayout &layout, double *v, const double *now)
+      {
+        for (unsigned int i = 0; i < layout.fields().size(); ++i)
+          {
+            const StateField  &field = layout.fields()[i];
+            const unsigned int o     = layout.offset(i);
+            const bool         out_of_bounds =
+              (field.kind == StateFieldKind::unimodular_spd_tensor && !is_spd(values_to_tensor(v + o))) ||
+              (field.kind == StateFieldKind::positive_scalar && !(v[o] > 0));
+            if (out_of_bounds)
+              std::copy(now + o, now + o + field.n_values(), v + o);
+          }
+        enforce_vertex_bounds(layout, v, now);
+      }
+
       /// The bounds after the P1 interpolation: its weights are in [0, 1]
       /// and sum to 1, a convex combination, so SPD tensors stay SPD and
       /// positive scalars positive; only det = 1 is lost, and a non-negative
@@ -270,6 +289,82 @@ namespace pfem_cut
       return x;
     }
 
+    namespace
+    {
+      /// The fit of `states` at every vertex, written to out(v) (nf values).
+      template <int dim, typename Output>
+      void
+      fit_all_vertices(const Triangulation<dim>         &tria,
+                       const Quadrature<dim>            &quadrature,
+                       const std::vector<MaterialState> &states,
+                       const ConstitutiveModel          &model,
+                       Smoothing                         method,
+                       const Output                     &out)
+      {
+        const unsigned int nq = quadrature.size(), nv = tria.n_vertices(), nc = tria.n_active_cells();
+        AssertThrow(states.size() == std::size_t(nc) * nq,
+                    ExcMessage("smooth_to_vertices: expected " + std::to_string(nc * nq) + " states, got " +
+                               std::to_string(states.size())));
+        const VertexPatches<dim> patches(tria, quadrature);
+        FitBuffers<dim>          buffers(model.state_layout().n_values());
+        for (unsigned int v = 0; v < nv; ++v)
+          {
+            if (patches.start[v] == patches.start[v + 1])
+              model.pack_state(MaterialState(), out(v)); // unused vertex: virgin state
+            else
+              fit_vertex(patches, v, tria.get_vertices()[v], nq, states, model, method, buffers, out(v));
+          }
+      }
+
+      /// P1 interpolation of the nf values starting at field `first` of
+      /// `cloud` to the quadrature points, unpacked by `model`.
+      template <int dim>
+      void
+      interpolate_values(const Triangulation<dim>   &tria,
+                         const Quadrature<dim>      &quadrature,
+                         const ParticleCloud<dim>   &cloud,
+                         unsigned int                first,
+                         const ConstitutiveModel    &model,
+                         std::vector<MaterialState> &states)
+      {
+        const StateLayout &layout = model.state_layout();
+        const unsigned int nf     = layout.n_values();
+        const auto         N      = p1_shape_table(quadrature);
+        const unsigned int nq     = quadrature.size();
+        states.assign(tria.n_active_cells() * nq, MaterialState());
+        std::vector<double> v(nf);
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            std::array<const double *, dim + 1> node;
+            for (unsigned int k = 0; k <= dim; ++k)
+              node[k] = cloud.fields_of(cell->vertex_index(k)) + first;
+            for (unsigned int q = 0; q < nq; ++q)
+              {
+                for (unsigned int f = 0; f < nf; ++f)
+                  {
+                    v[f] = 0;
+                    for (unsigned int k = 0; k <= dim; ++k)
+                      v[f] += N[q][k] * node[k][f];
+                  }
+                enforce_interpolated_bounds(layout, v.data());
+                model.unpack_state(v.data(), states[cell->active_cell_index() * nq + q]);
+              }
+          }
+      }
+
+      /// The first of the nf contiguous fields named `names` in `cloud`.
+      template <int dim>
+      unsigned int
+      contiguous_fields(const ParticleCloud<dim> &cloud, const std::vector<std::string> &names, const char *caller)
+      {
+        const unsigned int first = cloud.field_index(names[0]);
+        for (unsigned int f = 1; f < names.size(); ++f)
+          AssertThrow(cloud.find_field(names[f]) == first + f,
+                      ExcMessage(std::string(caller) + ": state fields missing or not contiguous"));
+        return first;
+      }
+    } // namespace
+
     template <int dim>
     unsigned int
     smooth_to_vertices(const Triangulation<dim>         &tria,
@@ -279,24 +374,59 @@ namespace pfem_cut
                        ParticleCloud<dim>               &cloud,
                        Smoothing                         method)
     {
-      const unsigned int nq = quadrature.size(), nv = tria.n_vertices(), nc = tria.n_active_cells();
-      AssertThrow(cloud.size() == nv, ExcMessage("smooth_to_vertices: cloud has " + std::to_string(cloud.size()) +
-                                                 " particles, the triangulation " + std::to_string(nv) +
-                                                 " vertices"));
-      AssertThrow(states.size() == std::size_t(nc) * nq,
-                  ExcMessage("smooth_to_vertices: expected " + std::to_string(nc * nq) + " states, got " +
-                             std::to_string(states.size())));
+      AssertThrow(cloud.size() == tria.n_vertices(), ExcMessage("smooth_to_vertices: cloud has " +
+                                                                std::to_string(cloud.size()) +
+                                                                " particles, the triangulation " +
+                                                                std::to_string(tria.n_vertices()) + " vertices"));
+      const unsigned int first = add_state_fields(model.state_layout(), cloud);
+      fit_all_vertices(tria, quadrature, states, model, method,
+                       [&](unsigned int v) { return cloud.fields_of(v) + first; });
+      return first;
+    }
+
+    std::vector<std::string>
+    history_field_names(const StateLayout &layout)
+    {
+      std::vector<std::string> names;
+      for (const std::string &name : layout.value_names())
+        names.push_back(history_prefix + name);
+      return names;
+    }
+
+    template <int dim>
+    unsigned int
+    smooth_increment_to_vertices(const Triangulation<dim>         &tria,
+                                 const Quadrature<dim>            &quadrature,
+                                 const std::vector<MaterialState> &states,
+                                 const ConstitutiveModel          &model,
+                                 ParticleCloud<dim>               &cloud,
+                                 Smoothing                         method)
+    {
       const StateLayout &layout = model.state_layout();
-      const unsigned int first  = add_state_fields(layout, cloud);
-      const VertexPatches<dim> patches(tria, quadrature);
-      FitBuffers<dim>          buffers(layout.n_values());
-      for (unsigned int v = 0; v < nv; ++v)
+      const unsigned int nf     = layout.n_values();
+      // The fit of the states now, as smooth_to_vertices leaves it: the
+      // fallback where the particle's value plus the increment leaves the
+      // bounds.
+      const unsigned int first = smooth_to_vertices(tria, quadrature, states, model, cloud, method);
+      const unsigned int kept  = contiguous_fields(cloud, history_field_names(layout), "smooth_increment_to_vertices");
+      // The states at the start of the increment: the P1 interpolation of
+      // the particles' values on this same mesh, as the last remesh made them.
+      std::vector<MaterialState> start;
+      interpolate_values(tria, quadrature, cloud, kept, model, start);
+      std::vector<double> fitted_start(std::size_t(tria.n_vertices()) * nf);
+      fit_all_vertices(tria, quadrature, start, model, method,
+                       [&](unsigned int v) { return fitted_start.data() + std::size_t(v) * nf; });
+      std::vector<double> value(nf);
+      for (unsigned int v = 0; v < cloud.size(); ++v)
         {
-          double *out = cloud.fields_of(v) + first;
-          if (patches.start[v] == patches.start[v + 1])
-            model.pack_state(MaterialState(), out); // unused vertex: virgin state
-          else
-            fit_vertex(patches, v, tria.get_vertices()[v], nq, states, model, method, buffers, out);
+          double       *now     = cloud.fields_of(v) + first;
+          double       *history = cloud.fields_of(v) + kept;
+          const double *before  = fitted_start.data() + std::size_t(v) * nf;
+          for (unsigned int f = 0; f < nf; ++f)
+            value[f] = history[f] + (now[f] - before[f]);
+          enforce_increment_bounds(layout, value.data(), now);
+          std::copy(value.begin(), value.end(), now);
+          std::copy(value.begin(), value.end(), history);
         }
       return first;
     }
@@ -335,34 +465,9 @@ namespace pfem_cut
       AssertThrow(cloud.size() == tria.n_vertices(),
                   ExcMessage("interpolate_to_quadrature: cloud has " + std::to_string(cloud.size()) +
                              " particles, the triangulation " + std::to_string(tria.n_vertices()) + " vertices"));
-      const StateLayout              &layout = model.state_layout();
-      const std::vector<std::string> &names  = layout.value_names();
-      const unsigned int              nf     = layout.n_values();
-      const unsigned int              first  = cloud.field_index(names[0]);
-      for (unsigned int f = 1; f < nf; ++f)
-        AssertThrow(cloud.find_field(names[f]) == first + f,
-                    ExcMessage("interpolate_to_quadrature: state fields missing or not contiguous"));
-      const auto         N  = p1_shape_table(quadrature);
-      const unsigned int nq = quadrature.size();
-      states.assign(tria.n_active_cells() * nq, MaterialState());
-      std::vector<double> v(nf);
-      for (const auto &cell : tria.active_cell_iterators())
-        {
-          std::array<const double *, dim + 1> node;
-          for (unsigned int k = 0; k <= dim; ++k)
-            node[k] = cloud.fields_of(cell->vertex_index(k)) + first;
-          for (unsigned int q = 0; q < nq; ++q)
-            {
-              for (unsigned int f = 0; f < nf; ++f)
-                {
-                  v[f] = 0;
-                  for (unsigned int k = 0; k <= dim; ++k)
-                    v[f] += N[q][k] * node[k][f];
-                }
-              enforce_interpolated_bounds(layout, v.data());
-              model.unpack_state(v.data(), states[cell->active_cell_index() * nq + q]);
-            }
-        }
+      const unsigned int first =
+        contiguous_fields(cloud, model.state_layout().value_names(), "interpolate_to_quadrature");
+      interpolate_values(tria, quadrature, cloud, first, model, states);
     }
 
     template unsigned int smooth_to_vertices(const Triangulation<2> &, const Quadrature<2> &,
@@ -371,6 +476,12 @@ namespace pfem_cut
     template unsigned int smooth_to_vertices(const Triangulation<3> &, const Quadrature<3> &,
                                              const std::vector<MaterialState> &, const ConstitutiveModel &,
                                              ParticleCloud<3> &, Smoothing);
+    template unsigned int smooth_increment_to_vertices(const Triangulation<2> &, const Quadrature<2> &,
+                                                       const std::vector<MaterialState> &,
+                                                       const ConstitutiveModel &, ParticleCloud<2> &, Smoothing);
+    template unsigned int smooth_increment_to_vertices(const Triangulation<3> &, const Quadrature<3> &,
+                                                       const std::vector<MaterialState> &,
+                                                       const ConstitutiveModel &, ParticleCloud<3> &, Smoothing);
     template void interpolate_to_quadrature(const Triangulation<2> &, const Quadrature<2> &,
                                             const ParticleCloud<2> &, const ConstitutiveModel &,
                                             std::vector<MaterialState> &);

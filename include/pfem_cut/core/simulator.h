@@ -149,6 +149,8 @@ namespace pfem_cut
     std::vector<Tensor<1, dim>>                   displacement;
     std::unique_ptr<MechanicsParticleFields<dim>> mechanics_fields;
     std::unique_ptr<ThermalParticleFields<dim>>   thermal_fields;
+    /// The particles' own material states (Remeshing/State transfer = increment).
+    std::unique_ptr<ParticleStateHistory<dim>>    state_history;
     std::unique_ptr<PfemStep<dim>>                pfem;
     /// Top of the initial workpiece (the free surface the tool cuts) [m].
     double surface_y = 0;

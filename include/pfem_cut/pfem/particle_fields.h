@@ -72,4 +72,27 @@ namespace pfem_cut
   private:
     StaggeredThermal<dim> &thermal;
   };
+  /**
+   * Each particle's own material state for the increment transfer
+   * (`Remeshing/State transfer = increment`, transfer::
+   * smooth_increment_to_vertices): the state layout's values under the
+   * names transfer::history_field_names(). The remesh writes the new values
+   * into these fields; particles inserted by the remesh get them by
+   * interpolation, like every field. The particles start from the virgin
+   * state, as the material points do (MixedMechanics::setup).
+   */
+  template <int dim>
+  class ParticleStateHistory : public ParticleFieldCarrier<dim>
+  {
+  public:
+    explicit ParticleStateHistory(const ConstitutiveModel &model);
+    std::vector<std::string> field_names() const override;
+    void                     pack(ParticleCloud<dim> &cloud) const override;
+    void                     unpack(const ParticleCloud<dim> &cloud) override;
+
+  private:
+    const ConstitutiveModel &model;
+    /// n_values() per particle, in particle order; empty = all virgin.
+    std::vector<double> values;
+  };
 } // namespace pfem_cut

@@ -116,6 +116,7 @@ namespace pfem_cut
     void transfer_to_new_mesh(const ParticleCloud<dim> &particles);
 
     const unsigned int                       interval;
+    const RemeshParameters::StateTransfer    state_transfer;
     Triangulation<dim>                      &tria;
     MixedMechanics<dim>                     &mechanics;
     Remesher<dim>                            remesher;

@@ -24,6 +24,17 @@ namespace pfem_cut
 
     /// Remesh every `interval` steps (1 = every step, as in the paper).
     unsigned int interval = 1;
+    /// Gauss → particle transfer of the material state (Section 3, point 2):
+    /// `full` replaces each particle's state by the smoothed Gauss values (the
+    /// paper); `increment` keeps the particle's own state and adds the
+    /// smoothed change since the last remesh (transfer::
+    /// smooth_increment_to_vertices).
+    enum class StateTransfer
+    {
+      full,
+      increment
+    };
+    StateTransfer state_transfer = StateTransfer::full;
     /// α-shape: a simplex is removed if its circumradius R > α h, with h the
     /// local mean nodal spacing (see doc/pfem.md for h).
     double alpha = 1.3;

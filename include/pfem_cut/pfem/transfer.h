@@ -66,6 +66,38 @@ namespace pfem_cut
                                     ParticleCloud<dim>               &cloud,
                                     Smoothing method = Smoothing::volume_weighted_linear_fit);
 
+    /// Prefix of the fields with each particle's own state values, which the
+    /// increment transfer keeps (ParticleStateHistory carries them).
+    inline const std::string history_prefix = "particle_";
+
+    /// history_prefix + every name of layout.value_names().
+    std::vector<std::string> history_field_names(const StateLayout &layout);
+
+    /**
+     * The increment transfer (`Remeshing/State transfer = increment`): each
+     * particle keeps its own state values s_p (the fields
+     * history_field_names(), contiguous) and adds the smoothed change since
+     * the last remesh,
+     *   s_p ← s_p + fit(states)_p − fit(start)_p,
+     * where `start` is the P1 interpolation of the s_p on this mesh, i.e. the
+     * states the mechanics started from. The fit is linear in the values, so
+     * this is the fit of the increment (as FLIP does in particle-in-cell
+     * codes). The plain fit of every step (smooth_to_vertices) replaces s_p
+     * by a smoothed copy of itself, which diffuses the history a little at
+     * every remesh; over hundreds of remeshes the plastic strain spreads
+     * into the bulk by many cell sizes (doc/pfem.md, "Transfer"). Where
+     * s_p + Δ leaves a field's bounds, that field takes the plain fit. The
+     * result is written to both the state fields (as smooth_to_vertices
+     * adds them) and the history fields. Returns the first state field.
+     */
+    template <int dim>
+    unsigned int smooth_increment_to_vertices(const Triangulation<dim>         &tria,
+                                              const Quadrature<dim>            &quadrature,
+                                              const std::vector<MaterialState> &states,
+                                              const ConstitutiveModel          &model,
+                                              ParticleCloud<dim>               &cloud,
+                                              Smoothing method = Smoothing::volume_weighted_linear_fit);
+
     /**
      * P1 interpolation of the state-layout fields of `cloud` (vertex k of
      * the new `tria` = particle k) to the quadrature points of the new mesh,
