@@ -59,19 +59,28 @@ namespace
     return transfer::unimodular(symmetrize(M * transpose(M)));
   }
 
+  /// The test block (1.2 × 1.0 in 2D, 1.0 × 1.0 × 0.8 in 3D) with its
+  /// interior vertices jittered, so that nothing is symmetric.
   template <int dim>
-  void
-  test_chain()
+  SimplexMesh<dim>
+  jittered_block()
   {
-    const std::string D    = std::to_string(dim) + "D";
-    auto              mesh = dim == 2 ? pfem_test::block<dim>({12, 10}, {1.2, 1.0}) :
-                                        pfem_test::block<dim>({5, 5, 4}, {1.0, 1.0, 0.8});
-    // Jitter interior vertices so that nothing is symmetric.
+    auto       mesh = dim == 2 ? pfem_test::block<dim>({12, 10}, {1.2, 1.0}) :
+                                 pfem_test::block<dim>({5, 5, 4}, {1.0, 1.0, 0.8});
     const auto tags = boundary_tags_of(mesh);
     for (unsigned int v = 0; v < mesh.vertices.size(); ++v)
       if (tags[v] == 0)
         for (unsigned int d = 0; d < dim; ++d)
           mesh.vertices[v][d] += 0.25 * rnd() / 10;
+    return mesh;
+  }
+
+  template <int dim>
+  void
+  test_chain()
+  {
+    const std::string D    = std::to_string(dim) + "D";
+    auto              mesh = jittered_block<dim>();
 
     Triangulation<dim> tria;
     build_triangulation(mesh, tria);
@@ -230,13 +239,7 @@ namespace
   test_increment_transfer()
   {
     const std::string D    = std::to_string(dim) + "D";
-    auto              mesh = dim == 2 ? pfem_test::block<dim>({12, 10}, {1.2, 1.0}) :
-                                        pfem_test::block<dim>({5, 5, 4}, {1.0, 1.0, 0.8});
-    const auto        tags = boundary_tags_of(mesh);
-    for (unsigned int v = 0; v < mesh.vertices.size(); ++v)
-      if (tags[v] == 0)
-        for (unsigned int d = 0; d < dim; ++d)
-          mesh.vertices[v][d] += 0.25 * rnd() / 10;
+    auto              mesh = jittered_block<dim>();
     Triangulation<dim> tria;
     build_triangulation(mesh, tria);
     const QGaussSimplex<dim> quadrature(2);
