@@ -235,7 +235,12 @@ def header_lines(results, args, elapsed):
     when = datetime.datetime.fromtimestamp(min(starts) if starts else datetime.datetime.now().timestamp(),
                                            datetime.timezone.utc).strftime("%Y-%m-%d %H:%M")
     lines = ["# Robustness ensemble of the cutting scenes", ""]
-    if args.quick or args.steps_override or args.only or args.extra_set:
+    if args.extra_set and not (args.quick or args.steps_override or args.only):
+        lines += ["> **A variant of the ensemble: every run has, after the ensemble's own settings, %s.** "
+                  "Produced on commit `%s` by `%s`; the ensemble as the scenes are: "
+                  "[robustness.md](robustness.md)." %
+                  (", ".join("`%s`" % entry for entry in args.extra_set), head, reproduce_command(args)), ""]
+    elif args.quick or args.steps_override or args.only or args.extra_set:
         what = "`--quick` (%d short runs, to check the script)" % len(results) if args.quick else \
             "a partial run (%d runs: `%s`)" % (len(results), reproduce_command(args))
         lines += ["> **This page was produced by %s on commit `%s`.** The full ensemble "

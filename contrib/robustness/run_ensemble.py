@@ -70,7 +70,8 @@ def parse_arguments():
     p.add_argument("--steps-override", type=int, default=None,
                    help="(testing only) Time/Number of steps of every run")
     p.add_argument("--extra-set", action="append", default=[], metavar="KEY=VALUE",
-                   help="(testing only) one more --set of every run, after the ensemble's own; repeatable")
+                   help="one more --set of every run, after the ensemble's own (a variant of the ensemble, "
+                        "e.g. Remeshing/State transfer=increment); repeatable")
     p.add_argument("--timeout", type=float, default=1200, help="per-run wall-time limit [s] (default 1200)")
     p.add_argument("--refinement-tolerance", type=float, default=20000,
                    help="Remeshing/Refinement tolerance [W/m] of the 2D runs with refinement on (default 20000); "
