@@ -78,13 +78,14 @@ add_test(NAME checkpoint_resume_3d
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_resume.py $<TARGET_FILE:pfem_cut>
           ${CMAKE_CURRENT_SOURCE_DIR}/cut3d_short.prm ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_resume_3d
           --set "Output/Output interval=5" --set "Time/Number of steps=16")
-# With the increment transfer the particles carry their own states
-# (ParticleStateHistory): the checkpoint must hold them.
-add_test(NAME checkpoint_resume_increment_2d
+# cut2d_short has the increment transfer, whose particles carry their own
+# states (ParticleStateHistory) in the checkpoint; the 3D scene and the run
+# below have the full transfer.
+add_test(NAME checkpoint_resume_full_transfer_2d
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_resume.py $<TARGET_FILE:pfem_cut>
-          ${CMAKE_CURRENT_SOURCE_DIR}/cut2d_short.prm ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_resume_increment_2d
-          --set "Remeshing/State transfer=increment" --set "Output/Output interval=0")
-set_tests_properties(checkpoint_resume_2d checkpoint_resume_3d checkpoint_resume_increment_2d PROPERTIES TIMEOUT 600)
+          ${CMAKE_CURRENT_SOURCE_DIR}/cut2d_short.prm ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_resume_full_transfer_2d
+          --set "Remeshing/State transfer=full" --set "Output/Output interval=0")
+set_tests_properties(checkpoint_resume_2d checkpoint_resume_3d checkpoint_resume_full_transfer_2d PROPERTIES TIMEOUT 600)
 
 # Input fuzzing (contrib/fuzz/): a fixed-seed corpus of mutants of the shipped
 # parameter files; 40 cases, one of each category first, must be refused in

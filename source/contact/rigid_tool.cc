@@ -306,8 +306,8 @@ namespace pfem_cut
     if (worst_phi < min_gap)
       {
         std::ostringstream s;
-        s << (worst_phi < 0 ? "the tool starts inside the workpiece: particle " : "the tool starts too close to the workpiece: particle ")
-          << worst << " at (" << particles[worst][0] << ", " << particles[worst][1] << ") m is "
+        s << (worst_phi < 0 ? "the tool starts inside the workpiece: " : "the tool starts too close to the workpiece: ")
+          << "the workpiece at (" << particles[worst][0] << ", " << particles[worst][1] << ") m is "
           << (worst_phi < 0 ? "inside the tool by " : "closer than the gap " + to_string(min_gap) + " m, at ")
           << std::abs(worst_phi) << " m at t = 0. The front of the tool is at x = " << front_x(y_hi, 0.0)
           << " m, the workpiece reaches x = " << x_hi << " m; move the tip to larger x";

@@ -95,7 +95,7 @@ namespace pfem_cut
         nodal_forces.add(self_contact.get());
       }
     // The tool must start outside the workpiece and cut into it.
-    tool->check_clear_of(mesh.vertices);
+    tool->check_clear_of(surface_sample(mesh, 8));
     double y_min = 1e300, y_max = -1e300;
     for (const auto &v : mesh.vertices)
       y_min = std::min(y_min, v[1]), y_max = std::max(y_max, v[1]);

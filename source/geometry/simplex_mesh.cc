@@ -209,6 +209,32 @@ namespace pfem_cut
   template SubCellData boundary_subcell_data(const SimplexMesh<3> &);
   template struct SimplexMesh<2>;
   template struct SimplexMesh<3>;
+  template <int dim>
+  std::vector<Point<dim>>
+  surface_sample(const SimplexMesh<dim> &mesh, unsigned int divisions)
+  {
+    std::vector<Point<dim>> points = mesh.vertices;
+    const double            n      = divisions;
+    for (const auto &face : mesh.boundary_faces)
+      {
+        const Point<dim> &a = mesh.vertices[face.vertices[0]];
+        const Point<dim> &b = mesh.vertices[face.vertices[dim - 1]];
+        if constexpr (dim == 2)
+          for (unsigned int i = 1; i < divisions; ++i)
+            points.push_back(a + (i / n) * (b - a));
+        else
+          {
+            const Point<dim> &c = mesh.vertices[face.vertices[1]];
+            for (unsigned int i = 0; i <= divisions; ++i)
+              for (unsigned int j = 0; i + j <= divisions; ++j)
+                points.push_back(a + (i / n) * (b - a) + (j / n) * (c - a));
+          }
+      }
+    return points;
+  }
+
+  template std::vector<Point<2>> surface_sample(const SimplexMesh<2> &, unsigned int);
+  template std::vector<Point<3>> surface_sample(const SimplexMesh<3> &, unsigned int);
   template std::vector<SimplexMesh<2>::BoundaryFace> boundary_faces_of(const SimplexMesh<2> &);
   template std::vector<SimplexMesh<3>::BoundaryFace> boundary_faces_of(const SimplexMesh<3> &);
   template <int dim>

@@ -136,11 +136,12 @@ namespace pfem_cut
 
     /**
      * Throws InputError("Tool/Tip position", ...) if the tool at t = 0
-     * overlaps the workpiece: a particle with φ < min_gap, or a tip below
-     * the lowest particle (cutting depth larger than the block), or a tip
-     * above the highest particle (the tool would cut nothing).
+     * overlaps the workpiece: a point of `workpiece` (its particles, and
+     * points on its surface: surface_sample) with φ < min_gap, or a tip
+     * below the lowest point (cutting depth larger than the block), or a tip
+     * above the highest point (the tool would cut nothing).
      */
-    void check_clear_of(const std::vector<Point<dim>> &particles, double min_gap = 0.0) const;
+    void check_clear_of(const std::vector<Point<dim>> &workpiece, double min_gap = 0.0) const;
 
     /// The in-plane outline at time t as a polyline: flank face end → flank
     /// face → edge arc (n_arc segments) → rake face → rake face end; with a

@@ -37,6 +37,12 @@ namespace pfem_cut
     void orient_positively();
   };
 
+  /// The vertices, and on every boundary face the points of a barycentric
+  /// grid with `divisions` intervals per edge: the surface sampled finely
+  /// enough that a tool edge between two coarse particles is seen.
+  template <int dim>
+  std::vector<Point<dim>> surface_sample(const SimplexMesh<dim> &mesh, unsigned int divisions);
+
   /// The faces that belong to exactly one cell, oriented as in that cell,
   /// with id 0. Sort-based: O(N log N).
   template <int dim>
