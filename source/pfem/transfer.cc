@@ -295,18 +295,18 @@ namespace pfem_cut
       template <int dim, typename Output>
       void
       fit_all_vertices(const Triangulation<dim>         &tria,
-                       const Quadrature<dim>            &quadrature,
+                       const VertexPatches<dim>         &patches,
+                       unsigned int                      nq,
                        const std::vector<MaterialState> &states,
                        const ConstitutiveModel          &model,
                        Smoothing                         method,
                        const Output                     &out)
       {
-        const unsigned int nq = quadrature.size(), nv = tria.n_vertices(), nc = tria.n_active_cells();
+        const unsigned int nv = tria.n_vertices(), nc = tria.n_active_cells();
         AssertThrow(states.size() == std::size_t(nc) * nq,
                     ExcMessage("smooth_to_vertices: expected " + std::to_string(nc * nq) + " states, got " +
                                std::to_string(states.size())));
-        const VertexPatches<dim> patches(tria, quadrature);
-        FitBuffers<dim>          buffers(model.state_layout().n_values());
+        FitBuffers<dim> buffers(model.state_layout().n_values());
         for (unsigned int v = 0; v < nv; ++v)
           {
             if (patches.start[v] == patches.start[v + 1])
@@ -378,8 +378,9 @@ namespace pfem_cut
                                                                 std::to_string(cloud.size()) +
                                                                 " particles, the triangulation " +
                                                                 std::to_string(tria.n_vertices()) + " vertices"));
-      const unsigned int first = add_state_fields(model.state_layout(), cloud);
-      fit_all_vertices(tria, quadrature, states, model, method,
+      const unsigned int       first = add_state_fields(model.state_layout(), cloud);
+      const VertexPatches<dim> patches(tria, quadrature);
+      fit_all_vertices(tria, patches, quadrature.size(), states, model, method,
                        [&](unsigned int v) { return cloud.fields_of(v) + first; });
       return first;
     }
@@ -404,17 +405,23 @@ namespace pfem_cut
     {
       const StateLayout &layout = model.state_layout();
       const unsigned int nf     = layout.n_values();
+      AssertThrow(cloud.size() == tria.n_vertices(),
+                  ExcMessage("smooth_increment_to_vertices: cloud has " + std::to_string(cloud.size()) +
+                             " particles, the triangulation " + std::to_string(tria.n_vertices()) + " vertices"));
+      const unsigned int first = add_state_fields(layout, cloud);
+      const unsigned int kept  = contiguous_fields(cloud, history_field_names(layout), "smooth_increment_to_vertices");
+      const VertexPatches<dim> patches(tria, quadrature);
       // The fit of the states now, as smooth_to_vertices leaves it: the
       // fallback where the particle's value plus the increment leaves the
       // bounds.
-      const unsigned int first = smooth_to_vertices(tria, quadrature, states, model, cloud, method);
-      const unsigned int kept  = contiguous_fields(cloud, history_field_names(layout), "smooth_increment_to_vertices");
+      fit_all_vertices(tria, patches, quadrature.size(), states, model, method,
+                       [&](unsigned int v) { return cloud.fields_of(v) + first; });
       // The states at the start of the increment: the P1 interpolation of
       // the particles' values on this same mesh, as the last remesh made them.
       std::vector<MaterialState> start;
       interpolate_values(tria, quadrature, cloud, kept, model, start);
       std::vector<double> fitted_start(std::size_t(tria.n_vertices()) * nf);
-      fit_all_vertices(tria, quadrature, start, model, method,
+      fit_all_vertices(tria, patches, quadrature.size(), start, model, method,
                        [&](unsigned int v) { return fitted_start.data() + std::size_t(v) * nf; });
       std::vector<double> value(nf);
       for (unsigned int v = 0; v < cloud.size(); ++v)
