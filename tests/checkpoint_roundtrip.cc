@@ -52,7 +52,7 @@ namespace
       v = random();
     s.particles.boundary_tags = {1, 3, 0xF000000000000001ULL, 8};
     s.bodies          = 2;
-    s.pfem_statistics = PfemStatistics{7, 1, 20, 19, 3, 1, 0.25, {{0.1, 0.2, 0.3}}};
+    s.pfem_statistics = PfemStatistics{7, 1, 20, 19, 3, 1, 0.25, -0.0125, {{0.1, 0.2, 0.3}}};
     s.previous_dt     = random();
     s.layout_predictions = {{9, 1}};
     s.mechanics_seconds  = {{1.5, 2.5, 0.5}};
@@ -105,6 +105,7 @@ namespace
             p.particles_inserted == q.particles_inserted && p.particles_removed == q.particles_removed &&
             p.particles_inserted_preserving == q.particles_inserted_preserving &&
             p.bodies_merged == q.bodies_merged && p.max_measure_change == q.max_measure_change &&
+            p.measure_change_sum == q.measure_change_sum &&
             p.seconds == q.seconds,
           "PFEM statistics and bodies", q.remeshes, p.remeshes, 0);
     check(a.layout_predictions == b.layout_predictions && a.mechanics_seconds == b.mechanics_seconds &&

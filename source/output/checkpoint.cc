@@ -255,6 +255,7 @@ namespace pfem_cut
                                                           p.particles_removed, p.particles_inserted_preserving,
                                                           p.bodies_merged, s.bodies});
       f.write_scalar("counters/pfem_max_measure_change", p.max_measure_change);
+      f.write_scalar("counters/pfem_measure_change_sum", p.measure_change_sum);
       f.write("counters/pfem_seconds", std::vector<double>(p.seconds.begin(), p.seconds.end()));
       f.write("counters/layout_predictions", std::vector<unsigned int>(s.layout_predictions.begin(),
                                                                        s.layout_predictions.end()));
@@ -333,6 +334,7 @@ namespace pfem_cut
       s.totals = RunTotals{s.step, run[0], run[1], run[2], run[3], run[4], f.read_scalar<double>("counters/wall_seconds")};
       s.pfem_statistics = PfemStatistics{pfem[0], pfem[1], pfem[2], pfem[3], pfem[4], pfem[5],
                                          f.read_scalar<double>("counters/pfem_max_measure_change"),
+                                         f.read_scalar<double>("counters/pfem_measure_change_sum"),
                                          {{pfem_seconds[0], pfem_seconds[1], pfem_seconds[2]}}};
       s.bodies = pfem[6];
       std::copy(layout.begin(), layout.end(), s.layout_predictions.begin());

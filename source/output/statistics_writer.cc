@@ -6,6 +6,20 @@
 
 namespace pfem_cut
 {
+  namespace
+  {
+    /// Area (2D) or volume (3D) of the workpiece in the current configuration.
+    template <int dim>
+    double
+    body_measure(const Triangulation<dim> &tria)
+    {
+      double measure = 0;
+      for (const auto &cell : tria.active_cell_iterators())
+        measure += cell->measure();
+      return measure;
+    }
+  } // namespace
+
   template <int dim>
   StatisticsWriter<dim>::StatisticsWriter(const std::filesystem::path     &path,
                                           const std::vector<unsigned int> &reaction_ids,
@@ -18,7 +32,7 @@ namespace pfem_cut
   {
     if (continue_at > 0)
       return;
-    file << "step,time,newton_iterations,n_nodes,n_cells";
+    file << "step,time,newton_iterations,n_nodes,n_cells,measure";
     for (const unsigned int id : reaction_ids)
       for (unsigned int d = 0; d < dim; ++d)
         file << ",reaction_" << id << "_" << "xyz"[d];
@@ -35,7 +49,7 @@ namespace pfem_cut
                                    double                     validation_value)
   {
     file << step << "," << std::setprecision(10) << std::scientific << time << "," << newton_iterations << ","
-         << tria.n_vertices() << "," << tria.n_active_cells();
+         << tria.n_vertices() << "," << tria.n_active_cells() << "," << body_measure(tria);
     for (const unsigned int id : reaction_ids)
       {
         const Tensor<1, dim> r = mechanics.reaction(id) * force_scale;

@@ -64,7 +64,8 @@ namespace pfem_cut
       << ",\n  \"particles_inserted\": " << r.particles_inserted
       << ",\n  \"particles_inserted_preserving_material\": " << r.particles_inserted_preserving
       << ",\n  \"particles_removed\": " << r.particles_removed << ",\n  \"bodies_merged\": " << r.bodies_merged
-      << ",\n  \"max_remesh_measure_change\": " << r.max_measure_change << ",\n  \"bodies\": " << in.pfem->n_bodies()
+      << ",\n  \"max_remesh_measure_change\": " << r.max_measure_change
+      << ",\n  \"remesh_measure_change_sum\": " << r.measure_change_sum << ",\n  \"bodies\": " << in.pfem->n_bodies()
       << ",\n";
   }
 

@@ -191,6 +191,7 @@ namespace pfem_cut
     stats.bodies_merged += report.bodies_merged;
     stats.particles_removed += report.particles_in + report.inserted - report.particles_out;
     stats.max_measure_change = std::max(stats.max_measure_change, std::abs(report.relative_change));
+    stats.measure_change_sum += report.relative_change;
   }
 
   template <int dim>

@@ -29,6 +29,10 @@ namespace pfem_cut
     unsigned int particles_inserted_preserving = 0;
     unsigned int bodies_merged = 0; ///< RemeshReport::bodies_merged
     double       max_measure_change = 0;
+    /// Sum of the relative area/volume changes of the remeshes: the part of
+    /// the drift of the body's measure that the remeshes make (the rest is
+    /// the solves').
+    double measure_change_sum = 0;
     /// The remesher's sub-phases [s]: Delaunay, α-shape + quality control,
     /// the rest (refinement, bodies, output mesh).
     std::array<double, 3> seconds{};
