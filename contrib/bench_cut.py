@@ -105,7 +105,7 @@ VARIANTS = {
                   dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=0.16,
                   scaling_n=[1e3, 3e3, 1e4, 3e4], scaling_steps=5,
                   replica_spacings=[0.2, 0.15, 0.1], replica_seeds=[1, 2, 3]),
-    "full": dict(spacings=[0.2, 0.15, 0.1, 0.075, 0.05], tol_spacings=[0.2, 0.15, 0.1],
+    "full": dict(spacings=[0.2, 0.15, 0.1, 0.075, 0.05, 0.035, 0.025], tol_spacings=[0.2, 0.15, 0.1],
                  dt_spacing=0.1, dt_factors=[2.0, 1.0, 0.5], step_fraction=1.0,
                  scaling_n=[1e3, 3e3, 1e4, 3e4, 1e5], scaling_steps=5,
                  replica_spacings=[0.2, 0.15, 0.1, 0.075, 0.05], replica_seeds=[1, 2, 3, 4]),
@@ -1237,6 +1237,40 @@ def replica_section(ensembles, uni, ref):
     return L
 
 
+def refinement_pays_section(w, uni, tol, ref):
+    """Does refinement pay?  For every TOL run: its larger steady force error
+    (max of the Fc and Ff errors against the reference), and the cheapest
+    uniform run (not the reference) whose larger error is at most that, with
+    the ratios of particles and of wall time.  All from the runs' numbers."""
+    forces = ("steady_cutting_force_mean", "steady_feed_force_mean")
+
+    def worst(r):
+        return max(r["err"][k] for k in forces)
+
+    cand = [r for r in uni if r is not ref and all(math.isfinite(r["err"][k]) for k in forces)]
+    rows = [r for r in tol if all(math.isfinite(r["err"][k]) for k in forces)]
+    if not rows or not cand:
+        return
+    w("\n### Does refinement pay?\n")
+    w("For each TOL run: the larger of its steady Fc and Ff errors against `%s`, and the cheapest uniform run "
+      "(fewest particles, reference excluded) that is at least as accurate in both forces. Ratios below 1: "
+      "the TOL run needs fewer particles and less wall time for that accuracy.\n" % (ref["name"] if ref else "–"))
+    w("| TOL run | err Fc | err Ff | N mean | wall [s] | uniform run at least as accurate | its err Fc | its err Ff | "
+      "N mean | wall [s] | N ratio | wall ratio |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        good = [u for u in cand if all(u["err"][k] <= r["err"][k] for k in forces)]
+        u = min(good, key=lambda u: u["mean_nodes"]) if good else None
+        cells = ["–"] * 7 if u is None else [
+            u["name"], fmt(100 * u["err"][forces[0]], "%.2f%%"), fmt(100 * u["err"][forces[1]], "%.2f%%"),
+            fmt(u["mean_nodes"], "%.0f"), fmt(u["wall"], "%.1f"), fmt(r["mean_nodes"] / u["mean_nodes"], "%.2f"),
+            fmt(r["wall"] / u["wall"], "%.2f")]
+        w("| %s | %s | %s | %s | %s | %s |" % (
+            r["name"], fmt(100 * r["err"][forces[0]], "%.2f%%"), fmt(100 * r["err"][forces[1]], "%.2f%%"),
+            fmt(r["mean_nodes"], "%.0f"), fmt(r["wall"], "%.1f"), " | ".join(cells)))
+    w("\n(–: no uniform run of the grid other than the reference is that accurate.)\n")
+
+
 def write_outputs(results, args, steps, started, finished):
     figdir = args.figdir
     os.makedirs(figdir, exist_ok=True)
@@ -1550,6 +1584,7 @@ def write_outputs(results, args, steps, started, finished):
     w("\nErrors of the reference runs are 0 by definition; in the first table the Δt-only runs are compared "
       "with the smallest Δt, all others with the finest uniform run. N mean is the particle count averaged over the "
       "steps (forces.csv), DoFs are those of the u–p system at the end (3 per particle in 2D).\n")
+    refinement_pays_section(w, uni, tol, ref)
     w("![cutting force error vs wall time](figures/perf_pareto_cutting.png)\n")
     w("![feed force error vs wall time](figures/perf_pareto_feed.png)\n")
     w("![max temperature error vs wall time](figures/perf_pareto_max.png)\n")

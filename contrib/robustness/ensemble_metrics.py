@@ -100,6 +100,32 @@ def snapshot_measure(folder, number):
         return None
 
 
+def snapshot_elastic_change(folder, number, bulk_modulus):
+    """The elastic volume change of snapshot `number` relative to its
+    measure: sum over the cells of |K| p_K / bulk modulus over sum |K|, with
+    p_K the mean of the vertices' Kirchhoff pressure (tension positive).
+    Plastic flow is isochoric, so J - 1 = p/K to first order is all of the
+    volume change that the solution itself makes; the rest of a drift is
+    the remeshes' and the discretization's.  None where unknown."""
+    nodes = read_rows(os.path.join(folder, "nodes-%s.csv" % number))
+    cells = read_rows(os.path.join(folder, "cells-%s.csv" % number))
+    if not nodes or not cells or not bulk_modulus:
+        return None
+    dim = 3 if "z" in nodes[0] else 2
+    try:
+        x = [[float(n[c]) for c in ("x", "y", "z")[:dim]] for n in nodes]
+        p = [float(n["pressure"]) for n in nodes]
+        total = weighted = 0.0
+        for cell in cells:
+            v = [int(cell["v%d" % i]) for i in range(dim + 1)]
+            m = abs(simplex_measure([x[i] for i in v]))
+            total += m
+            weighted += m * sum(p[i] for i in v) / (dim + 1)
+        return weighted / bulk_modulus / total if total > 0 else None
+    except (KeyError, ValueError, IndexError):
+        return None
+
+
 def simplex_measure(p):
     e = [[p[i][d] - p[0][d] for d in range(len(p[0]))] for i in range(1, len(p))]
     if len(e) == 2:
@@ -109,17 +135,18 @@ def simplex_measure(p):
     return sum(e[0][d] * cross[d] for d in range(3)) / 6.0
 
 
-def measure_drift(folder):
-    """(first, last, last/first - 1) of the total area/volume over the
-    snapshots; the last snapshot of a failed Newton step is its last
-    converged state.  None where a snapshot is missing."""
+def measure_drift(folder, bulk_modulus):
+    """(first, last, last/first - 1, elastic change of the last) of the total
+    area/volume over the snapshots; the last snapshot of a failed Newton
+    step is its last converged state.  None where a snapshot is missing."""
     numbers = sorted(os.path.basename(p)[6:11] for p in glob.glob(os.path.join(folder, "cells-[0-9]*.csv")))
     if len(numbers) < 2:
-        return None, None, None
+        return None, None, None, None
     first, last = snapshot_measure(folder, numbers[0]), snapshot_measure(folder, numbers[-1])
+    elastic = snapshot_elastic_change(folder, numbers[-1], bulk_modulus)
     if not first or last is None:
-        return first, last, None
-    return first, last, last / first - 1.0
+        return first, last, None, elastic
+    return first, last, last / first - 1.0, elastic
 
 
 def failure_line(summary, log_text, stderr_text):
@@ -203,7 +230,10 @@ def collect(run, folder):
     status = run_status(record, summary)
     step, t, fraction = progress(stats, forces, prm)
     median_its, max_its = newton_per_step(stats)
-    first, last, drift = measure_drift(folder)
+    young = prm_float(prm, "Constitutive model/J2 plasticity/Young modulus", None)
+    poisson = prm_float(prm, "Constitutive model/J2 plasticity/Poisson ratio", None)
+    bulk = young / (3 * (1 - 2 * poisson)) if young and poisson is not None and poisson < 0.5 else None
+    first, last, drift, elastic = measure_drift(folder, bulk)
     t_melt = prm_float(prm, "Constitutive model/J2 plasticity/Johnson-Cook/Tmelt", DEFAULT_T_MELT)
     t_max = summary.get("max_temperature")
     if t_max is None and column(forces, "max_temperature"):
@@ -217,7 +247,8 @@ def collect(run, folder):
                 cut_backs=cut_backs if cut_backs is not None else count_cut_backs(log_text),
                 newton_median=median_its, newton_max=max_its, line_search_cuts=summary.get("line_search_cuts_total"),
                 max_remesh_measure_change=summary.get("max_remesh_measure_change"),
-                measure_first=first, measure_last=last, measure_drift=drift,
+                measure_first=first, measure_last=last, measure_drift=drift, elastic_change=elastic,
+                drift_beyond_elastic=(drift - elastic if drift is not None and elastic is not None else None),
                 max_temperature=t_max, t_melt=t_melt,
                 temperature_over_melt=(t_max / t_melt if t_max and t_melt else None),
                 cutting_force=summary.get("steady_cutting_force_mean"), feed_force=summary.get("steady_feed_force_mean"),
@@ -230,6 +261,7 @@ def unreadable(run, why):
     """The record of a run whose folder could not be read."""
     result = {key: None for key in ("exit_code", "travel_fraction", "newton_median", "newton_max", "line_search_cuts",
                                     "max_remesh_measure_change", "measure_first", "measure_last", "measure_drift",
+                                    "elastic_change", "drift_beyond_elastic",
                                     "max_temperature", "t_melt", "temperature_over_melt", "cutting_force",
                                     "feed_force", "n_nodes", "wall_seconds", "cpu_seconds", "started", "finished",
                                     "cut_backs")}

@@ -15,7 +15,8 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 CSV_FIELDS = ["name", "category", "scene", "dim", "h", "seed", "refine", "edge_radius", "rake", "depth", "friction",
               "steps", "status", "failure_kind", "failure", "exit_code", "last_step", "last_time", "travel_fraction",
               "cut_backs", "newton_median", "newton_max", "line_search_cuts", "max_remesh_measure_change",
-              "measure_first", "measure_last", "measure_drift", "max_temperature", "t_melt",
+              "measure_first", "measure_last", "measure_drift", "elastic_change", "drift_beyond_elastic",
+              "max_temperature", "t_melt",
               "temperature_over_melt", "cutting_force", "feed_force", "n_nodes", "wall_seconds", "cpu_seconds"]
 
 # (header, key, format) of the page's full table.
@@ -23,7 +24,8 @@ TABLE = [("run", "name", "%s"), ("status", "status", "%s"), ("step", "last_step"
          ("travel", "travel_fraction", "pct1"), ("cut-backs", "cut_backs", "%d"),
          ("Newton/step median", "newton_median", "%g"), ("Newton/step max", "newton_max", "%d"),
          ("line-search cuts", "line_search_cuts", "%d"), ("max remesh ΔA", "max_remesh_measure_change", "pct2"),
-         ("area drift", "measure_drift", "pct2"), ("Tmax [K]", "max_temperature", "%.0f"),
+         ("area drift", "measure_drift", "pct2"), ("elastic", "elastic_change", "pct2"),
+         ("drift beyond elastic", "drift_beyond_elastic", "pct2"), ("Tmax [K]", "max_temperature", "%.0f"),
          ("Tmax/Tmelt", "temperature_over_melt", "%.2f"), ("Fc [N]", "cutting_force", "%.0f"),
          ("Ff [N]", "feed_force", "%.0f"), ("nodes", "n_nodes", "%d"), ("wall [s]", "wall_seconds", "%.0f"),
          ("CPU [s]", "cpu_seconds", "%.0f")]
@@ -161,12 +163,18 @@ def summary_section(results):
     lines += [count_line(members, label) for label, members in groups(results)]
     drifts = [abs(r["measure_drift"]) for r in results if is_number(r["measure_drift"])]
     changes = [r["max_remesh_measure_change"] for r in results if is_number(r["max_remesh_measure_change"])]
-    hot = [r for r in results if is_number(r["temperature_over_melt"]) and r["temperature_over_melt"] >= 1]
+    beyond = [abs(r["drift_beyond_elastic"]) for r in results if is_number(r.get("drift_beyond_elastic"))]
+    hot = [r for r in results if is_number(r["temperature_over_melt"]) and r["temperature_over_melt"] > 1 + 1e-9]
+    at_bound = [r for r in results if is_number(r["temperature_over_melt"]) and
+                1 - 1e-6 <= r["temperature_over_melt"] <= 1 + 1e-9]
     lines += ["", "* largest |area drift| over a run (last snapshot against the first): %s" %
               (cell(max(drifts), "pct2") if drifts else "–"),
+              "* largest |area drift beyond the elastic volume change| (the drift minus the last snapshot's "
+              "∫ p/K dA / A): %s" % (cell(max(beyond), "pct2") if beyond else "–"),
               "* largest per-remesh area change (summary.json `max_remesh_measure_change`): %s" %
               (cell(max(changes), "pct2") if changes else "–"),
-              "* runs whose maximum temperature reaches T_melt: %d of %d" % (len(hot), len(results))]
+              "* runs whose maximum temperature exceeds T_melt: %d of %d; at T_melt (within 1e-6, the bound on "
+              "the plastic heat of a step, doc/thermal.md): %d" % (len(hot), len(results), len(at_bound))]
     return lines
 
 
@@ -224,7 +232,10 @@ def design_section(args, results, runs):
             "steps (statistics.csv); *line-search cuts* = summary.json `line_search_cuts_total`; *max remesh ΔA* = "
             "summary.json `max_remesh_measure_change` (the largest relative area change of one remesh); *area "
             "drift* = total cell area (3D: volume) of the last snapshot over the first, minus 1 (computed from "
-            "cells/nodes-NNNNN.csv: no output column gives the total area); *Tmax* = summary.json `max_temperature`, "
+            "cells/nodes-NNNNN.csv, the same as statistics.csv `measure`); *elastic* = the elastic volume change of the "
+            "last snapshot, ∫ p/K dA over its area (p the Kirchhoff pressure of the nodes, tension positive, K = "
+            "E/(3(1 − 2ν)) of the run's parameters.prm): plastic flow is isochoric, so this is the volume change "
+            "that the material itself makes; *drift beyond elastic* = area drift − elastic; *Tmax* = summary.json `max_temperature`, "
             "against Johnson–Cook `Tmelt` of the run's parameters.prm; *Fc*, *Ff* = steady cutting and feed force "
             "(summary.json, mean over the last third of the travel; 3D: of the 0.3 mm slice)."]
 
