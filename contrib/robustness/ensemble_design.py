@@ -63,8 +63,11 @@ def tip_position(edge_radius, rake_deg, depth):
 class Run:
     """One member of the ensemble."""
 
-    def __init__(self, category, h, seed, refine, tool=None, scene="cut2d.prm", steps=None):
+    def __init__(self, category, h, seed, refine, tool=None, scene="cut2d.prm", steps=None, as_shipped=False):
         self.category = category
+        # as_shipped: the scene file's own lattice and refinement settings
+        # (h is then only its nominal spacing); only the jitter seed is set.
+        self.as_shipped = as_shipped
         self.scene = scene
         self.dim = 3 if scene.startswith("cut3d") else 2
         self.h = h
@@ -85,9 +88,9 @@ class Run:
                     seed=self.seed, refine=self.refine, steps=self.steps, **self.tool)
 
     def geometry_overrides(self):
-        sets = ["Geometry/Subdivisions=%s" % ", ".join(str(c) for c in subdivisions(self.h, self.dim)),
-                "Geometry/Jitter=%g" % (JITTER if self.seed > 0 else 0.0),
-                "Geometry/Jitter seed=%d" % self.seed]
+        sets = [] if self.as_shipped else \
+            ["Geometry/Subdivisions=%s" % ", ".join(str(c) for c in subdivisions(self.h, self.dim))]
+        sets += ["Geometry/Jitter=%g" % (JITTER if self.seed > 0 else 0.0), "Geometry/Jitter seed=%d" % self.seed]
         return sets
 
     def tool_overrides(self):
@@ -98,6 +101,8 @@ class Run:
                 "Tool/Tip position=%s" % tip, "Contact/Friction coefficient=%g" % t["friction"]]
 
     def refinement_overrides(self, args):
+        if self.as_shipped:
+            return []
         if not self.refine:
             return ["Remeshing/Adaptive refinement=false"]
         tol = args.refinement_tolerance * (self.h * 1e-3 if self.dim == 3 else 1.0)
@@ -155,8 +160,10 @@ def tool_sweep_runs():
 
 
 def three_d_runs():
-    """prm/cut3d.prm's lattice (0.15 mm) on three jittered lattices."""
-    return [Run("3d", 0.15, s, False, scene="cut3d.prm") for s in (1, 2, 3)]
+    """prm/cut3d.prm as shipped (its 0.2 mm cloud refined by TOL) and a
+    uniform 0.15 mm lattice, each on three jittered lattices."""
+    return ([Run("3d", 0.2, s, True, scene="cut3d.prm", as_shipped=True) for s in (1, 2, 3)] +
+            [Run("3d", 0.15, s, False, scene="cut3d.prm") for s in (1, 2, 3)])
 
 
 def full_runs():

@@ -223,7 +223,8 @@ def design_section(args, results, runs):
             "the top) 10 µm clear of x = 3.7 mm; clearance 0°, flank length 0.2 mm as in `prm/cut2d.prm`. "
             "Categories: `spacing` (the paper's tool: edge radius 0.4 mm, rake 0°, depth 0.6 mm, frictionless; "
             "every spacing), `tool` (edge radius, rake, depth and friction at h = 0.2 and 0.1 mm, refinement on), "
-            "`3d` (`prm/cut3d.prm`). Every run: `Output/Quiet = true`, `Output/Output interval = 1000` (snapshots "
+            "`3d` (`prm/cut3d.prm`: `3d_h0.200_*_ref` is the scene as shipped, its own 19 × 9 × 2 cloud and "
+            "refinement settings, only the jitter seed set; `3d_h0.150_*_uni` a uniform 0.15 mm lattice). Every run: `Output/Quiet = true`, `Output/Output interval = 1000` (snapshots "
             "of the first and the last step only, CSV), no VTU/HDF5 fields, `Solver/Threads = %d`."
             % (args.refinement_tolerance, args.min_size_factor, args.max_size_factor, args.threads),
             "",

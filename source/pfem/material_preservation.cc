@@ -42,12 +42,29 @@ namespace pfem_cut::remeshing
       return add;
     }
 
+    /// Whether the tool's surface normals at the ends of the chord a–b turn
+    /// by more than Maximum chord turn: the chord spans the tool's edge
+    /// (a sharp edge, or an arc coarse against the spacing), where the
+    /// material separates into chip and machined surface. Particles on the
+    /// tool surface along it would wrap the material round the edge
+    /// (measured on prm/cut2d_rake6.prm, edge radius 0.02 mm at 0.05 mm
+    /// particles: 58 Δt cut-backs against 8).
+    template <int dim>
+    bool
+    spans_tool_edge(const RemeshState<dim> &s, const Point<dim> &xa, const Point<dim> &xb)
+    {
+      const double         l  = xa.distance(xb);
+      const Tensor<1, dim> na = s.obstacle_gradient(xa, l), nb = s.obstacle_gradient(xb, l);
+      const double         norms = na.norm() * nb.norm();
+      return !(norms > 0) || na * nb < std::cos(s.parameters.max_chord_turn) * norms;
+    }
+
     /// How many pieces the chord a–b of an obstacle cell is cut into: its
     /// sagitta (the depth of its midpoint) shrinks as 1/k² on k pieces, and
     /// each piece keeps half the obstacle test's limit at most. Zero if the
-    /// chord stays: it does not reach deeper than the limit, or one of its
+    /// chord stays: it does not reach deeper than the limit, one of its
     /// ends has penetrated that deep (the contact's business, and no
-    /// surface to project onto between them).
+    /// surface to project onto between them), or it spans the tool's edge.
     template <int dim>
     unsigned int
     chord_pieces(const RemeshState<dim> &s, const Point<dim> &xa, const Point<dim> &xb, double limit)
@@ -55,7 +72,7 @@ namespace pfem_cut::remeshing
       if (s.obstacle(xa) < -limit || s.obstacle(xb) < -limit)
         return 0;
       const double depth = -s.obstacle(Point<dim>(0.5 * (xa + xb)));
-      if (!(depth > limit))
+      if (!(depth > limit) || spans_tool_edge(s, xa, xb))
         return 0;
       return std::min(8u, static_cast<unsigned int>(std::ceil(std::sqrt(2 * depth / limit))));
     }

@@ -76,14 +76,19 @@ namespace pfem_cut
                       "The fans other than the one with the most previous cells are removed, so that the "
                       "surfaces separate and meet in self-contact instead of being welded at that particle "
                       "(doc/pfem.md). No effect in 3D. false = keep the pinch.");
-    prm.declare_entry("Keep material at obstacle", "false", Patterns::Selection("auto|true|false"),
+    prm.declare_entry("Keep material at obstacle", "auto", Patterns::Selection("auto|true|false"),
                       "With a rigid tool: a previous cell that the Obstacle depth factor test removes is "
                       "material into which the tool ploughed between two particles (the penalty holds "
                       "particles, not edges, out of the tool). Its edges that reach deeper get particles "
                       "on the tool surface, and only the pieces inside the tool go (doc/pfem.md). false = "
-                      "the cell is removed with its area (2.2% of cut2d at 0.075 mm over the run). auto = "
-                      "true in 2D only. Off by default: with it more refined runs of the robustness "
-                      "ensemble stopped (doc/failure_classes.md).");
+                      "the cell is removed with its area (up to 7% of the area over a 2D cut at 0.2 mm, "
+                      "doc/failure_classes.md). auto = true in 2D only (in 3D it made the refined cut3d "
+                      "scene need ten times the time-step cut-backs, doc/cutting3d.md).");
+    prm.declare_entry("Maximum chord turn", "45", Patterns::Double(0, 180),
+                      "Keep material at obstacle: a chord whose two ends see tool surface normals turned "
+                      "by more than this [degrees] spans the tool's edge, where the material separates "
+                      "into chip and machined surface: it is left to the obstacle test. Along an edge arc "
+                      "of radius R a chord of length l turns by l/R (doc/pfem.md, step 7).");
     prm.declare_entry("State transfer", "full", Patterns::Selection("full|increment"),
                       "How the material state (b_e, J, plastic strain, its rate, yield stress, plastic "
                       "power) goes from the Gauss points to the particles at a remesh (Section 3, point "
@@ -116,6 +121,7 @@ namespace pfem_cut
     sliver_factor          = prm.get_double("Sliver factor");
     sliver_edge_removal    = prm.get_bool("Sliver edge removal");
     obstacle_depth_factor  = prm.get_double("Obstacle depth factor");
+    max_chord_turn         = prm.get_double("Maximum chord turn") * numbers::PI / 180.0;
     adaptive_refinement    = prm.get_bool("Adaptive refinement");
     refinement_tolerance   = prm.get_double("Refinement tolerance");
     coarsening_factor      = prm.get_double("Coarsening factor");

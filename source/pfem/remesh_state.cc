@@ -39,8 +39,19 @@ namespace pfem_cut::remeshing
     const double phi = obstacle(p);
     if (!(phi < 0))
       return p;
-    const double   h = 1e-3 * length;
+    const Tensor<1, dim> gradient = obstacle_gradient(p, length);
+    const double         g2       = gradient.norm_square();
+    return g2 > 0 ? Point<dim>(p - (phi / g2) * gradient) : p;
+  }
+
+  template <int dim>
+  Tensor<1, dim>
+  RemeshState<dim>::obstacle_gradient(const Point<dim> &p, double length) const
+  {
     Tensor<1, dim> gradient;
+    if (!obstacle)
+      return gradient;
+    const double h = 1e-3 * length;
     for (unsigned int d = 0; d < dim; ++d)
       {
         Point<dim> a = p, b = p;
@@ -48,8 +59,7 @@ namespace pfem_cut::remeshing
         b[d] += h;
         gradient[d] = (obstacle(b) - obstacle(a)) / (2 * h);
       }
-    const double g2 = gradient.norm_square();
-    return g2 > 0 ? Point<dim>(p - (phi / g2) * gradient) : p;
+    return gradient;
   }
 
   template <int dim>

@@ -105,10 +105,11 @@ namespace pfem_cut
     /// A previous cell that reaches into the obstacle is material into
     /// which the tool ploughed between particles: its deep edges get
     /// particles on the tool surface instead of the cell being removed
-    /// (doc/pfem.md, "Material at the tool"). Off by default: it keeps the
-    /// area and steadies the forces of cut2d, but in the robustness ensemble
-    /// more refined runs stopped with it (doc/failure_classes.md).
-    RuleSetting keep_material_at_obstacle = RuleSetting::off;
+    /// (doc/pfem.md, "Material at the tool"). Without it the remeshes cut
+    /// up to 7% of the area away at the tool over a coarse 2D cut
+    /// (doc/failure_classes.md). Automatic: on in 2D; in 3D it made the
+    /// refined cut3d scene need ten times the Δt cut-backs.
+    RuleSetting keep_material_at_obstacle = RuleSetting::automatic;
     bool keeps_material_at_obstacle(unsigned int dim) const { return applies(keep_material_at_obstacle, dim); }
     /// Whether the remesher needs the cells the particles come from.
     bool uses_previous_cells(unsigned int dim) const
@@ -123,6 +124,10 @@ namespace pfem_cut
     /// A simplex that reaches into a rigid obstacle (the tool) deeper than
     /// this times h is not material: removed by the α-shape (doc/pfem.md).
     double obstacle_depth_factor = 0.1;
+    /// Keep material at obstacle: a chord whose ends see tool normals
+    /// turned by more than this [rad] spans the tool's edge, where the
+    /// material separates into chip and machined surface; it is not cut.
+    double max_chord_turn = 0.7853981633974483;
     /// Upper bound on the quality-control passes (Section 3.1).
     unsigned int max_quality_iterations = 8;
 

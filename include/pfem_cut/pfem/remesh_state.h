@@ -102,6 +102,11 @@ namespace pfem_cut::remeshing
     /// gradient (central differences of step 1e-3·length).
     Point<dim>
     onto_obstacle_surface(const Point<dim> &p, double length) const;
+    /// The gradient of the obstacle's signed distance at p (central
+    /// differences of step 1e-3·length): its outward normal, of length 1
+    /// where the distance is smooth. Zero without an obstacle.
+    Tensor<1, dim>
+    obstacle_gradient(const Point<dim> &p, double length) const;
 
     /// Triangulates the alive particles again; the particles from
     /// `first_new` on that coincide with another one are dropped as
