@@ -8,7 +8,8 @@
 // and edge midpoints with the nominal spacing), the arc particles stay on the
 // boundary, and an obstacle far from the body changes nothing. A cloud whose
 // previous cells the tool ploughed into keeps their area outside the groove
-// (Keep material at obstacle).
+// (Keep material at obstacle), unless its chords turn the tool's normal by
+// more than Maximum chord turn (they span a tool edge).
 #include <pfem_cut/pfem/remesher.h>
 
 #include <cmath>
@@ -192,8 +193,11 @@ main()
     Remesher<2> cut(cutting);
     cut.set_obstacle(disk_distance);
     const RemeshResult<2> lost = cut.remesh(ploughed, area);
+    // The chords between the arc particles (π/4 of arc apart) turn the
+    // disk's normal by 45°: a limit of 60° cuts them.
     RemeshParameters keeping_parameters = prm;
     keeping_parameters.keep_material_at_obstacle = RemeshParameters::RuleSetting::on;
+    keeping_parameters.max_chord_turn            = pi / 3;
     Remesher<2> keeping(keeping_parameters);
     keeping.set_obstacle(disk_distance);
     const RemeshResult<2> kept = keeping.remesh(ploughed, area);
@@ -217,6 +221,19 @@ main()
     check(deepest(kept.mesh) <= prm.obstacle_depth_factor * h * 1.5,
           "ploughed, material kept: depth/h <= 1.5 x Obstacle depth factor", deepest(kept.mesh) / h,
           1.5 * prm.obstacle_depth_factor);
+    // A limit of 30°: the same chords now span the "edge" (as a chord
+    // across a sharp tool edge does, where chip and machined surface part):
+    // no particle goes onto them, and the cells go as without the rule.
+    keeping_parameters.max_chord_turn = pi / 6;
+    Remesher<2> edge_spanning(keeping_parameters);
+    edge_spanning.set_obstacle(disk_distance);
+    const RemeshResult<2> spanned = edge_spanning.remesh(ploughed, area);
+    check(spanned.report.success && spanned.report.inserted_preserving == 0,
+          "ploughed, chords turn more than Maximum chord turn: nothing inserted",
+          spanned.report.inserted_preserving, 0);
+    check(spanned.mesh.total_measure() == lost.mesh.total_measure(),
+          "ploughed, chords turn more than Maximum chord turn: area as cut", spanned.mesh.total_measure() / exact,
+          a_lost);
   }
   std::printf(failures ? "%d FAILED\n" : "all passed\n", failures);
   return failures ? 1 : 0;
