@@ -1252,23 +1252,24 @@ def refinement_pays_section(w, uni, tol, ref):
     if not rows or not cand:
         return
     w("\n### Does refinement pay?\n")
-    w("For each TOL run: the larger of its steady Fc and Ff errors against `%s`, and the cheapest uniform run "
-      "(fewest particles, reference excluded) that is at least as accurate in both forces. Ratios below 1: "
-      "the TOL run needs fewer particles and less wall time for that accuracy.\n" % (ref["name"] if ref else "–"))
+    w("For each TOL run: its steady Fc and Ff errors against `%s`, and the cheapest uniform run (fewest "
+      "particles, reference excluded) whose larger error of the two is at most the TOL run's larger error. "
+      "Ratios below 1: the TOL run needs fewer particles and less wall time for that accuracy.\n" %
+      (ref["name"] if ref else "–"))
     w("| TOL run | err Fc | err Ff | N mean | wall [s] | uniform run at least as accurate | its err Fc | its err Ff | "
       "N mean | wall [s] | N ratio | wall ratio |")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        good = [u for u in cand if all(u["err"][k] <= r["err"][k] for k in forces)]
+        good = [u for u in cand if worst(u) <= worst(r)]
         u = min(good, key=lambda u: u["mean_nodes"]) if good else None
-        cells = ["–"] * 7 if u is None else [
+        cells = ["none: more accurate than every uniform run but the reference"] + ["–"] * 6 if u is None else [
             u["name"], fmt(100 * u["err"][forces[0]], "%.2f%%"), fmt(100 * u["err"][forces[1]], "%.2f%%"),
             fmt(u["mean_nodes"], "%.0f"), fmt(u["wall"], "%.1f"), fmt(r["mean_nodes"] / u["mean_nodes"], "%.2f"),
             fmt(r["wall"] / u["wall"], "%.2f")]
         w("| %s | %s | %s | %s | %s | %s |" % (
             r["name"], fmt(100 * r["err"][forces[0]], "%.2f%%"), fmt(100 * r["err"][forces[1]], "%.2f%%"),
             fmt(r["mean_nodes"], "%.0f"), fmt(r["wall"], "%.1f"), " | ".join(cells)))
-    w("\n(–: no uniform run of the grid other than the reference is that accurate.)\n")
+    w("")
 
 
 def write_outputs(results, args, steps, started, finished):
@@ -1813,19 +1814,24 @@ def write_outputs(results, args, steps, started, finished):
                   c["h"], c["name"], 100 * c["err"]["steady_cutting_force_mean"],
                   100 * c["err_sigma"]["steady_cutting_force_mean"], c["wall"], c["steps_done"]))
         # The spacing of the scene file itself (Geometry/Subdivisions).
-        h_prm = None
+        h_prm, refined_prm = None, False
         try:
             with open(args.prm or os.path.join(REPO, "prm", "cut2d.prm")) as f:
-                m = re.search(r"set\s+Subdivisions\s*=\s*(\d+)\s*,\s*(\d+)", f.read())
+                text = f.read()
+            m = re.search(r"set\s+Subdivisions\s*=\s*(\d+)\s*,\s*(\d+)", text)
             if m:
                 h_prm = BLOCK_X / int(m.group(1))
+            refined_prm = re.search(r"set\s+Adaptive refinement\s*=\s*true", text) is not None
         except OSError:
             pass
-        dp = [r for r in uni if h_prm is not None and abs(r["h"] - h_prm) < 1e-3]
+        dp = [r for r in (tol if refined_prm else uni) if h_prm is not None and abs(r["h"] - h_prm) < 0.05 * h_prm]
         if dp:
             r = dp[0]
-            w("   The resolution of the current `prm/cut2d.prm` (h = %g mm) took %.1f s wall, %.1f s CPU for "
-              "%d steps (%.3f s per step)." % (r["h"], r["wall"], r["cpu"], r["steps_done"], r["time_per_step"]))
+            w("   The current `prm/cut2d.prm` (h = %g mm%s, `%s`) took %.1f s wall, %.1f s CPU for %d steps "
+              "(%.3f s per step), with errors %.2f%% (Fc) and %.2f%% (Ff)." % (
+                  r["h"], ", TOL refinement" if refined_prm else "", r["name"], r["wall"], r["cpu"],
+                  r["steps_done"], r["time_per_step"], 100 * r["err"]["steady_cutting_force_mean"],
+                  100 * r["err"]["steady_feed_force_mean"]))
         else:
             w("   The resolution of the current `prm/cut2d.prm` was not run in this variant.")
     # Items 2 and 3 at the default resolution of item 1 (the run the issue's
