@@ -126,8 +126,9 @@ namespace pfem_cut
     double obstacle_depth_factor = 0.1;
     /// Keep material at obstacle: a chord whose ends see tool normals
     /// turned by more than this [rad] spans the tool's edge, where the
-    /// material separates into chip and machined surface; it is not cut.
-    double max_chord_turn = 0.7853981633974483;
+    /// material separates into chip and machined surface; it gets no
+    /// particles, and the obstacle test removes its cell. 45°.
+    double max_chord_turn = 0.25 * 3.14159265358979323846;
     /// Upper bound on the quality-control passes (Section 3.1).
     unsigned int max_quality_iterations = 8;
 
