@@ -205,6 +205,18 @@ namespace pfem_cut
     return subcell;
   }
 
+  template <int dim>
+  double
+  triangulation_measure(const Triangulation<dim> &tria)
+  {
+    double measure = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      measure += cell->measure();
+    return measure;
+  }
+
+  template double triangulation_measure(const Triangulation<2> &);
+  template double triangulation_measure(const Triangulation<3> &);
   template SubCellData boundary_subcell_data(const SimplexMesh<2> &);
   template SubCellData boundary_subcell_data(const SimplexMesh<3> &);
   template struct SimplexMesh<2>;

@@ -1,4 +1,5 @@
 #include <pfem_cut/base/input_error.h>
+#include <pfem_cut/geometry/simplex_mesh.h>
 #include <pfem_cut/geometry/simplex_quadrature.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
@@ -123,10 +124,7 @@ namespace pfem_cut
     collect_boundary_vertices();
     update_contact_measure();
 
-    double volume = 0;
-    for (const auto &cell : t.active_cell_iterators())
-      volume += cell->measure();
-    length_scale = std::pow(volume / t.n_active_cells(), 1.0 / dim);
+    length_scale = std::pow(triangulation_measure(t) / t.n_active_cells(), 1.0 / dim);
 
     umfpack.reset();
     // The tangent goes straight into the CSR arrays of the Trilinos matrix

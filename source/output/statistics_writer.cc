@@ -1,25 +1,12 @@
 #include <pfem_cut/output/csv_file.h>
 #include <pfem_cut/output/statistics_writer.h>
 #include <pfem_cut/base/checked_output.h>
+#include <pfem_cut/geometry/simplex_mesh.h>
 
 #include <iomanip>
 
 namespace pfem_cut
 {
-  namespace
-  {
-    /// Area (2D) or volume (3D) of the workpiece in the current configuration.
-    template <int dim>
-    double
-    body_measure(const Triangulation<dim> &tria)
-    {
-      double measure = 0;
-      for (const auto &cell : tria.active_cell_iterators())
-        measure += cell->measure();
-      return measure;
-    }
-  } // namespace
-
   template <int dim>
   StatisticsWriter<dim>::StatisticsWriter(const std::filesystem::path     &path,
                                           const std::vector<unsigned int> &reaction_ids,
@@ -49,7 +36,7 @@ namespace pfem_cut
                                    double                     validation_value)
   {
     file << step << "," << std::setprecision(10) << std::scientific << time << "," << newton_iterations << ","
-         << tria.n_vertices() << "," << tria.n_active_cells() << "," << body_measure(tria);
+         << tria.n_vertices() << "," << tria.n_active_cells() << "," << triangulation_measure(tria);
     for (const unsigned int id : reaction_ids)
       {
         const Tensor<1, dim> r = mechanics.reaction(id) * force_scale;

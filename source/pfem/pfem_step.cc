@@ -153,9 +153,7 @@ namespace pfem_cut
     }
 
     // Points 4–5: Delaunay, α-shape, quality control, refinement.
-    double measure = 0;
-    for (const auto &cell : tria.active_cell_iterators())
-      measure += cell->measure();
+    const double measure = triangulation_measure(tria);
     TimerOutput::Scope      sub_remesh(timer, "remeshing: Delaunay + alpha-shape + quality + refinement");
     const RemeshResult<dim> result =
       remesher.remesh(cloud, measure, bodies, transfer::plastic_power_field(cloud));

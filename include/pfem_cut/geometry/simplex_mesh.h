@@ -63,6 +63,12 @@ namespace pfem_cut
   build_triangulation(const SimplexMesh<dim> &mesh, Triangulation<dim> &tria,
                       double min_relative_measure = 1e-12);
 
+  /// Area (2D) or volume (3D) of a triangulation of straight simplices, the
+  /// sum of its cells' measures in active-cell order (GridTools::volume
+  /// needs a mapping, and its default is for hexahedra).
+  template <int dim>
+  double triangulation_measure(const Triangulation<dim> &tria);
+
   /// The boundary faces of `mesh` with their ids, as deal.II takes them
   /// (boundary lines in 2D, boundary quads in 3D).
   template <int dim>

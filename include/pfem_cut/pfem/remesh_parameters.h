@@ -2,6 +2,7 @@
 // Settings and per-remesh report of the PFEM mesh regeneration
 // (Sections 3.1, 3.2); included by remesher.h.
 
+#include <deal.II/base/numbers.h>
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/types.h>
 
@@ -128,7 +129,7 @@ namespace pfem_cut
     /// turned by more than this [rad] spans the tool's edge, where the
     /// material separates into chip and machined surface; it gets no
     /// particles, and the obstacle test removes its cell. 45°.
-    double max_chord_turn = 0.25 * 3.14159265358979323846;
+    double max_chord_turn = dealii::numbers::PI / 4;
     /// Upper bound on the quality-control passes (Section 3.1).
     unsigned int max_quality_iterations = 8;
 
