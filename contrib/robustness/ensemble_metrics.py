@@ -82,48 +82,34 @@ def prm_float(prm, key, default):
         return default
 
 
-def snapshot_measure(folder, number):
-    """Total area (2D) or volume (3D) of the mesh of snapshot `number` [m^2, m^3]."""
+def snapshot_measures(folder, number, bulk_modulus=None):
+    """(measure, elastic change) of snapshot `number`, from one read of its
+    nodes/cells CSV files.  measure: the total area (2D) or volume (3D)
+    [m^2, m^3].  elastic change: sum over the cells of |K| p_K / bulk
+    modulus over sum |K|, with p_K the mean of the vertices' Kirchhoff
+    pressure (tension positive).  Plastic flow is isochoric, so J - 1 = p/K
+    to first order is all of the volume change that the solution itself
+    makes; the rest of a drift is the remeshes' and the discretization's.
+    None where unknown (no bulk modulus, no pressure column)."""
     nodes = read_rows(os.path.join(folder, "nodes-%s.csv" % number))
     cells = read_rows(os.path.join(folder, "cells-%s.csv" % number))
     if not nodes or not cells:
-        return None
+        return None, None
     dim = 3 if "z" in nodes[0] else 2
     try:
         x = [[float(n[c]) for c in ("x", "y", "z")[:dim]] for n in nodes]
-        total = 0.0
-        for cell in cells:
-            p = [x[int(cell["v%d" % i])] for i in range(dim + 1)]
-            total += abs(simplex_measure(p))
-        return total
+        cell_vertices = [[int(cell["v%d" % i]) for i in range(dim + 1)] for cell in cells]
+        measures = [abs(simplex_measure([x[i] for i in v])) for v in cell_vertices]
     except (KeyError, ValueError, IndexError):
-        return None
-
-
-def snapshot_elastic_change(folder, number, bulk_modulus):
-    """The elastic volume change of snapshot `number` relative to its
-    measure: sum over the cells of |K| p_K / bulk modulus over sum |K|, with
-    p_K the mean of the vertices' Kirchhoff pressure (tension positive).
-    Plastic flow is isochoric, so J - 1 = p/K to first order is all of the
-    volume change that the solution itself makes; the rest of a drift is
-    the remeshes' and the discretization's.  None where unknown."""
-    nodes = read_rows(os.path.join(folder, "nodes-%s.csv" % number))
-    cells = read_rows(os.path.join(folder, "cells-%s.csv" % number))
-    if not nodes or not cells or not bulk_modulus:
-        return None
-    dim = 3 if "z" in nodes[0] else 2
+        return None, None
+    total = sum(measures)
     try:
-        x = [[float(n[c]) for c in ("x", "y", "z")[:dim]] for n in nodes]
         p = [float(n["pressure"]) for n in nodes]
-        total = weighted = 0.0
-        for cell in cells:
-            v = [int(cell["v%d" % i]) for i in range(dim + 1)]
-            m = abs(simplex_measure([x[i] for i in v]))
-            total += m
-            weighted += m * sum(p[i] for i in v) / (dim + 1)
-        return weighted / bulk_modulus / total if total > 0 else None
-    except (KeyError, ValueError, IndexError):
-        return None
+        weighted = sum(m * sum(p[i] for i in v) / (dim + 1) for m, v in zip(measures, cell_vertices))
+        elastic = weighted / bulk_modulus / total if bulk_modulus and total > 0 else None
+    except (KeyError, ValueError):
+        elastic = None
+    return total, elastic
 
 
 def simplex_measure(p):
@@ -142,8 +128,8 @@ def measure_drift(folder, bulk_modulus):
     numbers = sorted(os.path.basename(p)[6:11] for p in glob.glob(os.path.join(folder, "cells-[0-9]*.csv")))
     if len(numbers) < 2:
         return None, None, None, None
-    first, last = snapshot_measure(folder, numbers[0]), snapshot_measure(folder, numbers[-1])
-    elastic = snapshot_elastic_change(folder, numbers[-1], bulk_modulus)
+    first = snapshot_measures(folder, numbers[0])[0]
+    last, elastic = snapshot_measures(folder, numbers[-1], bulk_modulus)
     if not first or last is None:
         return first, last, None, elastic
     return first, last, last / first - 1.0, elastic
