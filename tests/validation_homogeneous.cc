@@ -3,7 +3,10 @@
 // and 3D (prm/validation/uniaxial_3d.prm, tension, saturation hardening).
 // The finite-element run must reproduce, at every step, the same model
 // integrated at one point with the lateral stretch found from τ_11 = 0:
-// axial Cauchy stress and lateral stretch within 1e-8 relative.
+// axial Cauchy stress and lateral stretch within 1e-8 relative. The
+// statistics.csv `measure` (the body's area/volume) must be that of the
+// homogeneously stretched block, L^dim × axial × lateral^(dim-1), to 1e-9
+// (statistics.csv has 10 significant digits; measured 3e-11 and 6e-11).
 #include <pfem_cut/constitutive/constitutive_model.h>
 #include <pfem_cut/core/command_line.h>
 
@@ -47,11 +50,11 @@ namespace
 
     const testing::Table stats = testing::read_csv(out + "/statistics.csv");
     const auto           time = stats.column("time"), ry = stats.column("reaction_3_y"),
-               ux = stats.column("validation_value");
+               ux = stats.column("validation_value"), measure = stats.column("measure");
     const double L = 1e-3, v = prm.get_integer("Dimension") == 2 ? -1.0 : 1.0;
 
     testing::OnePoint point{*model, dim};
-    double            worst_stress = 0, worst_stretch = 0, final_strain = 0, final_stress = 0;
+    double            worst_stress = 0, worst_stretch = 0, worst_measure = 0, final_strain = 0, final_stress = 0;
     for (unsigned int i = 0; i < time.size(); ++i)
       {
         const double t      = time[i];
@@ -63,14 +66,17 @@ namespace
         const double sigma_fe = ry[i] / area;
         worst_stress  = std::max(worst_stress, std::abs(sigma_fe - sigma) / std::abs(sigma));
         worst_stretch = std::max(worst_stretch, std::abs(lat_fe - lat) / lat);
+        const double exact_measure = std::pow(L, dim) * ax * std::pow(lat_fe, dim - 1.0);
+        worst_measure = std::max(worst_measure, std::abs(measure[i] - exact_measure) / exact_measure);
         final_strain  = std::log(ax);
         final_stress  = sigma;
       }
-    const bool ok = worst_stress < 1e-8 && worst_stretch < 1e-8 && std::abs(final_strain) >= 1.0 - 1e-9 &&
-                    time.size() == 100;
+    const bool ok = worst_stress < 1e-8 && worst_stretch < 1e-8 && worst_measure < 1e-9 &&
+                    std::abs(final_strain) >= 1.0 - 1e-9 && time.size() == 100;
     std::cout << (ok ? "PASS " : "FAIL ") << scene << ": " << time.size() << " steps to ε = " << final_strain
               << ", final σ = " << final_stress << " Pa; max relative error: stress " << worst_stress
-              << ", lateral stretch " << worst_stretch << " (tolerance 1e-8)" << std::endl;
+              << ", lateral stretch " << worst_stretch << " (tolerance 1e-8), measure " << worst_measure
+              << " (tolerance 1e-9)" << std::endl;
     return ok;
   }
 } // namespace
