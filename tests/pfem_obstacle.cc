@@ -189,14 +189,14 @@ main()
     }
     const double exact = 0.5 - 0.5 * pi * R * R;
     RemeshParameters cutting = prm;
-    cutting.keep_material_at_obstacle = RemeshParameters::RuleSetting::off;
+    cutting.keep_material_at_obstacle = false;
     Remesher<2> cut(cutting);
     cut.set_obstacle(disk_distance);
     const RemeshResult<2> lost = cut.remesh(ploughed, area);
     // The chords between the arc particles (π/4 of arc apart) turn the
     // disk's normal by 45°: a limit of 60° cuts them.
     RemeshParameters keeping_parameters = prm;
-    keeping_parameters.keep_material_at_obstacle = RemeshParameters::RuleSetting::on;
+    keeping_parameters.keep_material_at_obstacle = true;
     keeping_parameters.max_chord_turn            = pi / 3;
     Remesher<2> keeping(keeping_parameters);
     keeping.set_obstacle(disk_distance);

@@ -94,6 +94,8 @@ namespace pfem_cut
     rebuild_triangulation(c.mesh, tria);
     if (self_contact)
       mechanics->set_vertex_couplings(self_contact_couplings(c.mesh));
+    if (pfem)
+      mechanics->set_vertex_tags(c.particles.boundary_tags);
     mechanics->setup(tria);
     on_new_mesh();
     AssertThrow(c.states.size() == tria.n_active_cells() * mechanics->n_q_points(),

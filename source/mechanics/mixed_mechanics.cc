@@ -169,26 +169,36 @@ namespace pfem_cut
     boundary_measure.assign(n_vertices, 0.0);
     boundary_vertices_by_id.assign(256, {});
     std::vector<std::vector<bool>> seen(256);
+    const auto on_boundary = [&](unsigned int id, unsigned int vi) {
+      if (seen[id].empty())
+        seen[id].assign(n_vertices, false);
+      if (!seen[id][vi])
+        {
+          seen[id][vi] = true;
+          boundary_vertices_by_id[id].push_back(vi);
+        }
+    };
     for (const auto &cell : tria->active_cell_iterators())
       for (const unsigned int f : cell->face_indices())
         if (cell->face(f)->at_boundary())
           {
             const auto   face = cell->face(f);
             const double m    = face->measure();
-            const unsigned int id = face->boundary_id();
-            if (seen[id].empty())
-              seen[id].assign(n_vertices, false);
             for (const unsigned int v : face->vertex_indices())
               {
                 const unsigned int vi = face->vertex_index(v);
                 boundary_measure[vi] += m / face->n_vertices();
-                if (!seen[id][vi])
-                  {
-                    seen[id][vi] = true;
-                    boundary_vertices_by_id[id].push_back(vi);
-                  }
+                on_boundary(face->boundary_id(), vi);
               }
           }
+    if (vertex_tags.empty())
+      return;
+    AssertThrow(vertex_tags.size() == n_vertices,
+                ExcMessage("MixedMechanics: " + std::to_string(vertex_tags.size()) + " vertex tags for " +
+                           std::to_string(n_vertices) + " vertices"));
+    for (unsigned int vi = 0; vi < n_vertices; ++vi)
+      for (std::uint64_t bits = vertex_tags[vi]; bits != 0; bits &= bits - 1)
+        on_boundary(__builtin_ctzll(bits), vi);
   }
 
   template <int dim>

@@ -1,5 +1,6 @@
 // Quality control by node removal (Section 3.1).
 #include <algorithm>
+#include <cstdint>
 
 #include <pfem_cut/pfem/alpha_shape.h>
 #include <pfem_cut/pfem/node_removal.h>
@@ -100,6 +101,41 @@ namespace pfem_cut::remeshing
             ++s.report.removed_sliver;
           }
     }
+
+    /// One node of every sliver that the α-shape carved from the boundary
+    /// and that lies flat on an initial boundary: dim of its vertices share
+    /// a tag and the other one lacks it. That vertex is an interior particle
+    /// that has come within a sliver's thickness of the boundary (in the 3D
+    /// slice of prm/cut3d.prm a particle inserted 28 µm from the side plane
+    /// drifts onto it over 130 steps). Carving the sliver would make it a
+    /// boundary particle of that plane without the plane's tag, so without
+    /// its condition (u_z = 0): it left the plane by up to 0.2 mm, and the
+    /// chip's side with it. It goes instead, and the plane stays made of
+    /// tagged particles.
+    template <int dim>
+    void
+    choose_flat_boundary_sliver_nodes(RemeshState<dim> &s, std::vector<char> &removed,
+                                      std::vector<unsigned int> &victims)
+    {
+      const auto             &tags = s.cloud.boundary_tags;
+      const VictimChoice<dim> choice(s);
+      for (unsigned int c = 0; c < s.cells.size(); ++c)
+        if (!s.in_obstacle[c] && s.is_sliver(c))
+          for (unsigned int i = 0; i <= dim; ++i)
+            {
+              const unsigned int apex   = s.cells[c][i];
+              std::uint64_t      common = ~std::uint64_t(0);
+              for (unsigned int j = 0; j <= dim; ++j)
+                if (j != i)
+                  common &= tags[s.cells[c][j]];
+              if (common == 0 || (tags[apex] & common) != 0 || removed[apex] || choice.pick(&apex, 1) != apex)
+                continue;
+              removed[apex] = 1;
+              victims.push_back(apex);
+              ++s.report.removed_sliver;
+              break;
+            }
+    }
   } // namespace
 
   template <int dim>
@@ -115,6 +151,8 @@ namespace pfem_cut::remeshing
         removed.assign(s.cloud.size(), 0);
         victims.clear();
         choose_short_edge_nodes(s, removed, victims);
+        if constexpr (dim == 3)
+          choose_flat_boundary_sliver_nodes(s, removed, victims);
         choose_sliver_nodes(s, removed, victims);
         if (victims.empty())
           return;

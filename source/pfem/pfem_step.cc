@@ -200,6 +200,7 @@ namespace pfem_cut
     if (!build_mesh(result.mesh, message))
       return false;
     boundary_tags = result.cloud.boundary_tags;
+    mechanics.set_vertex_tags(boundary_tags);
     set_up_physics(result.cloud);
     return true;
   }
@@ -283,6 +284,7 @@ namespace pfem_cut
     build_triangulation(s.mesh, tria);
     AssertThrow(tria.n_active_cells() * mechanics.n_q_points() == s.states.size(),
                 ExcMessage("PfemStep::undo: the restored mesh does not match its states"));
+    mechanics.set_vertex_tags(s.particles.boundary_tags);
     mechanics.setup(tria);
     if (new_mesh_hook)
       new_mesh_hook();

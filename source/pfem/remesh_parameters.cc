@@ -76,14 +76,13 @@ namespace pfem_cut
                       "The fans other than the one with the most previous cells are removed, so that the "
                       "surfaces separate and meet in self-contact instead of being welded at that particle "
                       "(doc/pfem.md). No effect in 3D. false = keep the pinch.");
-    prm.declare_entry("Keep material at obstacle", "auto", Patterns::Selection("auto|true|false"),
+    prm.declare_entry("Keep material at obstacle", "true", Patterns::Bool(),
                       "With a rigid tool: a previous cell that the Obstacle depth factor test removes is "
                       "material into which the tool ploughed between two particles (the penalty holds "
                       "particles, not edges, out of the tool). Its edges that reach deeper get particles "
                       "on the tool surface, and only the pieces inside the tool go (doc/pfem.md). false = "
-                      "the cell is removed with its area (up to 7% of the area over a 2D cut at 0.2 mm, "
-                      "doc/failure_classes.md). auto = true in 2D only (in 3D it made the refined cut3d "
-                      "scene need ten times the time-step cut-backs, doc/cutting3d.md).");
+                      "the cell is removed with its area (up to 7% of the area over a 2D cut at 0.2 mm and "
+                      "5% of the volume of a 3D slice, doc/failure_classes.md).");
     prm.declare_entry("Maximum chord turn", "45", Patterns::Double(0, 180),
                       "Keep material at obstacle: a chord whose two ends see tool surface normals turned "
                       "by more than this [degrees] spans the tool's edge, where the material separates "
@@ -140,7 +139,7 @@ namespace pfem_cut
       };
       keep_gaps_open            = prm.get_bool("Keep gaps open");
       separate_pinches          = prm.get_bool("Separate pinched surfaces");
-      keep_material_at_obstacle = setting("Keep material at obstacle");
+      keep_material_at_obstacle = prm.get_bool("Keep material at obstacle");
       preserve_material         = setting("Preserve material");
     }
     min_cells_per_body     = prm.get_integer("Minimum cells per body");

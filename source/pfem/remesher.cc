@@ -170,7 +170,7 @@ namespace pfem_cut
     run_quality_control(state);
     // The α-shape keeps material at the tool and material that grew
     // (doc/pfem.md).
-    if (parameters.keeps_material_at_obstacle(dim))
+    if (parameters.keep_material_at_obstacle)
       keep_material_at_obstacle(state);
     if (parameters.preserves_material(dim))
       preserve_grown_material(state);

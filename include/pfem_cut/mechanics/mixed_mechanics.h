@@ -18,6 +18,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -116,6 +117,18 @@ namespace pfem_cut
     /// cell (self-contact), for the next prepare_layout() or setup(): the
     /// matrix gets their blocks, so that add_stiffness(a, b) lands.
     void set_vertex_couplings(const std::vector<std::array<unsigned int, 2>> &pairs);
+    /**
+     * Optional, before setup(): the boundary tags of the vertices (bit i:
+     * the particle lies on the initial boundary i, ParticleCloud). A tagged
+     * vertex then belongs to boundary i for the boundary conditions and the
+     * reactions whether or not one of its faces has id i. A Dirichlet
+     * condition holds the material it was put on: the α-shape can take away
+     * every face of a plane at a particle (the side of a chip in the 3D
+     * slice, where a removed tetrahedron leaves only faces through interior
+     * particles), and the particle would then leave the plane u_z = 0. An
+     * empty list (the default): the faces' ids alone.
+     */
+    void set_vertex_tags(std::vector<std::uint64_t> tags) { vertex_tags = std::move(tags); }
     unsigned int layout_predictions_used = 0, layout_predictions_failed = 0;
     /// Factorizations and reuses of the 'umfpack' linear solve.
     const LuReuseSolver::Statistics &linear_solve_statistics() const { return umfpack.statistics(); }
@@ -340,6 +353,7 @@ namespace pfem_cut
     std::vector<StaticYieldMemo> yield_memo;
     std::vector<std::array<types::global_dof_index, n_components>> vertex_to_dof;
     std::vector<std::vector<unsigned int>>                       boundary_vertices_by_id;
+    std::vector<std::uint64_t>                                   vertex_tags;
     std::vector<double>                                          boundary_measure;
     std::vector<double>                                          contact_measure; // boundary or interior
     double                                                       interior_contact_measure = 0;

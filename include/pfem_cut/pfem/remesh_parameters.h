@@ -107,15 +107,13 @@ namespace pfem_cut
     /// which the tool ploughed between particles: its deep edges get
     /// particles on the tool surface instead of the cell being removed
     /// (doc/pfem.md, "Material at the tool"). Without it the remeshes cut
-    /// up to 7% of the area away at the tool over a coarse 2D cut
-    /// (doc/failure_classes.md). Automatic: on in 2D; in 3D it made the
-    /// refined cut3d scene need ten times the Δt cut-backs.
-    RuleSetting keep_material_at_obstacle = RuleSetting::automatic;
-    bool keeps_material_at_obstacle(unsigned int dim) const { return applies(keep_material_at_obstacle, dim); }
+    /// up to 7% of the area away at the tool over a coarse 2D cut and 5% of
+    /// the volume of the uniform 3D slice (doc/failure_classes.md).
+    bool keep_material_at_obstacle = true;
     /// Whether the remesher needs the cells the particles come from.
     bool uses_previous_cells(unsigned int dim) const
     {
-      return keep_gaps_open || keeps_material_at_obstacle(dim) || preserves_material(dim);
+      return keep_gaps_open || keep_material_at_obstacle || preserves_material(dim);
     }
     /// Bodies (connected components) with fewer cells are dropped (counted
     /// as measure loss): a lone cell would make the stiffness singular, and
