@@ -120,6 +120,44 @@ namespace
     check_equal(wrong, 0, std::to_string(dim) + "D undeformed: boundary faces with a wrong id");
   }
 
+  // ------------------------------------------------------- side plane (3D)
+  /// An interior particle within a sliver's thickness of a box side (as a
+  /// particle of the 3D slice drifts onto its plane u_z = 0): the slivers it
+  /// makes with the side's particles lie flat on a tagged boundary, and it
+  /// goes instead of them (node_removal.cc). Carved instead, they would make
+  /// it a boundary particle of that side without the side's tag, i.e. faces
+  /// of the free-surface id in the plane and no condition on it.
+  void
+  test_particle_near_side_plane()
+  {
+    const auto mesh  = block<3>({6, 4, 3}, {1.2, 0.8, 0.6});
+    auto       cloud = make_particle_cloud(mesh);
+    const unsigned int n = cloud.size();
+    cloud.add_particle(Point<3>(0.5, 0.35, 2e-5), 0);
+    Remesher<3> remesher{RemeshParameters()};
+    const auto  r = remesher.remesh(cloud, mesh.total_measure(), 1);
+    std::printf("[3D near side plane] %s\n", r.report.summary().c_str());
+    check(r.report.success, "3D near side plane: success", 0, 0);
+    check_equal(r.cloud.size(), n, "3D near side plane: the particle off the plane is removed");
+    double side = 0;
+    long   free_in_plane = 0;
+    for (const auto &f : r.mesh.boundary_faces)
+      {
+        const auto &a = r.mesh.vertices[f.vertices[0]], &b = r.mesh.vertices[f.vertices[1]],
+                   &c = r.mesh.vertices[f.vertices[2]];
+        if (std::max({std::abs(a[2]), std::abs(b[2]), std::abs(c[2])}) < 1e-4)
+          {
+            free_in_plane += (f.id != 4);
+            side += 0.5 * cross_product_3d(b - a, c - a).norm();
+          }
+      }
+    check_equal(free_in_plane, 0, "3D near side plane: faces at z = 0 without the side's id 4");
+    check(std::abs(side - 0.96) < 1e-12, "3D near side plane: area of the faces at z = 0 - 1.2*0.8",
+          std::abs(side - 0.96), 1e-12);
+    check(std::abs(r.report.relative_change) < 1e-12, "3D near side plane: volume change",
+          std::abs(r.report.relative_change), 1e-12);
+  }
+
   // -------------------------------------------------------------- deformed
   /// Moves the particles of a block step by step (as the mechanics would
   /// move the mesh), remeshes after every step and reports the measure
@@ -776,6 +814,7 @@ main()
     {
       test_undeformed<2>();
       test_undeformed<3>();
+      test_particle_near_side_plane();
       test_alpha_shapes();
       test_preserve_material();
       test_crowded_particles();
