@@ -4,6 +4,8 @@
 // remesher with the run's Remeshing parameters, shows that the failure is
 // reproduced with the cause switched back on, and that the code as it is
 // keeps the area.
+#include <pfem_cut/contact/rigid_tool.h>
+#include <pfem_cut/core/simulator.h>
 #include <pfem_cut/pfem/face_adjacency.h>
 #include <pfem_cut/pfem/particle_cloud_io.h>
 #include <pfem_cut/pfem/remesher.h>
@@ -14,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 using namespace pfem_cut;
 using test_checks::check;
@@ -36,18 +39,23 @@ namespace
   }
 
   /// `bodies_before`: the run's count (the file's header) if 0.
-  RemeshResult<2>
-  replay(const std::string &file, const RemeshParameters &parameters, unsigned int bodies_before = 0)
+  template <int dim = 2>
+  RemeshResult<dim>
+  replay(const std::string &file, const RemeshParameters &parameters, unsigned int bodies_before = 0,
+         const std::function<double(const Point<dim> &)> &obstacle = {})
   {
     std::map<std::string, std::string> context;
-    const ParticleCloud<2> cloud = read_particle_cloud<2>(std::string(PFEM_CUT_SOURCE_DIR) + "/tests/data/" + file,
-                                                          context);
+    const ParticleCloud<dim>           cloud =
+      read_particle_cloud<dim>(std::string(PFEM_CUT_SOURCE_DIR) + "/tests/data/" + file, context);
     if (bodies_before == 0)
       bodies_before = std::stoul(context.at("bodies before"));
-    else
+    else if constexpr (dim == 2)
       bodies_before = previous_bodies(cloud, parameters.min_cells_per_body);
-    const auto result = Remesher<2>(parameters).remesh(cloud, std::stod(context.at("measure before")),
-                                                       bodies_before, transfer::plastic_power_field(cloud));
+    Remesher<dim> remesher(parameters);
+    if (obstacle)
+      remesher.set_obstacle(obstacle);
+    const auto result = remesher.remesh(cloud, std::stod(context.at("measure before")), bodies_before,
+                                        transfer::plastic_power_field(cloud));
     std::printf("[%s] %s\n", file.c_str(), result.report.summary().c_str());
     return result;
   }
@@ -185,6 +193,39 @@ namespace
     check(lost > 0 && lost < 1e-9, "curled chip pinch, rule on: area removed < 1e-9 m^2", lost, 6.3e-10, 3.7e-10);
     check(separated.report.bodies == 1, "curled chip pinch, rule on: one body", separated.report.bodies, 1, 0);
   }
+
+  /// The refined prm/cut3d.prm (jitter seed 1) before the remesh of step
+  /// 222, with the scene's Remeshing parameters and tool. One particle of the block's front x face has come
+  /// 0.6 um off the slice's back plane z = 0.3 mm and makes flat slivers
+  /// with the plane's particles; it, and only it, goes (node_removal.cc,
+  /// flat boundary slivers). The other slivers it belongs to, whose other
+  /// three vertices share the front face's tag, lie flat because all four
+  /// vertices lie in the plane: their plane vertices must stay (removing
+  /// them left coarse cells to the alpha-shape, 1.3% of the volume).
+  void
+  slice_side_plane()
+  {
+    ParameterHandler prm;
+    declare_all_parameters(prm);
+    prm.parse_input(std::string(PFEM_CUT_SOURCE_DIR) + "/prm/cut3d.prm", "", true);
+    RemeshParameters p;
+    p.parse_parameters(prm);
+    ToolParameters tool_parameters;
+    tool_parameters.parse_parameters(prm);
+    const RigidTool<3> tool(tool_parameters);
+    const double       time = 2.9393e-4; // the file's header
+    const auto         r    = replay<3>("slice_side_plane_3d.txt", p, 0,
+                                        [&](const Point<3> &x) { return tool.signed_distance(x, time); });
+    check(r.report.success, "slice side plane: remesh succeeds", r.report.success, 1, 0);
+    check(r.report.removed_sliver == 1, "slice side plane: one particle removed for a sliver", r.report.removed_sliver,
+          1, 0);
+    check(std::abs(r.report.relative_change) < 2e-4, "slice side plane: |volume change|",
+          std::abs(r.report.relative_change), 0, 2e-4);
+    unsigned int off_plane = 0;
+    for (const auto &x : r.cloud.positions)
+      off_plane += (x[2] > 0.3e-3 + 1e-9 || x[2] < -1e-9);
+    check(off_plane == 0, "slice side plane: particles off the slice", off_plane, 0, 0);
+  }
 } // namespace
 
 int
@@ -194,5 +235,6 @@ main()
   curled_chip_closing();
   one_cell_flake();
   curled_chip_pinch();
+  slice_side_plane();
   return test_checks::finish();
 }

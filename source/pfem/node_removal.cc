@@ -1,5 +1,6 @@
 // Quality control by node removal (Section 3.1).
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include <pfem_cut/pfem/alpha_shape.h>
@@ -112,6 +113,26 @@ namespace pfem_cut::remeshing
     /// its condition (u_z = 0): it left the plane by up to 0.2 mm, and the
     /// chip's side with it. It goes instead, and the plane stays made of
     /// tagged particles.
+    /// Whether sliver c of a 3D state is flat because its vertex i lies
+    /// close to the face opposite it, not because that face is degenerate:
+    /// the face has at least a quarter of the area of the equilateral
+    /// triangle of the cell's mean edge. (A sliver whose three tagged
+    /// vertices lie nearly on a line along the boundary is flat whatever the
+    /// fourth one does; removing that one carved coarse cells of the
+    /// refined cut3d from the side, 1.3% of the volume in one remesh.)
+    template <int dim>
+    bool
+    is_flat_because_of(const RemeshState<dim> &s, unsigned int c, unsigned int i)
+    {
+      static_assert(dim == 3, "3D only");
+      const auto        &x = s.cloud.positions;
+      const auto        &v = s.cells[c];
+      const unsigned int a = v[(i + 1) % 4], b = v[(i + 2) % 4], d = v[(i + 3) % 4];
+      const double area     = 0.5 * cross_product_3d(x[b] - x[a], x[d] - x[a]).norm();
+      const double regular  = std::sqrt(3.0) / 4 * s.mean_edge[c] * s.mean_edge[c];
+      return area >= 0.25 * regular;
+    }
+
     template <int dim>
     void
     choose_flat_boundary_sliver_nodes(RemeshState<dim> &s, std::vector<char> &removed,
@@ -119,8 +140,11 @@ namespace pfem_cut::remeshing
     {
       const auto             &tags = s.cloud.boundary_tags;
       const VictimChoice<dim> choice(s);
+      const auto touched = [&](unsigned int c) {
+        return std::any_of(s.cells[c].begin(), s.cells[c].end(), [&](unsigned int v) { return removed[v] != 0; });
+      };
       for (unsigned int c = 0; c < s.cells.size(); ++c)
-        if (!s.in_obstacle[c] && s.is_sliver(c))
+        if (!s.in_obstacle[c] && s.is_sliver(c) && !touched(c))
           for (unsigned int i = 0; i <= dim; ++i)
             {
               const unsigned int apex   = s.cells[c][i];
@@ -128,7 +152,8 @@ namespace pfem_cut::remeshing
               for (unsigned int j = 0; j <= dim; ++j)
                 if (j != i)
                   common &= tags[s.cells[c][j]];
-              if (common == 0 || (tags[apex] & common) != 0 || removed[apex] || choice.pick(&apex, 1) != apex)
+              if (common == 0 || (tags[apex] & common) != 0 || choice.pick(&apex, 1) != apex ||
+                  !is_flat_because_of(s, c, i))
                 continue;
               removed[apex] = 1;
               victims.push_back(apex);
