@@ -416,7 +416,7 @@ namespace
     check_equal(chip.previous_cells.size(), 3 * 1325, "chip pocket: cell indices read");
 
     RemeshParameters plain;
-    plain.preserve_material = RemeshParameters::RuleSetting::off;
+    plain.preserve_material = false;
     const auto r0           = Remesher<2>(plain).remesh(chip, area, 1);
     std::printf("[chip pocket, plain alpha-shape] %s\n", r0.report.summary().c_str());
     check(!r0.report.success && r0.report.relative_change < -0.01,
@@ -450,16 +450,16 @@ namespace
     check(std::abs(r2.report.measure_after - 2.0) < 1e-12, "two blobs, preserve material: measure",
           std::abs(r2.report.measure_after - 2.0), 1e-12);
 
-    // The parameter: auto = 2D only; true/false in both dimensions.
-    for (const std::string value : {"auto", "true", "false"})
+    // The parameter: on by default, false switches it off.
+    for (const std::string value : {"", "true", "false"})
       {
         ParameterHandler prm;
         RemeshParameters::declare_parameters(prm);
-        prm.parse_input_from_string("subsection Remeshing\n set Preserve material = " + value + "\nend\n");
+        if (!value.empty())
+          prm.parse_input_from_string("subsection Remeshing\n set Preserve material = " + value + "\nend\n");
         RemeshParameters p;
         p.parse_parameters(prm);
-        check_equal(p.preserves_material(2), value != "false", "Preserve material = " + value + ": applies in 2D");
-        check_equal(p.preserves_material(3), value == "true", "Preserve material = " + value + ": applies in 3D");
+        check_equal(p.preserve_material, value != "false", "Preserve material = " + (value.empty() ? "default" : value));
       }
   }
 

@@ -58,12 +58,11 @@ namespace pfem_cut
                       "Boundary id of new boundary faces whose vertices share no initial boundary id.");
     prm.declare_entry("Maximum volume loss fraction", "0.01", Patterns::Double(),
                       "The remesh (and the step) fails if the area/volume changes by more than this.");
-    prm.declare_entry("Preserve material", "auto", Patterns::Selection("auto|true|false"),
+    prm.declare_entry("Preserve material", "true", Patterns::Bool(),
                       "A simplex that fails the alpha test but whose centroid lies inside the previous "
                       "mesh is material that grew (e.g. the stretched back of the chip), not a gap: it "
                       "gets a particle at its centroid instead of being removed. false = the plain "
-                      "alpha-shape, which carves such simplices out of the surface. auto = true in 2D, "
-                      "false in 3D, where it made the cut3d scene fail (doc/pfem.md).");
+                      "alpha-shape, which carves such simplices out of the surface (doc/pfem.md).");
     prm.declare_entry("Keep gaps open", "true", Patterns::Bool(),
                       "A simplex that the alpha test keeps but whose centroid lies outside the previous "
                       "mesh bridges a gap between two surfaces (the notch at the chip root, a curled chip "
@@ -133,14 +132,10 @@ namespace pfem_cut
     free_surface_id        = prm.get_integer("Free surface id");
     max_measure_change     = prm.get_double("Maximum volume loss fraction");
     {
-      const auto setting = [&](const std::string &name) {
-        const std::string v = prm.get(name);
-        return v == "true" ? RuleSetting::on : v == "false" ? RuleSetting::off : RuleSetting::automatic;
-      };
       keep_gaps_open            = prm.get_bool("Keep gaps open");
       separate_pinches          = prm.get_bool("Separate pinched surfaces");
       keep_material_at_obstacle = prm.get_bool("Keep material at obstacle");
-      preserve_material         = setting("Preserve material");
+      preserve_material         = prm.get_bool("Preserve material");
     }
     min_cells_per_body     = prm.get_integer("Minimum cells per body");
     state_transfer         = prm.get("State transfer") == "increment" ? StateTransfer::increment : StateTransfer::full;

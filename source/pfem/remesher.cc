@@ -172,7 +172,7 @@ namespace pfem_cut
     // (doc/pfem.md).
     if (parameters.keep_material_at_obstacle)
       keep_material_at_obstacle(state);
-    if (parameters.preserves_material(dim))
+    if (parameters.preserve_material)
       preserve_grown_material(state);
     // Section 3.2: refinement and coarsening by plastic power.
     if (parameters.adaptive_refinement && plastic_power_field < input.n_fields() && !state.cells.empty())

@@ -68,28 +68,12 @@ namespace pfem_cut
     types::boundary_id free_surface_id = 100;
     /// The remesh fails if |measure_after/measure_before − 1| exceeds this.
     double max_measure_change = 0.01;
-    /// How a rule of the α-shape is set: on, off, or `automatic` (on in 2D,
-    /// off in 3D).
-    enum class RuleSetting
-    {
-      automatic,
-      on,
-      off
-    };
-    /// Whether a rule set to `setting` applies in dimension `dim`.
-    static bool applies(RuleSetting setting, unsigned int dim)
-    {
-      return setting == RuleSetting::on || (setting == RuleSetting::automatic && dim == 2);
-    }
     /// A simplex that fails the α test but whose centroid lies inside the
     /// previous mesh (ParticleCloud::previous_cells) is material that grew,
     /// not a gap between surfaces: it gets a particle at its centroid instead
-    /// of being removed (doc/pfem.md, "Material that grew").
-    /// `automatic` = on in 2D, off in 3D: in 3D the rule inserted 351
-    /// particles into the cut3d scene and made it fail at 96% of the travel
-    /// (47 Δt cut-backs, against 0 without it; doc/pfem.md).
-    RuleSetting preserve_material = RuleSetting::automatic;
-    bool preserves_material(unsigned int dim) const { return applies(preserve_material, dim); }
+    /// of being removed (doc/pfem.md, "Material that grew"). Without it the
+    /// uniform 0.15 mm 3D slice loses 2.6% of its volume at the curled chip.
+    bool preserve_material = true;
     /// A simplex that the α test keeps but whose centroid lies outside the
     /// previous mesh bridges a gap between two surfaces (the notch at the
     /// chip root, a curled chip nearing the workpiece, coarse particles
@@ -111,10 +95,7 @@ namespace pfem_cut
     /// the volume of the uniform 3D slice (doc/failure_classes.md).
     bool keep_material_at_obstacle = true;
     /// Whether the remesher needs the cells the particles come from.
-    bool uses_previous_cells(unsigned int dim) const
-    {
-      return keep_gaps_open || keep_material_at_obstacle || preserves_material(dim);
-    }
+    bool uses_previous_cells() const { return keep_gaps_open || keep_material_at_obstacle || preserve_material; }
     /// Bodies (connected components) with fewer cells are dropped (counted
     /// as measure loss): a lone cell would make the stiffness singular, and
     /// a flake of a few cells hanging at the surface is no body; counted as

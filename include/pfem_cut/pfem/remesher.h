@@ -76,7 +76,7 @@ namespace pfem_cut
     /// Whether remesh() uses ParticleCloud::previous_cells (the material-
     /// preserving rule applies in this dimension): the caller need not
     /// collect them otherwise.
-    bool uses_previous_cells() const { return parameters.uses_previous_cells(dim); }
+    bool uses_previous_cells() const { return parameters.uses_previous_cells(); }
 
   private:
     RemeshParameters                           parameters;
