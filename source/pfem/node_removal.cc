@@ -103,23 +103,12 @@ namespace pfem_cut::remeshing
           }
     }
 
-    /// One node of every sliver that the α-shape carved from the boundary
-    /// and that lies flat on an initial boundary: dim of its vertices share
-    /// a tag and the other one lacks it. That vertex is an interior particle
-    /// that has come within a sliver's thickness of the boundary (in the 3D
-    /// slice of prm/cut3d.prm a particle inserted 28 µm from the side plane
-    /// drifts onto it over 130 steps). Carving the sliver would make it a
-    /// boundary particle of that plane without the plane's tag, so without
-    /// its condition (u_z = 0): it left the plane by up to 0.2 mm, and the
-    /// chip's side with it. It goes instead, and the plane stays made of
-    /// tagged particles.
     /// Whether sliver c of a 3D state is flat because its vertex i lies
     /// close to the face opposite it, not because that face is degenerate:
     /// the face has at least a quarter of the area of the equilateral
-    /// triangle of the cell's mean edge. (A sliver whose three tagged
+    /// triangle of the cell's mean edge. A sliver whose three tagged
     /// vertices lie nearly on a line along the boundary is flat whatever the
-    /// fourth one does; removing that one carved coarse cells of the
-    /// refined cut3d from the side, 1.3% of the volume in one remesh.)
+    /// fourth one does, and the fourth is then no particle off the plane.
     template <int dim>
     bool
     is_flat_because_of(const RemeshState<dim> &s, unsigned int c, unsigned int i)
@@ -133,6 +122,23 @@ namespace pfem_cut::remeshing
       return area >= 0.25 * regular;
     }
 
+    /// 3D: one node of every sliver, kept or carved, that lies flat on an
+    /// initial boundary and none of whose nodes goes yet: three of its
+    /// vertices share a tag, the fourth lacks it, and the sliver is flat
+    /// because of the fourth (is_flat_because_of). That vertex is a particle
+    /// (interior, or of another side) that has come within a sliver's
+    /// thickness of the boundary: in the 3D slice of prm/cut3d.prm a particle
+    /// inserted 28 µm from the side plane drifts onto it over 130 steps.
+    /// Carving the sliver would make it a boundary particle of that plane
+    /// without the plane's tag, so without its condition (u_z = 0): such
+    /// particles left the slice by up to 0.24 mm, and the chip's side with
+    /// them. It goes instead, and the plane stays made of tagged particles.
+    /// Only one node per sliver and none of a sliver that already loses one:
+    /// on the refined cut3d (seed 1) a particle 0.6 µm off the plane made
+    /// slivers lying wholly in the plane, and taking, after it, the plane
+    /// particles of those whose other three vertices share another face's
+    /// tag left coarse cells to the α-shape, 1.3% of the volume in one
+    /// remesh (tests/data/slice_side_plane_3d.txt).
     template <int dim>
     void
     choose_flat_boundary_sliver_nodes(RemeshState<dim> &s, std::vector<char> &removed,
