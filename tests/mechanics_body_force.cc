@@ -19,6 +19,8 @@
 
 #include <deal.II/base/mpi.h>
 
+#include "column.h"
+
 #include <iostream>
 
 using namespace pfem_cut;
@@ -41,21 +43,8 @@ check(const NeoHooke &model)
   MixedMechanics<dim> mech(model, solver);
   mech.setup(tria);
 
-  // Box ids: 2d the lower and 2d+1 the upper side of axis d. Base (id 2)
-  // fixed, sides on rollers (normal component fixed), top (id 3) free.
-  MechanicalBoundaryConditions<dim> bc;
-  std::array<bool, dim>             all;
-  all.fill(true);
-  bc.fixed[2] = all;
-  for (unsigned int d = 0; d < dim; ++d)
-    if (d != 1)
-      {
-        std::array<bool, dim> normal{};
-        normal[d]           = true;
-        bc.fixed[2 * d]     = normal;
-        bc.fixed[2 * d + 1] = normal;
-      }
-  bc.body_force[1] = -rho_g;
+  // Box ids: 2d the lower and 2d+1 the upper side of axis d.
+  const MechanicalBoundaryConditions<dim> bc = column_conditions<dim>(rho_g);
 
   std::vector<unsigned int> top;
   for (unsigned int v = 0; v < tria.n_vertices(); ++v)
