@@ -1,6 +1,5 @@
 // Quality control by node removal (Section 3.1).
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 
 #include <pfem_cut/pfem/alpha_shape.h>
@@ -38,7 +37,14 @@ namespace pfem_cut::remeshing
         for (unsigned int k = 1; k < n; ++k)
           if (protection(v[k]) < protection(best) || (protection(v[k]) == protection(best) && v[k] > best))
             best = v[k];
-        return protection(best) >= corner_protection ? numbers::invalid_unsigned_int : best;
+        return may_go(best) ? best : numbers::invalid_unsigned_int;
+      }
+
+      /// Whether particle p may be removed at all (it is no corner).
+      bool
+      may_go(unsigned int p) const
+      {
+        return protection(p) < corner_protection;
       }
 
     private:
@@ -80,6 +86,14 @@ namespace pfem_cut::remeshing
             }
     }
 
+    /// Whether a node of `cell` is already chosen to go in this pass.
+    template <typename Cell>
+    bool
+    loses_a_node(const Cell &cell, const std::vector<char> &removed)
+    {
+      return std::any_of(cell.begin(), cell.end(), [&](unsigned int v) { return removed[v] != 0; });
+    }
+
     /// One node of every kept (interior) sliver none of whose nodes goes yet.
     template <int dim>
     void
@@ -87,13 +101,8 @@ namespace pfem_cut::remeshing
     {
       const VictimChoice<dim> choice(s);
       for (unsigned int c = 0; c < s.cells.size(); ++c)
-        if (s.keep[c] && s.is_sliver(c))
+        if (s.keep[c] && s.is_sliver(c) && !loses_a_node(s.cells[c], removed))
           {
-            bool touched = false;
-            for (const unsigned int v : s.cells[c])
-              touched |= bool(removed[v]);
-            if (touched)
-              continue;
             const unsigned int v = choice.pick(s.cells[c].data(), dim + 1);
             if (v == numbers::invalid_unsigned_int)
               continue;
@@ -114,12 +123,8 @@ namespace pfem_cut::remeshing
     is_flat_because_of(const RemeshState<dim> &s, unsigned int c, unsigned int i)
     {
       static_assert(dim == 3, "3D only");
-      const auto        &x = s.cloud.positions;
-      const auto        &v = s.cells[c];
-      const unsigned int a = v[(i + 1) % 4], b = v[(i + 2) % 4], d = v[(i + 3) % 4];
-      const double area     = 0.5 * cross_product_3d(x[b] - x[a], x[d] - x[a]).norm();
-      const double regular  = std::sqrt(3.0) / 4 * s.mean_edge[c] * s.mean_edge[c];
-      return area >= 0.25 * regular;
+      const double area = 0.5 * scaled_face_measure<3>(s.simplex(s.cells[c]), i);
+      return area >= 0.25 * regular_measure<2>(s.mean_edge[c]);
     }
 
     /// 3D: one node of every sliver, kept or carved, that lies flat on an
@@ -146,11 +151,8 @@ namespace pfem_cut::remeshing
     {
       const auto             &tags = s.cloud.boundary_tags;
       const VictimChoice<dim> choice(s);
-      const auto touched = [&](unsigned int c) {
-        return std::any_of(s.cells[c].begin(), s.cells[c].end(), [&](unsigned int v) { return removed[v] != 0; });
-      };
       for (unsigned int c = 0; c < s.cells.size(); ++c)
-        if (!s.in_obstacle[c] && s.is_sliver(c) && !touched(c))
+        if (!s.in_obstacle[c] && s.is_sliver(c) && !loses_a_node(s.cells[c], removed))
           for (unsigned int i = 0; i <= dim; ++i)
             {
               const unsigned int apex   = s.cells[c][i];
@@ -158,7 +160,7 @@ namespace pfem_cut::remeshing
               for (unsigned int j = 0; j <= dim; ++j)
                 if (j != i)
                   common &= tags[s.cells[c][j]];
-              if (common == 0 || (tags[apex] & common) != 0 || choice.pick(&apex, 1) != apex ||
+              if (common == 0 || (tags[apex] & common) != 0 || !choice.may_go(apex) ||
                   !is_flat_because_of(s, c, i))
                 continue;
               removed[apex] = 1;

@@ -131,12 +131,10 @@ namespace pfem_cut
                                                       InsertionRule::centroid;
     free_surface_id        = prm.get_integer("Free surface id");
     max_measure_change     = prm.get_double("Maximum volume loss fraction");
-    {
-      keep_gaps_open            = prm.get_bool("Keep gaps open");
-      separate_pinches          = prm.get_bool("Separate pinched surfaces");
-      keep_material_at_obstacle = prm.get_bool("Keep material at obstacle");
-      preserve_material         = prm.get_bool("Preserve material");
-    }
+    keep_gaps_open            = prm.get_bool("Keep gaps open");
+    separate_pinches          = prm.get_bool("Separate pinched surfaces");
+    keep_material_at_obstacle = prm.get_bool("Keep material at obstacle");
+    preserve_material         = prm.get_bool("Preserve material");
     min_cells_per_body     = prm.get_integer("Minimum cells per body");
     state_transfer         = prm.get("State transfer") == "increment" ? StateTransfer::increment : StateTransfer::full;
     prm.leave_subsection();
