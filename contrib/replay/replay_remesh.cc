@@ -6,6 +6,7 @@
 //
 //   build/pfem_cut_replay_remesh RUN/parameters.prm RUN/failed_remesh.txt [mesh.csv] [--set S/P=V ...]
 #include <pfem_cut/contact/rigid_tool.h>
+#include <pfem_cut/contact/tool_edge_size.h>
 #include <pfem_cut/core/simulator.h>
 #include <pfem_cut/pfem/particle_cloud_io.h>
 #include <pfem_cut/pfem/remesher.h>
@@ -41,6 +42,7 @@ namespace
         tp.parse_parameters(prm);
         tool = std::make_unique<RigidTool<dim>>(tp);
         remesher.set_obstacle([&](const Point<dim> &x) { return tool->signed_distance(x, time); });
+        remesher.set_minimum_element_size(tool_edge_element_size(*tool, time, parameters));
       }
     const auto result = remesher.remesh(cloud, std::stod(context.at("measure before")),
                                         std::stoul(context.at("bodies before")), transfer::plastic_power_field(cloud));

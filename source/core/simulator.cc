@@ -1,5 +1,6 @@
 #include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/base/input_error.h>
+#include <pfem_cut/contact/tool_edge_size.h>
 #include <pfem_cut/core/boundary_id_check.h>
 #include <pfem_cut/core/memory_estimate.h>
 #include <pfem_cut/core/simulator.h>
@@ -115,7 +116,10 @@ namespace pfem_cut
       pfem->add_fields(*carrier);
     pfem->set_new_mesh_hook([this]() { on_new_mesh(); });
     if (tool)
-      pfem->set_obstacle([this](const Point<dim> &x) { return tool->signed_distance(x, time); });
+      {
+        pfem->set_obstacle([this](const Point<dim> &x) { return tool->signed_distance(x, time); });
+        pfem->set_minimum_element_size(tool_edge_element_size(*tool, time, remesh_parameters));
+      }
     if (self_contact)
       pfem->set_vertex_couplings([](const SimplexMesh<dim> &mesh) { return self_contact_couplings(mesh); });
     pfem->set_failure_dump((std::filesystem::path(run_parameters.output_directory) / "failed_remesh.txt").string(),

@@ -108,10 +108,7 @@ namespace pfem_cut::remeshing
       const auto  &x     = s.cloud.positions;
       const auto  &cell  = s.cells[c];
       const double limit = -s.parameters.obstacle_depth_factor * s.cell_h[c];
-      Point<dim>   centroid;
-      for (const unsigned int v : cell)
-        centroid += x[v] / double(dim + 1);
-      bool inside = s.obstacle(centroid) < limit;
+      bool         inside = s.obstacle(s.centroid(cell)) < limit;
       for (const auto &e : edges<dim>())
         if (!inside)
           inside = s.obstacle(0.5 * (x[cell[e[0]]] + x[cell[e[1]]])) < limit;
@@ -199,10 +196,7 @@ namespace pfem_cut::remeshing
             old = old && v < n_old;
           if (old && s.previous->has_cell(cell))
             continue;
-          Point<dim> centroid;
-          for (const unsigned int v : cell)
-            centroid += s.cloud.positions[v] / double(dim + 1);
-          if (!s.previous->contains(centroid))
+          if (!s.previous->contains(s.centroid(cell)))
             {
               s.keep[c] = 0;
               ++s.report.gap_removed_cells;

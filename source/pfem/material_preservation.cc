@@ -26,9 +26,7 @@ namespace pfem_cut::remeshing
         {
           if (s.keep[c] || s.in_obstacle[c] || s.passes_radius_test(c) || s.is_sliver(c))
             continue;
-          Point<dim> p;
-          for (const unsigned int v : s.cells[c])
-            p += s.cloud.positions[v] / double(dim + 1);
+          const Point<dim> p = s.centroid(s.cells[c]);
           if (!s.previous->contains(p))
             continue;
           std::fill(values.begin(), values.end(), 0.0);

@@ -54,7 +54,7 @@ namespace pfem_cut::remeshing
 
     /// One node of every kept edge shorter than the critical length factor
     /// times the mean h_p of its ends, or, with refinement, times the
-    /// minimum element size if that is larger. h_p is the smallest mean edge
+    /// minimum element size at its midpoint if that is larger. h_p is the smallest mean edge
     /// of a particle's cells, so a cluster of close particles sets its own
     /// h_p and passes the test: at the tool edge, where the chip's particles
     /// crowd, cut2d at 0.075 mm with refinement (0.0375–0.15 mm, seed 1)
@@ -65,7 +65,6 @@ namespace pfem_cut::remeshing
     choose_short_edge_nodes(RemeshState<dim> &s, std::vector<char> &removed, std::vector<unsigned int> &victims)
     {
       const VictimChoice<dim> choice(s);
-      const double h_floor = s.parameters.adaptive_refinement ? s.parameters.min_element_size : 0.0;
       for (unsigned int c = 0; c < s.cells.size(); ++c)
         if (s.keep[c])
           for (const auto &e : edges<dim>())
@@ -73,8 +72,11 @@ namespace pfem_cut::remeshing
               const unsigned int a = s.cells[c][e[0]], b = s.cells[c][e[1]];
               if (removed[a] || removed[b])
                 continue;
-              const double l = s.cloud.positions[a].distance(s.cloud.positions[b]);
-              if (!(l < s.parameters.critical_length_factor * std::max(0.5 * (s.node_h[a] + s.node_h[b]), h_floor)))
+              const Point<dim> &xa = s.cloud.positions[a], &xb = s.cloud.positions[b];
+              const double      h_floor =
+                s.parameters.adaptive_refinement ? s.min_element_size_at(Point<dim>(0.5 * (xa + xb))) : 0.0;
+              if (!(xa.distance(xb) < s.parameters.critical_length_factor *
+                                        std::max(0.5 * (s.node_h[a] + s.node_h[b]), h_floor)))
                 continue;
               const unsigned int pair[2] = {a, b};
               const unsigned int v       = choice.pick(pair, 2);

@@ -71,6 +71,13 @@ namespace pfem_cut
 
   template <int dim>
   void
+  PfemStep<dim>::set_minimum_element_size(std::function<double(const Point<dim> &)> size)
+  {
+    remesher.set_minimum_element_size(std::move(size));
+  }
+
+  template <int dim>
+  void
   PfemStep<dim>::set_vertex_couplings(
     std::function<std::vector<std::array<unsigned int, 2>>(const SimplexMesh<dim> &)> pairs_of_mesh)
   {

@@ -125,7 +125,8 @@ namespace pfem_cut::remeshing
       std::vector<Edge>  split_edges;
       for (unsigned int c = 0; c < s.cells.size(); ++c)
         {
-          if (!s.keep[c] || !(power[c] > P.refinement_tolerance) || !(s.mean_edge[c] > P.min_element_size))
+          if (!s.keep[c] || !(power[c] > P.refinement_tolerance) ||
+              !(s.mean_edge[c] > s.min_element_size_at(s.centroid(s.cells[c]))))
             continue;
           const Simplex<dim> x = s.simplex(s.cells[c]);
           if (split_longest_edge)

@@ -48,6 +48,13 @@ namespace pfem_cut
                       "No refinement of elements whose mean edge length is below this [m]. With "
                       "Adaptive refinement also the floor of h in the short-edge test: one node of an "
                       "edge shorter than Critical length factor times this is removed.");
+    prm.declare_entry("Tool edge element size", "2.5", Patterns::Double(0),
+                      "With Adaptive refinement and a rigid tool: within (1 + 4 f) edge radii of the "
+                      "centre of the tool's edge arc, f this value, the minimum element size is the "
+                      "smaller of Minimum element size and f times Tool/Edge radius, so that the "
+                      "refinement resolves an edge smaller than the elements around it; the cells that "
+                      "span an unresolved edge are removed with their area at every remesh "
+                      "(doc/failure_classes.md). In edge radii; 0 = Minimum element size everywhere.");
     prm.declare_entry("Maximum element size", "1e30", Patterns::Double(),
                       "No coarsening that would make elements larger than this (mean edge) [m].");
     prm.declare_entry("Insertion rule", "centroid", Patterns::Selection("centroid|circumcenter|longest edge"),
@@ -125,6 +132,7 @@ namespace pfem_cut
     coarsening_factor      = prm.get_double("Coarsening factor");
     min_element_size       = prm.get_double("Minimum element size");
     max_element_size       = prm.get_double("Maximum element size");
+    tool_edge_size_factor  = prm.get_double("Tool edge element size");
     const std::string rule = prm.get("Insertion rule");
     insertion_rule         = rule == "circumcenter" ? InsertionRule::circumcenter :
                              rule == "longest edge" ? InsertionRule::longest_edge :
@@ -158,6 +166,8 @@ namespace pfem_cut
     require_input(refinement_tolerance > 0, s + "Refinement tolerance", "TOL must be > 0");
     require_input(coarsening_factor >= 0 && coarsening_factor < 1, s + "Coarsening factor", "must be in [0, 1)");
     require_input(min_element_size >= 0, s + "Minimum element size", "must be ≥ 0");
+    require_input(std::isfinite(tool_edge_size_factor) && tool_edge_size_factor >= 0, s + "Tool edge element size",
+                  "must be a finite number ≥ 0");
     require_input(max_element_size > min_element_size, s + "Maximum element size",
                   "must exceed Minimum element size (" + std::to_string(min_element_size) + ")");
     require_input(max_measure_change > 0 && max_measure_change < 1, s + "Maximum volume loss fraction",

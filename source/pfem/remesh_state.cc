@@ -7,10 +7,12 @@ namespace pfem_cut::remeshing
   RemeshState<dim>::RemeshState(const ParticleCloud<dim>                        &input,
                                 const RemeshParameters                          &parameters,
                                 const std::function<double(const Point<dim> &)> &obstacle,
+                                const std::function<double(const Point<dim> &)> &minimum_element_size,
                                 RemeshReport                                    &report)
     : input(input)
     , parameters(parameters)
     , obstacle(obstacle)
+    , minimum_element_size(minimum_element_size)
     , report(report)
     , cloud(input)
     , alive(input.size(), 1)

@@ -162,7 +162,7 @@ namespace pfem_cut
     RemeshResult<dim> result;
     result.report.particles_in   = input.size();
     result.report.measure_before = measure_before;
-    RemeshState<dim> state(input, parameters, obstacle, result.report);
+    RemeshState<dim> state(input, parameters, obstacle, minimum_element_size, result.report);
 
     // Section 3, point 4: Delaunay triangulation of all particles.
     state.triangulate(0);

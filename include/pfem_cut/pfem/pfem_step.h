@@ -70,6 +70,8 @@ namespace pfem_cut
     void set_new_mesh_hook(std::function<void()> hook) { new_mesh_hook = std::move(hook); }
     /// The rigid obstacle of the α-shape (Remesher::set_obstacle).
     void set_obstacle(std::function<double(const Point<dim> &)> signed_distance);
+    /// The local minimum element size (Remesher::set_minimum_element_size).
+    void set_minimum_element_size(std::function<double(const Point<dim> &)> size);
     /// The vertex pairs of a new mesh that the mechanics' matrix couples
     /// beyond its cells (MixedMechanics::set_vertex_couplings).
     void set_vertex_couplings(

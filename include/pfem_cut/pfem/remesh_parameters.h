@@ -63,6 +63,13 @@ namespace pfem_cut
     /// Element size (mean edge length) bounds for refinement / coarsening.
     double min_element_size = 0.0;
     double max_element_size = 1e30;
+    /// With a rigid tool: within (1 + 4 f) edge radii r of the centre of the
+    /// tool's edge arc the minimum element size is min(min_element_size, f r),
+    /// f this factor (0: min_element_size everywhere). An edge smaller than
+    /// the elements around it is cut by the chords from the rake face to the
+    /// machined surface, and the obstacle test removes their cells with
+    /// their area at every remesh (doc/failure_classes.md).
+    double tool_edge_size_factor = 2.5;
     InsertionRule insertion_rule = InsertionRule::centroid;
     /// Id of boundary faces whose vertices share no initial-geometry tag.
     types::boundary_id free_surface_id = 100;

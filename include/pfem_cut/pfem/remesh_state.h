@@ -46,11 +46,14 @@ namespace pfem_cut::remeshing
     RemeshState(const ParticleCloud<dim>                        &input,
                 const RemeshParameters                          &parameters,
                 const std::function<double(const Point<dim> &)> &obstacle,
+                const std::function<double(const Point<dim> &)> &minimum_element_size,
                 RemeshReport                                    &report);
 
     const ParticleCloud<dim>                        &input;
     const RemeshParameters                          &parameters;
     const std::function<double(const Point<dim> &)> &obstacle; ///< empty: none
+    /// Local minimum element size; empty: parameters.min_element_size.
+    const std::function<double(const Point<dim> &)> &minimum_element_size;
     RemeshReport                                    &report;
 
     /// The mesh the input particles come from, if the cloud has its cells
@@ -96,6 +99,22 @@ namespace pfem_cut::remeshing
     }
     Simplex<dim>
     simplex(const Cell &cell) const;
+    Point<dim>
+    centroid(const Cell &cell) const
+    {
+      Point<dim> p;
+      for (const unsigned int v : cell)
+        p += cloud.positions[v] / double(dim + 1);
+      return p;
+    }
+
+    /// The minimum element size of the refinement at p (Remesher::
+    /// set_minimum_element_size).
+    double
+    min_element_size_at(const Point<dim> &p) const
+    {
+      return minimum_element_size ? minimum_element_size(p) : parameters.min_element_size;
+    }
 
     /// p itself if it lies outside the obstacle (or there is none), else
     /// its projection onto the obstacle's surface along the distance's

@@ -73,6 +73,17 @@ namespace pfem_cut
       obstacle = std::move(signed_distance);
     }
 
+    /**
+     * The local minimum element size [m] of the refinement and the floor of
+     * h in the short-edge test, as a function of position, e.g. finer at a
+     * sharp tool edge (RemeshParameters::tool_edge_size_factor). An empty
+     * function (the default) means Minimum element size everywhere.
+     */
+    void set_minimum_element_size(std::function<double(const Point<dim> &)> size)
+    {
+      minimum_element_size = std::move(size);
+    }
+
     /// Whether remesh() uses ParticleCloud::previous_cells (the material-
     /// preserving rule applies in this dimension): the caller need not
     /// collect them otherwise.
@@ -81,6 +92,7 @@ namespace pfem_cut
   private:
     RemeshParameters                           parameters;
     std::function<double(const Point<dim> &)> obstacle;
+    std::function<double(const Point<dim> &)> minimum_element_size;
   };
 
   /// Number of bodies (connected components through shared faces) of a mesh.

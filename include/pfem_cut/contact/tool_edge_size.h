@@ -1,0 +1,26 @@
+#pragma once
+// The minimum element size of the refinement near the cutting edge of a
+// rigid tool (RemeshParameters::tool_edge_size_factor).
+
+#include <pfem_cut/contact/rigid_tool.h>
+#include <pfem_cut/pfem/remesh_parameters.h>
+
+#include <functional>
+
+namespace pfem_cut
+{
+  /**
+   * The local minimum element size for Remesher::set_minimum_element_size:
+   * min(Minimum element size, f r) within (1 + 4 f) r of the centre of the
+   * edge arc (in the cross-section plane; in 3D along the whole edge), and
+   * Minimum element size elsewhere; f = Tool edge element size, r = the
+   * edge radius, the tool at `time` (read at every call).
+   *
+   * Empty (Minimum element size everywhere) without refinement, with f = 0,
+   * or where f r is not below Minimum element size: an edge the global
+   * minimum already resolves needs no zone of its own.
+   */
+  template <int dim>
+  std::function<double(const Point<dim> &)>
+  tool_edge_element_size(const RigidTool<dim> &tool, const double &time, const RemeshParameters &parameters);
+} // namespace pfem_cut
