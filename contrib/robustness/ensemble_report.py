@@ -241,6 +241,16 @@ def design_section(args, results, runs):
             "(summary.json, mean over the last third of the travel; 3D: of the 0.3 mm slice)."]
 
 
+def time_spent(results, elapsed):
+    """The span of one sitting; runs of several commits (kept by --resume)
+    came in several sittings, so their span says nothing: their sum."""
+    if len(run_source_states(results)) <= 1:
+        return "%.1f min from the start of the first run to the end of the last" % (elapsed / 60)
+    total = sum(r["wall_seconds"] for r in results if is_number(r.get("wall_seconds")))
+    return ("the runs of each commit made on that commit and kept by `--resume`, %.1f min of run wall time "
+            "in all" % (total / 60))
+
+
 def header_lines(results, args, elapsed):
     head = ", ".join(sorted(state.split("+")[0][:10] for state in run_source_states(results)))
     starts = [r["started"] for r in results if is_number(r.get("started"))]
@@ -265,9 +275,9 @@ def header_lines(results, args, elapsed):
               "the CSV snapshots). Does every cut run to the end of its travel, and if not, where and why does it "
               "stop? This is not a timing benchmark: the times are there to plan the ensemble.", "",
               ] + commit_lines(results) + [
-              "* binary: `%s`; runs started (UTC) %s; %d runs, %d at a time, %.1f min from the start of the first "
-              "run to the end of the last; `nproc` = %d" %
-              (shown_path(args.binary), when, len(results), args.jobs, elapsed / 60, os.cpu_count() or 0),
+              "* binary: `%s`; runs started (UTC) %s; %d runs, %d at a time, %s; `nproc` = %d" %
+              (shown_path(args.binary), when, len(results), args.jobs, time_spent(results, elapsed),
+               os.cpu_count() or 0),
               "* per-run time limit %.0f s" % args.timeout, ""]
     return lines
 
