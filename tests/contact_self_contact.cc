@@ -12,6 +12,11 @@
 //     couplings (self_contact_couplings) hold those pairs;
 //  3. without penetration, and with the squares at rest (the corners of one
 //     surface are not contact), there is no force.
+// 1–3 with the contact distance 0 (the gap from the segment itself). With
+// the default distance c = 0.25 (segment length 1):
+//  4. at rest, the gap 0.1 lies 0.15 inside the contact distance: f_y =
+//     ε_N A (0.15 − δ/2); at a gap of 0.3 there is no force; 0.2 behind the
+//     segment it is still contact (0.45 inside), 0.3 behind it is not.
 #include <pfem_cut/contact/self_contact.h>
 #include <pfem_cut/geometry/simplex_mesh.h>
 
@@ -70,6 +75,7 @@ main(int argc, char **argv)
   ContactParameters law;
   law.penalty           = penalty;
   law.penalty_smoothing = 0.02;
+  law.self_contact_distance = 0;
   SelfContact<2> contact(law, nullptr);
   contact.set_mesh(tria);
   const std::vector<Point<2>> x = tria.get_vertices();
@@ -149,5 +155,25 @@ main(int argc, char **argv)
   du[mid][1]         = -0.05;
   const Forces clear = evaluate(contact, x, du);
   check(clear.f.empty(), "gap 0.05: vertices with a force", clear.f.size(), 0, 0);
+
+  // 4. The default contact distance.
+  ContactParameters cushioned = law;
+  cushioned.self_contact_distance = ContactParameters().self_contact_distance;
+  check(cushioned.self_contact_distance == 0.25, "default Self contact distance", cushioned.self_contact_distance,
+        0.25, 0);
+  SelfContact<2> held(cushioned, nullptr);
+  held.set_mesh(tria);
+  const auto f_mid = [&](double dy) {
+    std::vector<Tensor<1, 2>> d(x.size());
+    d[mid][1]      = dy;
+    const Forces r = evaluate(held, x, d);
+    return r.f.count(mid) ? r.f.at(mid)[1] : 0.0;
+  };
+  const double f_rest = penalty * A * (0.15 - 0.5 * law.penalty_smoothing);
+  check(std::abs(f_mid(0) - f_rest) < 1e-9 * f_rest, "distance 0.25, gap 0.1: f_y = eps A (0.15 - delta/2)",
+        f_mid(0), f_rest, 1e-9);
+  check(f_mid(0.2) == 0, "distance 0.25, gap 0.3: no force", f_mid(0.2), 0, 0);
+  check(f_mid(-0.3) > 0, "distance 0.25, 0.2 behind the segment: contact", f_mid(-0.3), 0, 0);
+  check(f_mid(-0.4) == 0, "distance 0.25, 0.3 behind the segment: no contact", f_mid(-0.4), 0, 0);
   return test_checks::finish();
 }

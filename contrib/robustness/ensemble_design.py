@@ -159,6 +159,14 @@ def tool_sweep_runs():
     return runs
 
 
+def contact_runs():
+    """The curled chip that lands on the uncut surface: prm/cut2d_rake6.prm
+    (rake +6 degrees, 0.02 mm edge, 0.05 mm particles) with a 0.3 mm cut;
+    the chip's free end comes down on the top surface near the end of the
+    travel and slides on it in self-contact (tests/cut2d_chip_lands.prm)."""
+    return [Run("contact", 0.05, 0, False, dict(edge_radius=0.02, rake=6, depth=0.3), scene="cut2d_rake6.prm")]
+
+
 def three_d_runs():
     """prm/cut3d.prm as shipped (its 0.2 mm cloud refined by TOL) and a
     uniform 0.15 mm lattice, each on three jittered lattices."""
@@ -169,7 +177,7 @@ def three_d_runs():
 def full_runs():
     """Every member once (the tool factorial contains a spacing run)."""
     runs, names = [], set()
-    for r in spacing_runs() + tool_factorial_runs() + tool_sweep_runs() + three_d_runs():
+    for r in spacing_runs() + tool_factorial_runs() + tool_sweep_runs() + contact_runs() + three_d_runs():
         if r.name not in names:
             names.add(r.name)
             runs.append(r)

@@ -205,6 +205,17 @@ def count_cut_backs(log_text):
     return sum(1 for l in log_text.splitlines() if l.lstrip().startswith("cut-back "))
 
 
+def count_self_contact_steps(log_text):
+    """Accepted steps whose log line reports self-contact (2D: vertices of the
+    workpiece pressed on its own surface, e.g. a curled chip on the uncut
+    surface; the line ends with "self-contact N (depth m)")."""
+    steps = set()
+    for line in log_text.splitlines():
+        if line.startswith("step ") and "  self-contact " in line:
+            steps.add(line.split()[1])
+    return len(steps)
+
+
 def collect(run, folder):
     """All quantities of one run (a dict; None where unknown)."""
     record = read_json(os.path.join(folder, "run.json"))
@@ -231,6 +242,7 @@ def collect(run, folder):
     return dict(run.as_dict(), status=status, failure=why, failure_kind=failure_kind(why, status),
                 exit_code=(record or {}).get("exit_code"), last_step=step, last_time=t, travel_fraction=fraction,
                 cut_backs=cut_backs if cut_backs is not None else count_cut_backs(log_text),
+                self_contact_steps=count_self_contact_steps(log_text),
                 newton_median=median_its, newton_max=max_its, line_search_cuts=summary.get("line_search_cuts_total"),
                 max_remesh_measure_change=summary.get("max_remesh_measure_change"),
                 measure_first=first, measure_last=last, measure_drift=drift, elastic_change=elastic,
@@ -250,7 +262,7 @@ def unreadable(run, why):
                                     "elastic_change", "drift_beyond_elastic",
                                     "max_temperature", "t_melt", "temperature_over_melt", "cutting_force",
                                     "feed_force", "n_nodes", "wall_seconds", "cpu_seconds", "started", "finished",
-                                    "cut_backs")}
+                                    "cut_backs", "self_contact_steps")}
     return dict(run.as_dict(), **result, status="unreadable", failure=why, failure_kind="harness",
                 last_step=0, last_time=0.0)
 

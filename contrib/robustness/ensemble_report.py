@@ -14,7 +14,7 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 
 CSV_FIELDS = ["name", "category", "scene", "dim", "h", "seed", "refine", "edge_radius", "rake", "depth", "friction",
               "steps", "status", "failure_kind", "failure", "exit_code", "last_step", "last_time", "travel_fraction",
-              "cut_backs", "newton_median", "newton_max", "line_search_cuts", "max_remesh_measure_change",
+              "cut_backs", "self_contact_steps", "newton_median", "newton_max", "line_search_cuts", "max_remesh_measure_change",
               "measure_first", "measure_last", "measure_drift", "elastic_change", "drift_beyond_elastic",
               "max_temperature", "t_melt",
               "temperature_over_melt", "cutting_force", "feed_force", "n_nodes", "wall_seconds", "cpu_seconds"]
@@ -22,6 +22,7 @@ CSV_FIELDS = ["name", "category", "scene", "dim", "h", "seed", "refine", "edge_r
 # (header, key, format) of the page's full table.
 TABLE = [("run", "name", "%s"), ("status", "status", "%s"), ("step", "last_step", "%d"),
          ("travel", "travel_fraction", "pct1"), ("cut-backs", "cut_backs", "%d"),
+         ("self-contact steps", "self_contact_steps", "%d"),
          ("Newton/step median", "newton_median", "%g"), ("Newton/step max", "newton_max", "%d"),
          ("line-search cuts", "line_search_cuts", "%d"), ("max remesh ΔA", "max_remesh_measure_change", "pct2"),
          ("area drift", "measure_drift", "pct2"), ("elastic", "elastic_change", "pct2"),
@@ -175,6 +176,12 @@ def summary_section(results):
               (cell(max(changes), "pct2") if changes else "–"),
               "* runs whose maximum temperature exceeds T_melt: %d of %d; at T_melt (within 1e-6, the bound on "
               "the plastic heat of a step, doc/thermal.md): %d" % (len(hot), len(results), len(at_bound))]
+    touching = [r for r in results if is_number(r.get("self_contact_steps")) and r["self_contact_steps"] > 0]
+    lines += ["* runs in which the workpiece touches itself (self-contact active in an accepted step): %d, "
+              "of which completed: %d%s" %
+              (len(touching), sum(r["status"] == "completed" for r in touching),
+               " (%s)" % ", ".join("`%s`: %d steps" % (r["name"], r["self_contact_steps"]) for r in touching)
+               if touching else "")]
     return lines
 
 
@@ -229,7 +236,8 @@ def design_section(args, results, runs):
             % (args.refinement_tolerance, args.min_size_factor, args.max_size_factor, args.threads),
             "",
             "Columns: *step* and *travel* = the last accepted step and its time over the nominal end time "
-            "(`Number of steps` × `Time step`); *cut-backs* = time-step cut-backs; *Newton/step* over the accepted "
+            "(`Number of steps` × `Time step`); *cut-backs* = time-step cut-backs; *self-contact steps* = accepted "
+            "steps in which self-contact holds a vertex of the workpiece on its own surface (log.txt); *Newton/step* over the accepted "
             "steps (statistics.csv); *line-search cuts* = summary.json `line_search_cuts_total`; *max remesh ΔA* = "
             "summary.json `max_remesh_measure_change` (the largest relative area change of one remesh); *area "
             "drift* = total cell area (3D: volume) of the last snapshot over the first, minus 1 (computed from "

@@ -51,6 +51,13 @@ namespace pfem_cut
                       "Penalty, so that a curled chip closing on the workpiece surface slides on it instead "
                       "of passing through (the alpha-shape keeps the gap open: Remeshing/Keep gaps open). "
                       "2D only: in 3D the parameter has no effect (doc/contact.md).");
+    prm.declare_entry("Self contact distance", "0.25", Patterns::Double(0),
+                      "2D: self-contact acts where a boundary vertex comes closer to a boundary segment "
+                      "than this times the segment's length, and holds it that far from it. A vertex of "
+                      "one surface closer to another than about a fifth of the spacing lies inside the "
+                      "circumcircles of that surface's cells, and the Delaunay triangulation joins it to "
+                      "them: the surfaces weld (doc/contact.md). Below 0.5: the matrix couples a vertex "
+                      "with the segments within half their length.");
     prm.leave_subsection();
   }
 
@@ -64,6 +71,7 @@ namespace pfem_cut
     regularization_velocity = prm.get_double("Regularization velocity");
     interior_particles      = prm.get_bool("Interior particles");
     self_contact            = prm.get_bool("Self contact");
+    self_contact_distance   = prm.get_double("Self contact distance");
     prm.leave_subsection();
     validate();
   }
@@ -81,6 +89,9 @@ namespace pfem_cut
     require_input(std::isfinite(regularization_velocity) && regularization_velocity > 0,
                   "Contact/Regularization velocity",
                   "must be positive (got " + to_string(regularization_velocity) + " m/s)");
+    require_input(std::isfinite(self_contact_distance) && self_contact_distance >= 0 && self_contact_distance < 0.5,
+                  "Contact/Self contact distance",
+                  "must be in [0, 0.5) (got " + to_string(self_contact_distance) + ")");
   }
 
   template <int dim>

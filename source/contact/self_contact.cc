@@ -112,14 +112,17 @@ namespace pfem_cut
               const double       xi = (x - a) * t / l2;
               if (xi < 0 || xi > 1)
                 continue;
+              // The gap is measured from the contact distance c l off the
+              // segment: the surfaces are held c l apart. g_n, the fold
+              // test's, from the segment itself.
               const Tensor<1, 2> n   = outward_normal(a, b);
-              const double       g   = (x - a) * n;
               const double       l   = std::sqrt(l2);
+              const double       g   = (x - a) * n - law.self_contact_distance * l;
               const double       g_n = (x_n[v] - a) * n;
               // Contact is a vertex that meets the segment in this step, or
               // that the penalty holds at a small penetration: one already
               // deep behind it at x_n is a fold of the surface, not contact.
-              if (!(g < 0) || -g > 0.25 * l || g_n < -0.05 * l || nv * n > -0.3 || near_along_boundary(v, s) ||
+              if (!(g < 0) || -g > (0.25 + law.self_contact_distance) * l || g_n < -0.05 * l || nv * n > -0.3 || near_along_boundary(v, s) ||
                   near_tool(a, t_n + dt, A) || near_tool(b, t_n + dt, A))
                 continue;
               // The tool contact's smoothed law: with the plain ε_N g the

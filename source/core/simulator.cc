@@ -366,7 +366,7 @@ namespace pfem_cut
                           validation_value(validation, tria, displacement, *mechanics));
     if (forces)
       forces->write_row({step, report.iterations, tria.n_vertices(), tria.n_active_cells(), time, last_dt,
-                         thermal->max_temperature()});
+                         thermal->max_temperature(), self_contact ? self_contact->n_active() : 0u});
     if (run_parameters.output_interval > 0 &&
         (step % run_parameters.output_interval == 0 || time_step.finished(time)))
       write_fields(step);

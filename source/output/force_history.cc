@@ -24,7 +24,7 @@ namespace pfem_cut
   {
     if (continue_at == 0)
       file << "step,time,tool_displacement,cutting_force,feed_force,newton_iterations,n_nodes,n_cells,"
-              "dt,max_penetration,active_contact_nodes,max_temperature\n";
+              "dt,max_penetration,active_contact_nodes,max_temperature,self_contact_nodes\n";
   }
 
   template <int dim>
@@ -46,7 +46,8 @@ namespace pfem_cut
     max_depth = std::max(max_depth, rec.max_penetration);
     file << s.step << "," << std::setprecision(10) << std::scientific << s.time << "," << travel << "," << fc << ","
          << ff << "," << s.newton_iterations << "," << s.n_nodes << "," << s.n_cells << "," << s.dt << ","
-         << rec.max_penetration << "," << rec.n_active << "," << s.max_temperature << std::endl;
+         << rec.max_penetration << "," << rec.n_active << "," << s.max_temperature << "," << s.self_contact_nodes
+         << std::endl;
     require_written(file, path);
   }
 

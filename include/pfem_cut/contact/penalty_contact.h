@@ -30,6 +30,11 @@ namespace pfem_cut
     /// 2D: penalty contact of the workpiece's surfaces with each other
     /// (SelfContact), with the same ε_N.
     bool   self_contact = true;
+    /// Self-contact acts from a gap of this times the segment's length on
+    /// (the surfaces are held that far apart): two surfaces closer than
+    /// about a fifth of their spacing are joined by the Delaunay
+    /// triangulation through the cells of either one (doc/contact.md).
+    double self_contact_distance = 0.25;
 
     /// The normal pressure of a penetration g > 0 is slope × g_eff, slope
     /// its derivative d/dg: (ε_N g/δ, g/2) below δ, (ε_N, g − δ/2) beyond.

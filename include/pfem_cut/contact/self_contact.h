@@ -30,9 +30,14 @@ namespace pfem_cut
    * in the matrix where the layout has entries for the pair
    * (self_contact_couplings()); a pair that meets without them keeps only
    * v's block, and Newton then converges linearly.
+   * The gap g is measured from the contact distance c l off the segment
+   * (Contact/Self contact distance c, l the segment's length), so that the
+   * surfaces are held c l apart: a vertex of one surface much closer to the
+   * other lies in the circumcircles of that surface's cells, and the
+   * Delaunay triangulation joins it to them (doc/contact.md).
    * Pairs that are close along the boundary itself (within
    * `excluded_hops` boundary edges), that face the same way (n_v·n > −0.3)
-   * that lie deeper than a quarter of the segment's length, or whose vertex
+   * that lie deeper than a quarter of the segment's length behind it, or whose vertex
    * already lay behind the segment by more than 5% of its length at x_n
    * (the penalty holds contact at ~0.4% of h) are not contact: a corner
    * or a fold of the surface, not two surfaces that met. With a tool, the

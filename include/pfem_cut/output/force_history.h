@@ -16,6 +16,8 @@ namespace pfem_cut
   {
     unsigned int step = 0, newton_iterations = 0, n_nodes = 0, n_cells = 0;
     double       time = 0, dt = 0, max_temperature = 0;
+    /// Vertices held by self-contact (2D: the workpiece on its own surface).
+    unsigned int self_contact_nodes = 0;
   };
 
   /// Mean and standard deviation of a force over the steady part of a cut.
