@@ -116,8 +116,8 @@ namespace pfem_cut
     cloud.boundary_tags = boundary_tags;
     for (const auto *carrier : carriers)
       carrier->pack(cloud);
-    // The current cells, if the remesher keeps material that grew
-    // (Remeshing/Preserve material; off in 3D by default).
+    // The current cells, if a rule of the remesher compares with them
+    // (Keep gaps open, Keep material at obstacle, Preserve material).
     if (remesher.uses_previous_cells())
       {
         cloud.previous_cells.reserve(tria.n_active_cells() * (dim + 1));
