@@ -16,24 +16,16 @@
 #include <pfem_cut/pfem/remesher.h>
 
 #include "pfem_test_utils.h"
+#include "test_checks.h"
 
 #include <cmath>
 #include <cstdio>
 
 using namespace pfem_cut;
+using test_checks::check;
 
 namespace
 {
-  int failures = 0;
-
-  void
-  check(bool ok, const std::string &what, double value, double reference)
-  {
-    std::printf("%-72s %s value %.6g ref %.6g\n", what.c_str(), ok ? "ok  " : "FAIL", value, reference);
-    if (!ok)
-      ++failures;
-  }
-
   ToolParameters
   sharp_tool()
   {
@@ -65,7 +57,7 @@ namespace
     const RemeshParameters prm  = refined(0.1e-3);
     double                 time = 0;
     const auto             size = tool_edge_element_size(tool, time, prm);
-    check(bool(size), D + "field set for a 0.02 mm edge under a 0.1 mm minimum", bool(size), 1);
+    check(bool(size), D + "field set for a 0.02 mm edge under a 0.1 mm minimum", bool(size), 1, 0);
     if (!size)
       return;
     const double zone = 0.02e-3 * (1 + 4 * 2.5); // 0.22 mm
@@ -83,25 +75,25 @@ namespace
           const double expected = f < 1 ? 0.05e-3 : 0.1e-3;
           check(size(x) == expected,
                 D + "size at " + std::to_string(f) + " zone radii, angle " + std::to_string(angle), size(x),
-                expected);
+                expected, 0);
         }
     // The zone moves with the tool.
     time               = 1e-4; // 0.33 mm of travel at 3.3333 m/s
     const Point<dim> c = tool.edge_centre(time);
-    check(size(c) == 0.05e-3, D + "size at the arc's centre after 0.33 mm of travel", size(c), 0.05e-3);
+    check(size(c) == 0.05e-3, D + "size at the arc's centre after 0.33 mm of travel", size(c), 0.05e-3, 0);
     Point<dim> old = tool.edge_centre(0);
-    check(size(old) == 0.1e-3, D + "size where the arc's centre was at t = 0", size(old), 0.1e-3);
+    check(size(old) == 0.1e-3, D + "size where the arc's centre was at t = 0", size(old), 0.1e-3, 0);
 
     ToolParameters blunt = sharp_tool();
     blunt.edge_radius    = 0.4e-3;
     const RigidTool<dim> blunt_tool(blunt);
-    check(!tool_edge_element_size(blunt_tool, time, prm), D + "no field for a 0.4 mm edge (2.5 r > 0.1 mm)", 0, 0);
+    check(!tool_edge_element_size(blunt_tool, time, prm), D + "no field for a 0.4 mm edge (2.5 r > 0.1 mm)", 0, 0, 0);
     RemeshParameters off = prm;
     off.tool_edge_size_factor = 0;
-    check(!tool_edge_element_size(tool, time, off), D + "no field with the factor 0", 0, 0);
+    check(!tool_edge_element_size(tool, time, off), D + "no field with the factor 0", 0, 0, 0);
     RemeshParameters uniform = prm;
     uniform.adaptive_refinement = false;
-    check(!tool_edge_element_size(tool, time, uniform), D + "no field without refinement", 0, 0);
+    check(!tool_edge_element_size(tool, time, uniform), D + "no field without refinement", 0, 0, 0);
   }
 
   // ------------------------------------------------------------ (b)
@@ -133,21 +125,21 @@ namespace
       }
     const auto global_only = Remesher<2>(prm).remesh(cloud, 1.0, 1, 0);
     check(global_only.report.inserted == 0, "local refinement: none without the field (all below the minimum)",
-          global_only.report.inserted, 0);
+          global_only.report.inserted, 0, 0);
 
     Remesher<2> remesher(prm);
     remesher.set_minimum_element_size(fine);
     const auto r = remesher.remesh(cloud, 1.0, 1, 0);
     std::printf("[local refinement] %s\n", r.report.summary().c_str());
     check(r.report.inserted == in_zone && in_zone > 20,
-          "local refinement: inserted = elements with their centroid in the zone", r.report.inserted, in_zone);
+          "local refinement: inserted = elements with their centroid in the zone", r.report.inserted, in_zone, 0);
     double farthest = 0;
     for (unsigned int p = 0; p < r.cloud.size(); ++p)
       if (r.source[p] == numbers::invalid_unsigned_int)
         farthest = std::max(farthest, r.cloud.positions[p].distance(centre));
-    check(farthest <= radius, "local refinement: every new particle in the zone", farthest, radius);
+    check(farthest <= radius, "local refinement: every new particle in the zone", farthest, radius, 0);
     check(std::abs(r.report.relative_change) < 1e-12, "local refinement: area kept", std::abs(r.report.relative_change),
-          1e-12);
+          1e-12, 0);
   }
 
   // ------------------------------------------------------------ (c)
@@ -168,15 +160,15 @@ namespace
 
     const auto floored = Remesher<2>(prm).remesh(cloud, area, 0);
     check(floored.report.removed_short_edge == 3, "short-edge floor 25 um: 3 particles of the cluster removed",
-          floored.report.removed_short_edge, 3);
+          floored.report.removed_short_edge, 3, 0);
     Remesher<2> local(prm);
     local.set_minimum_element_size(
       [&](const Point<2> &x) { return x.distance(cluster) < 2 * d ? 0.1 * d : 0.5 * d; });
     const auto kept = local.remesh(cloud, area, 0);
     check(kept.report.removed_short_edge == 0, "short-edge floor 5 um at the cluster: none removed",
-          kept.report.removed_short_edge, 0);
+          kept.report.removed_short_edge, 0, 0);
     check(std::abs(kept.report.measure_after - area) < 1e-12 * area, "short-edge floor 5 um: area kept",
-          std::abs(kept.report.measure_after - area), 1e-12 * area);
+          std::abs(kept.report.measure_after - area), 1e-12 * area, 0);
   }
 } // namespace
 
@@ -187,6 +179,5 @@ main()
   test_size_field<3>();
   test_local_refinement();
   test_local_short_edge_floor();
-  std::printf("%s: %d failure(s)\n", failures ? "FAILED" : "passed", failures);
-  return failures ? 1 : 0;
+  return test_checks::finish();
 }
