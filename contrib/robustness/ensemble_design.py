@@ -163,7 +163,8 @@ def contact_runs():
     """The curled chip that lands on the uncut surface: prm/cut2d_rake6.prm
     (rake +6 degrees, 0.02 mm edge, 0.05 mm particles) with a 0.3 mm cut;
     the chip's free end comes down on the top surface near the end of the
-    travel and slides on it in self-contact (tests/cut2d_chip_lands.prm)."""
+    travel and slides on it in self-contact (tests/cut2d_chip_lands.prm is
+    the scene with the tip 10 µm further out)."""
     return [Run("contact", 0.05, 0, False, dict(edge_radius=0.02, rake=6, depth=0.3), scene="cut2d_rake6.prm")]
 
 

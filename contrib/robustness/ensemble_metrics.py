@@ -205,15 +205,20 @@ def count_cut_backs(log_text):
     return sum(1 for l in log_text.splitlines() if l.lstrip().startswith("cut-back "))
 
 
-def count_self_contact_steps(log_text):
-    """Accepted steps whose log line reports self-contact (2D: vertices of the
-    workpiece pressed on its own surface, e.g. a curled chip on the uncut
-    surface; the line ends with "self-contact N (depth m)")."""
-    steps = set()
+def count_self_contact_steps(forces, log_text):
+    """Accepted steps with vertices held by self-contact (2D: the workpiece
+    pressed on its own surface, e.g. a curled chip on the uncut surface):
+    forces.csv `self_contact_nodes` > 0. Runs whose forces.csv lacks the
+    column: the log's step lines that report self-contact, the last line of
+    each step number (a failed attempt logs its line too, then the retry)."""
+    counts = column(forces, "self_contact_nodes")
+    if counts:
+        return sum(1 for c in counts if c > 0)
+    last = {}
     for line in log_text.splitlines():
-        if line.startswith("step ") and "  self-contact " in line:
-            steps.add(line.split()[1])
-    return len(steps)
+        if line.startswith("step "):
+            last[line.split()[1]] = "  self-contact " in line
+    return sum(last.values())
 
 
 def collect(run, folder):
@@ -242,7 +247,7 @@ def collect(run, folder):
     return dict(run.as_dict(), status=status, failure=why, failure_kind=failure_kind(why, status),
                 exit_code=(record or {}).get("exit_code"), last_step=step, last_time=t, travel_fraction=fraction,
                 cut_backs=cut_backs if cut_backs is not None else count_cut_backs(log_text),
-                self_contact_steps=count_self_contact_steps(log_text),
+                self_contact_steps=count_self_contact_steps(forces, log_text),
                 newton_median=median_its, newton_max=max_its, line_search_cuts=summary.get("line_search_cuts_total"),
                 max_remesh_measure_change=summary.get("max_remesh_measure_change"),
                 measure_first=first, measure_last=last, measure_drift=drift, elastic_change=elastic,

@@ -54,10 +54,11 @@ namespace pfem_cut
     prm.declare_entry("Self contact distance", "0.25", Patterns::Double(0),
                       "2D: self-contact acts where a boundary vertex comes closer to a boundary segment "
                       "than this times the segment's length, and holds it that far from it. A vertex of "
-                      "one surface closer to another than about a fifth of the spacing lies inside the "
-                      "circumcircles of that surface's cells, and the Delaunay triangulation joins it to "
-                      "them: the surfaces weld (doc/contact.md). Below 0.5: the matrix couples a vertex "
-                      "with the segments within half their length.");
+                      "one surface that comes much closer to another lies inside the circumcircles of "
+                      "that surface's cells (they reach 0.21-0.29 of the spacing beyond it), and the "
+                      "Delaunay triangulation joins it to them: the surfaces weld (doc/contact.md). "
+                      "Below 0.5: the matrix couples a vertex with the segments within half their "
+                      "length.");
     prm.leave_subsection();
   }
 

@@ -122,8 +122,8 @@ namespace pfem_cut
               // Contact is a vertex that meets the segment in this step, or
               // that the penalty holds at a small penetration: one already
               // deep behind it at x_n is a fold of the surface, not contact.
-              if (!(g < 0) || -g > (0.25 + law.self_contact_distance) * l || g_n < -0.05 * l || nv * n > -0.3 || near_along_boundary(v, s) ||
-                  near_tool(a, t_n + dt, A) || near_tool(b, t_n + dt, A))
+              if (!(g < 0) || -g > (0.25 + law.self_contact_distance) * l || g_n < -0.05 * l || nv * n > -0.3 ||
+                  near_along_boundary(v, s) || near_tool(a, t_n + dt, A) || near_tool(b, t_n + dt, A))
                 continue;
               // The tool contact's smoothed law: with the plain ε_N g the
               // stiffness jumps by ε_N A at first touch, and a vertex whose

@@ -47,7 +47,8 @@ namespace pfem_cut
     prm.declare_entry("Minimum element size", "0", Patterns::Double(),
                       "No refinement of elements whose mean edge length is below this [m]. With "
                       "Adaptive refinement also the floor of h in the short-edge test: one node of an "
-                      "edge shorter than Critical length factor times this is removed.");
+                      "edge shorter than Critical length factor times this is removed. Near a sharp "
+                      "tool edge the smaller Tool edge element size applies.");
     prm.declare_entry("Tool edge element size", "2.5", Patterns::Double(0),
                       "With Adaptive refinement and a rigid tool: within (1 + 4 f) edge radii of the "
                       "centre of the tool's edge arc, f this value, the minimum element size is the "

@@ -31,9 +31,9 @@ namespace pfem_cut
     /// (SelfContact), with the same ε_N.
     bool   self_contact = true;
     /// Self-contact acts from a gap of this times the segment's length on
-    /// (the surfaces are held that far apart): two surfaces closer than
-    /// about a fifth of their spacing are joined by the Delaunay
-    /// triangulation through the cells of either one (doc/contact.md).
+    /// (the surfaces are held that far apart): a vertex much closer to a
+    /// surface lies in the circumcircles of its cells, and the Delaunay
+    /// triangulation joins it to them (doc/contact.md).
     double self_contact_distance = 0.25;
 
     /// The normal pressure of a penetration g > 0 is slope × g_eff, slope

@@ -23,4 +23,12 @@ namespace pfem_cut
   template <int dim>
   std::function<double(const Point<dim> &)>
   tool_edge_element_size(const RigidTool<dim> &tool, const double &time, const RemeshParameters &parameters);
+  /// The field reads `tool` and `time` at every call: neither may be a
+  /// temporary.
+  template <int dim>
+  std::function<double(const Point<dim> &)>
+  tool_edge_element_size(const RigidTool<dim> &tool, const double &&time, const RemeshParameters &) = delete;
+  template <int dim>
+  std::function<double(const Point<dim> &)>
+  tool_edge_element_size(const RigidTool<dim> &&tool, const double &time, const RemeshParameters &) = delete;
 } // namespace pfem_cut
