@@ -16,7 +16,13 @@
 // the default distance c = 0.25 (segment length 1):
 //  4. at rest, the gap 0.1 lies 0.15 inside the contact distance: f_y =
 //     ε_N A (0.15 − δ/2); at a gap of 0.3 there is no force; 0.2 behind the
-//     segment it is still contact (0.45 inside), 0.3 behind it is not.
+//     segment it is still contact (0.45 inside), 0.3 behind it is not;
+//  5. a vertex that slides across the meeting point of two segments of
+//     lengths 0.5 and 1 feels the same force on either side (the contact
+//     distance interpolates the boundary lengths of the segments' ends; one
+//     from each segment's own length would jump from 0.125 to 0.25), and the
+//     tangent, with the distance varying along the segment, against a
+//     difference quotient.
 #include <pfem_cut/contact/self_contact.h>
 #include <pfem_cut/geometry/simplex_mesh.h>
 
@@ -41,6 +47,22 @@ namespace
     m.vertices = {Point<2>(0, 0),   Point<2>(1, 0),   Point<2>(1, 1),   Point<2>(0, 1),
                   Point<2>(0, 1.1), Point<2>(0.5, 1.1), Point<2>(1, 1.1), Point<2>(1, 2.1), Point<2>(0, 2.1)};
     m.cells    = {{{0, 1, 2}}, {{0, 2, 3}}, {{4, 5, 8}}, {{5, 7, 8}}, {{5, 6, 7}}};
+    m.orient_positively();
+    m.boundary_faces = boundary_faces_of(m);
+    return m;
+  }
+
+  /// Lower body: top vertices at x = 0, 0.5, 1.5 (segments of 0.5 and 1),
+  /// bottom y = 0. Upper body: [0.3, 0.9] × [1.1, 1.7] with a middle vertex
+  /// (0.6, 1.1) on its bottom.
+  SimplexMesh<2>
+  unequal_segments()
+  {
+    SimplexMesh<2> m;
+    m.vertices = {Point<2>(0, 0),     Point<2>(1.5, 0),   Point<2>(1.5, 1),   Point<2>(0.5, 1),
+                  Point<2>(0, 1),     Point<2>(0.3, 1.1), Point<2>(0.6, 1.1), Point<2>(0.9, 1.1),
+                  Point<2>(0.9, 1.7), Point<2>(0.3, 1.7)};
+    m.cells    = {{{0, 1, 2}}, {{0, 2, 3}}, {{0, 3, 4}}, {{5, 6, 9}}, {{6, 8, 9}}, {{6, 7, 8}}};
     m.orient_positively();
     m.boundary_faces = boundary_faces_of(m);
     return m;
@@ -175,5 +197,49 @@ main(int argc, char **argv)
   check(f_mid(0.2) == 0, "distance 0.25, gap 0.3: no force", f_mid(0.2), 0, 0);
   check(f_mid(-0.3) > 0, "distance 0.25, 0.2 behind the segment: contact", f_mid(-0.3), 0, 0);
   check(f_mid(-0.4) == 0, "distance 0.25, 0.3 behind the segment: no contact", f_mid(-0.4), 0, 0);
+
+  // 5. Segments of different lengths.
+  {
+    Triangulation<2> t2;
+    build_triangulation(unequal_segments(), t2);
+    SelfContact<2> sliding(cushioned, nullptr);
+    sliding.set_mesh(t2);
+    const std::vector<Point<2>> y = t2.get_vertices();
+    unsigned int                v = 0, q = 0, r = 0;
+    for (unsigned int w = 0; w < y.size(); ++w)
+      {
+        v = y[w].distance(Point<2>(0.6, 1.1)) < 1e-12 ? w : v;
+        q = y[w].distance(Point<2>(0.5, 1)) < 1e-12 ? w : q;
+        r = y[w].distance(Point<2>(1.5, 1)) < 1e-12 ? w : r;
+      }
+    // The vertex 0.05 above the lower top, at x = 0.5 ∓ 1e-4.
+    const auto at = [&](double x, double dy = 0, unsigned int d = 0) {
+      std::vector<Tensor<1, 2>> u(y.size());
+      u[v][0] = x - 0.6;
+      u[v][1] = -0.05;
+      u[v][d] += dy;
+      return evaluate(sliding, y, u);
+    };
+    const double left = at(0.5 - 1e-4).f.at(v)[1], right = at(0.5 + 1e-4).f.at(v)[1];
+    // L = 0.75 at x = 0.5 on both segments; a distance from each segment's
+    // own length would jump from 0.125 to 0.25 there.
+    check(std::abs(left - right) < 1e-3 * left, "unequal segments: f_y on either side of x = 0.5 (relative)",
+          std::abs(left - right) / left, 0, 1e-3);
+    check(left > 0, "unequal segments: in contact at x = 0.5", left, 0, 0);
+    // Tangent at x = 0.8 (on the long segment, L from 0.75 to 1).
+    const Forces base = at(0.8);
+    double       e    = 0;
+    for (unsigned int d = 0; d < 2; ++d)
+      {
+        const Forces fp = at(0.8, 1e-6, d), fm = at(0.8, -1e-6, d);
+        for (const unsigned int row : {v, q, r})
+          {
+            const Tensor<1, 2> df = (fp.f.at(row) - fm.f.at(row)) / 2e-6;
+            for (unsigned int k = 0; k < 2; ++k)
+              e = std::max(e, std::abs(base.k.at({row, v})[k][d] + df[k]) / (penalty * 0.5));
+          }
+      }
+    check(e < 1e-6, "unequal segments: tangent = -df/dx with the distance varying along the segment", e, 0, 1e-6);
+  }
   return test_checks::finish();
 }

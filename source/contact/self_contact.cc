@@ -95,13 +95,23 @@ namespace pfem_cut
     active  = 0;
     deepest = 0;
     if constexpr (dim == 2)
+      {
+        boundary_length.resize(x_n.size());
+        for (const unsigned int w : boundary_vertices)
+          {
+            const auto &ws    = vertex_segments[w];
+            boundary_length[w] = 0.5 * (x_n[segments[ws[1]][0]].distance(x_n[w]) +
+                                        x_n[segments[ws[0]][1]].distance(x_n[w]));
+          }
+      }
+    if constexpr (dim == 2)
       for (const unsigned int v : boundary_vertices)
         {
           const auto          &vs = vertex_segments[v];
           const Point<2>       x  = x_n[v] + du[v];
           const Point<2>      &prev = x_n[segments[vs[1]][0]], &next = x_n[segments[vs[0]][1]];
           const Tensor<1, 2>   nv   = outward_normal(prev, next);
-          const double         A    = 0.5 * (prev.distance(x_n[v]) + next.distance(x_n[v]));
+          const double         A    = boundary_length[v];
           if (near_tool(x, t_n + dt, A))
             continue;
           for (unsigned int s = 0; s < segments.size(); ++s)
@@ -112,17 +122,21 @@ namespace pfem_cut
               const double       xi = (x - a) * t / l2;
               if (xi < 0 || xi > 1)
                 continue;
-              // The gap is measured from the contact distance c l off the
-              // segment: the surfaces are held c l apart. g_n, the fold
-              // test's, from the segment itself.
+              // The gap is measured from the contact distance c L(ξ) off the
+              // segment (the class comment); g_n, the fold test's, from the
+              // segment itself.
+              const unsigned int sa = segments[s][0], sb = segments[s][1];
+              const double       La = boundary_length[sa], Lb = boundary_length[sb];
+              const double       c   = law.self_contact_distance;
               const Tensor<1, 2> n   = outward_normal(a, b);
               const double       l   = std::sqrt(l2);
-              const double       g   = (x - a) * n - law.self_contact_distance * l;
+              const double       raw = (x - a) * n;
+              const double       g   = raw - c * ((1 - xi) * La + xi * Lb);
               const double       g_n = (x_n[v] - a) * n;
               // Contact is a vertex that meets the segment in this step, or
               // that the penalty holds at a small penetration: one already
               // deep behind it at x_n is a fold of the surface, not contact.
-              if (!(g < 0) || -g > (0.25 + law.self_contact_distance) * l || g_n < -0.05 * l || nv * n > -0.3 ||
+              if (!(g < 0) || raw < -0.25 * l || g_n < -0.05 * l || nv * n > -0.3 ||
                   near_along_boundary(v, s) || near_tool(a, t_n + dt, A) || near_tool(b, t_n + dt, A))
                 continue;
               // The tool contact's smoothed law: with the plain ε_N g the
@@ -134,8 +148,11 @@ namespace pfem_cut
               system.add_force(v, f);
               system.add_force(segments[s][0], -(1 - xi) * f);
               system.add_force(segments[s][1], -xi * f);
-              // −∂f/∂x at v, and at a and b through f and ξ(x), ∂ξ/∂x = t/l².
-              const Tensor<2, 2> K = slope * A * outer_product(n, n), F = outer_product(f, t / l2);
+              // −∂f/∂x at v, and at a and b through f and ξ(x), ∂ξ/∂x = t/l²;
+              // ∂g/∂x = n − c (L_b − L_a) t/l² (the contact distance along
+              // the segment).
+              const Tensor<2, 2> K = slope * A * outer_product(n, n - c * (Lb - La) * t / l2),
+                                 F = outer_product(f, t / l2);
               system.add_stiffness(v, v, K);
               system.add_stiffness(segments[s][0], v, -(1 - xi) * K - F);
               system.add_stiffness(segments[s][1], v, -xi * K + F);

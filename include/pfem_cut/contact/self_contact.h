@@ -30,11 +30,14 @@ namespace pfem_cut
    * in the matrix where the layout has entries for the pair
    * (self_contact_couplings()); a pair that meets without them keeps only
    * v's block, and Newton then converges linearly.
-   * The gap g is measured from the contact distance c l off the segment
-   * (Contact/Self contact distance c, l the segment's length), so that the
-   * surfaces are held c l apart: a vertex of one surface much closer to the
-   * other lies in the circumcircles of that surface's cells, and the
-   * Delaunay triangulation joins it to them (doc/contact.md).
+   * The gap g is measured from the contact distance c L(ξ) off the segment
+   * (Contact/Self contact distance c; L(ξ) = (1 − ξ) L_a + ξ L_b, L_a and L_b
+   * the boundary lengths of the segment's ends), so that the surfaces are
+   * held about c h apart: a vertex of one surface much closer to the other
+   * lies in the circumcircles of that surface's cells, and the Delaunay
+   * triangulation joins it to them (doc/contact.md). L(ξ) is continuous
+   * where two segments meet, so the force does not jump there when their
+   * lengths differ; ∂g/∂x = n − c (L_b − L_a) t/l² enters the tangent.
    * Pairs that are close along the boundary itself (within
    * `excluded_hops` boundary edges), that face the same way (n_v·n > −0.3)
    * that lie deeper than a quarter of the segment's length behind it, or whose vertex
@@ -86,6 +89,9 @@ namespace pfem_cut
     /// Per vertex: the segment it starts and the one it ends (or invalid).
     std::vector<std::array<unsigned int, 2>> vertex_segments;
     std::vector<unsigned int>               boundary_vertices;
+    /// Per vertex: its boundary length at x_n (the mean of its two
+    /// segments), set by assemble(); the contact distance interpolates it.
+    mutable std::vector<double>             boundary_length;
     mutable unsigned int                    active  = 0;
     mutable double                          deepest = 0;
   };
