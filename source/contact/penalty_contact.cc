@@ -53,7 +53,8 @@ namespace pfem_cut
                       "2D only: in 3D the parameter has no effect (doc/contact.md).");
     prm.declare_entry("Self contact distance", "0.25", Patterns::Double(0),
                       "2D: self-contact acts where a boundary vertex comes closer to a boundary segment "
-                      "than this times the segment's length, and holds it that far from it. A vertex of "
+                      "than this times the local boundary spacing (interpolated along the segment from "
+                      "the boundary lengths of its ends), and holds it that far from it. A vertex of "
                       "one surface that comes much closer to another lies inside the circumcircles of "
                       "that surface's cells (they reach 0.21-0.29 of the spacing beyond it), and the "
                       "Delaunay triangulation joins it to them: the surfaces weld (doc/contact.md). "

@@ -30,8 +30,8 @@ namespace pfem_cut
     /// 2D: penalty contact of the workpiece's surfaces with each other
     /// (SelfContact), with the same ε_N.
     bool   self_contact = true;
-    /// Self-contact acts from a gap of this times the segment's length on
-    /// (the surfaces are held that far apart): a vertex much closer to a
+    /// Self-contact acts from a gap of this times the local boundary spacing
+    /// on (the surfaces are held that far apart): a vertex much closer to a
     /// surface lies in the circumcircles of its cells, and the Delaunay
     /// triangulation joins it to them (doc/contact.md).
     double self_contact_distance = 0.25;
