@@ -32,6 +32,7 @@
 
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 using namespace pfem_cut;
 using test_checks::check;
@@ -68,6 +69,16 @@ namespace
     return m;
   }
 
+  /// The index of the vertex at p.
+  unsigned int
+  vertex_at(const std::vector<Point<2>> &x, const Point<2> &p)
+  {
+    for (unsigned int v = 0; v < x.size(); ++v)
+      if (x[v].distance(p) < 1e-12)
+        return v;
+    throw std::runtime_error("no vertex at the point");
+  }
+
   struct Forces
   {
     std::map<unsigned int, Tensor<1, 2>> f;
@@ -101,13 +112,8 @@ main(int argc, char **argv)
   SelfContact<2> contact(law, nullptr);
   contact.set_mesh(tria);
   const std::vector<Point<2>> x = tria.get_vertices();
-  unsigned int                mid = 0, a = 0, b = 0;
-  for (unsigned int v = 0; v < x.size(); ++v)
-    {
-      mid = x[v].distance(Point<2>(0.5, 1.1)) < 1e-12 ? v : mid;
-      a   = x[v].distance(Point<2>(0, 1)) < 1e-12 ? v : a;
-      b   = x[v].distance(Point<2>(1, 1)) < 1e-12 ? v : b;
-    }
+  const unsigned int mid = vertex_at(x, Point<2>(0.5, 1.1)), a = vertex_at(x, Point<2>(0, 1)),
+                     b   = vertex_at(x, Point<2>(1, 1));
 
   // 3. At rest: nothing.
   std::vector<Tensor<1, 2>> du(x.size());
@@ -205,13 +211,8 @@ main(int argc, char **argv)
     SelfContact<2> sliding(cushioned, nullptr);
     sliding.set_mesh(t2);
     const std::vector<Point<2>> y = t2.get_vertices();
-    unsigned int                v = 0, q = 0, r = 0;
-    for (unsigned int w = 0; w < y.size(); ++w)
-      {
-        v = y[w].distance(Point<2>(0.6, 1.1)) < 1e-12 ? w : v;
-        q = y[w].distance(Point<2>(0.5, 1)) < 1e-12 ? w : q;
-        r = y[w].distance(Point<2>(1.5, 1)) < 1e-12 ? w : r;
-      }
+    const unsigned int          v = vertex_at(y, Point<2>(0.6, 1.1)), q = vertex_at(y, Point<2>(0.5, 1)),
+                       r = vertex_at(y, Point<2>(1.5, 1));
     // The vertex 0.05 above the lower top, at x = 0.5 ∓ 1e-4.
     const auto at = [&](double x, double dy = 0, unsigned int d = 0) {
       std::vector<Tensor<1, 2>> u(y.size());
