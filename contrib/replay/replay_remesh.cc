@@ -41,8 +41,7 @@ namespace
         ToolParameters tp;
         tp.parse_parameters(prm);
         tool = std::make_unique<RigidTool<dim>>(tp);
-        remesher.set_obstacle([&](const Point<dim> &x) { return tool->signed_distance(x, time); });
-        remesher.set_minimum_element_size(tool_edge_element_size(*tool, time, parameters));
+        attach_tool(remesher, *tool, time, parameters);
       }
     const auto result = remesher.remesh(cloud, std::stod(context.at("measure before")),
                                         std::stoul(context.at("bodies before")), transfer::plastic_power_field(cloud));

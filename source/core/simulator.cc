@@ -116,10 +116,7 @@ namespace pfem_cut
       pfem->add_fields(*carrier);
     pfem->set_new_mesh_hook([this]() { on_new_mesh(); });
     if (tool)
-      {
-        pfem->set_obstacle([this](const Point<dim> &x) { return tool->signed_distance(x, time); });
-        pfem->set_minimum_element_size(tool_edge_element_size(*tool, time, remesh_parameters));
-      }
+      attach_tool(*pfem, *tool, time, remesh_parameters);
     if (self_contact)
       pfem->set_vertex_couplings([](const SimplexMesh<dim> &mesh) { return self_contact_couplings(mesh); });
     pfem->set_failure_dump((std::filesystem::path(run_parameters.output_directory) / "failed_remesh.txt").string(),

@@ -31,4 +31,16 @@ namespace pfem_cut
   template <int dim>
   std::function<double(const Point<dim> &)>
   tool_edge_element_size(const RigidTool<dim> &&tool, const double &time, const RemeshParameters &) = delete;
+
+  /// Makes the tool at `time` the remeshing's obstacle and its edge zone the
+  /// local minimum element size, for anything with set_obstacle() and
+  /// set_minimum_element_size() (Remesher, PfemStep). `tool` and `time` are
+  /// read at every remesh: they must outlive `remeshing`.
+  template <int dim, typename Remeshing>
+  void
+  attach_tool(Remeshing &remeshing, const RigidTool<dim> &tool, const double &time, const RemeshParameters &parameters)
+  {
+    remeshing.set_obstacle([&tool, &time](const Point<dim> &x) { return tool.signed_distance(x, time); });
+    remeshing.set_minimum_element_size(tool_edge_element_size(tool, time, parameters));
+  }
 } // namespace pfem_cut
