@@ -98,20 +98,14 @@ namespace pfem_cut
       {
         boundary_length.resize(x_n.size());
         for (const unsigned int w : boundary_vertices)
-          {
-            const auto &ws    = vertex_segments[w];
-            boundary_length[w] = 0.5 * (x_n[segments[ws[1]][0]].distance(x_n[w]) +
-                                        x_n[segments[ws[0]][1]].distance(x_n[w]));
-          }
+          boundary_length[w] = 0.5 * (previous_vertex(w, x_n).distance(x_n[w]) + next_vertex(w, x_n).distance(x_n[w]));
       }
     if constexpr (dim == 2)
       for (const unsigned int v : boundary_vertices)
         {
-          const auto          &vs = vertex_segments[v];
           const Point<2>       x  = x_n[v] + du[v];
-          const Point<2>      &prev = x_n[segments[vs[1]][0]], &next = x_n[segments[vs[0]][1]];
-          const Tensor<1, 2>   nv   = outward_normal(prev, next);
-          const double         A    = boundary_length[v];
+          const Tensor<1, 2>   nv = outward_normal(previous_vertex(v, x_n), next_vertex(v, x_n));
+          const double         A  = boundary_length[v];
           if (near_tool(x, t_n + dt, A))
             continue;
           for (unsigned int s = 0; s < segments.size(); ++s)
@@ -146,16 +140,16 @@ namespace pfem_cut
               const double       g_eff = law.effective_penetration(-g, slope);
               const Tensor<1, 2> f     = slope * g_eff * A * n;
               system.add_force(v, f);
-              system.add_force(segments[s][0], -(1 - xi) * f);
-              system.add_force(segments[s][1], -xi * f);
+              system.add_force(sa, -(1 - xi) * f);
+              system.add_force(sb, -xi * f);
               // −∂f/∂x at v, and at a and b through f and ξ(x), ∂ξ/∂x = t/l²;
               // ∂g/∂x = n − c (L_b − L_a) t/l² (the contact distance along
               // the segment).
               const Tensor<2, 2> K = slope * A * outer_product(n, n - c * (Lb - La) * t / l2),
                                  F = outer_product(f, t / l2);
               system.add_stiffness(v, v, K);
-              system.add_stiffness(segments[s][0], v, -(1 - xi) * K - F);
-              system.add_stiffness(segments[s][1], v, -xi * K + F);
+              system.add_stiffness(sa, v, -(1 - xi) * K - F);
+              system.add_stiffness(sb, v, -xi * K + F);
               ++active;
               deepest = std::max(deepest, -g);
               break;

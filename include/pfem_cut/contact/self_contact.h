@@ -82,6 +82,16 @@ namespace pfem_cut
     /// Whether x lies within `band` of the tool at time t.
     bool near_tool(const Point<dim> &x, double t, double band) const;
 
+    /// The boundary vertex before and after boundary vertex v, at x.
+    const Point<dim> &previous_vertex(unsigned int v, const std::vector<Point<dim>> &x) const
+    {
+      return x[segments[vertex_segments[v][1]][0]];
+    }
+    const Point<dim> &next_vertex(unsigned int v, const std::vector<Point<dim>> &x) const
+    {
+      return x[segments[vertex_segments[v][0]][1]];
+    }
+
     ContactParameters                       law;
     const RigidTool<dim>                   *tool;
     unsigned int                            excluded_hops;

@@ -84,9 +84,9 @@ namespace pfem_cut
       minimum_element_size = std::move(size);
     }
 
-    /// Whether remesh() uses ParticleCloud::previous_cells (the material-
-    /// preserving rule applies in this dimension): the caller need not
-    /// collect them otherwise.
+    /// Whether remesh() uses ParticleCloud::previous_cells (a rule that
+    /// compares with the previous mesh is on): the caller need not collect
+    /// them otherwise.
     bool uses_previous_cells() const { return parameters.uses_previous_cells(); }
 
   private:
