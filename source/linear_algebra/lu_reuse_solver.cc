@@ -1,3 +1,4 @@
+#include <pfem_cut/linear_algebra/csr_operator.h>
 #include <pfem_cut/linear_algebra/lu_reuse_solver.h>
 
 #include <deal.II/lac/solver_control.h>
@@ -14,33 +15,6 @@ namespace pfem_cut
 
   namespace
   {
-    /// y = A x on the CSR arrays of a serial Epetra matrix.
-    struct CsrOperator
-    {
-      Epetra_CrsMatrix &A;
-      int              *row_ptr = nullptr, *cols = nullptr;
-      double           *values  = nullptr;
-
-      explicit CsrOperator(Epetra_CrsMatrix &matrix)
-        : A(matrix)
-      {
-        A.ExtractCrsDataPointers(row_ptr, cols, values);
-      }
-
-      void
-      vmult(Vector<double> &y, const Vector<double> &x) const
-      {
-        const int n = A.NumMyRows();
-        for (int r = 0; r < n; ++r)
-          {
-            double s = 0;
-            for (int k = row_ptr[r]; k < row_ptr[r + 1]; ++k)
-              s += values[k] * x[cols[k]];
-            y[r] = s;
-          }
-      }
-    };
-
     /// The kept LU factors of an earlier matrix as a preconditioner.
     struct KeptFactors
     {

@@ -23,12 +23,19 @@ namespace pfem_cut
                       "Relative residual: |R_u| / force scale and |R_p| / volume-change scale.");
     prm.declare_entry("Increment tolerance", "1e-4", Patterns::Double(0),
                       "Relative Newton correction |δu| / |Δu|.");
-    prm.declare_entry("Linear solver", "umfpack", Patterns::Selection("umfpack|direct|gmres"),
+    prm.declare_entry("Linear solver", "umfpack", Patterns::Selection("umfpack|direct|gmres|amg"),
                       "'umfpack': UMFPACK on the Trilinos matrix's CSR arrays (no copy), symbolic "
                       "factorization reused while the mesh stays; the fastest for 2D. 'direct': "
-                      "Trilinos Amesos with MUMPS. 'gmres': Trilinos GMRES with ILU(1), for large 3D runs.");
+                      "Trilinos Amesos with MUMPS. 'gmres': Trilinos GMRES with ILU(1). 'amg': GMRES with a "
+                      "block-triangular preconditioner, one AMG V-cycle (Trilinos ML, rigid-body modes) on "
+                      "the displacement block and one on the diagonal Schur complement of the pressure "
+                      "(PPP and bulk modulus included), solved to a relative residual of 0.1 times the "
+                      "Newton residual; a solve that needs more than 'Iterative max iterations' is done "
+                      "by UMFPACK instead (doc/linear_solvers.md).");
     prm.declare_entry("Iterative tolerance", "1e-10", Patterns::Double(0),
                       "Relative tolerance of the GMRES solve.");
+    prm.declare_entry("Iterative max iterations", "200", Patterns::Integer(1),
+                      "'amg': GMRES iterations of one linear solve before it is done by UMFPACK instead.");
     prm.declare_entry("Factorization reuse iterations", "10", Patterns::Integer(0),
                       "'umfpack': at most this many GMRES iterations, preconditioned with the LU "
                       "factors of an earlier Newton iteration on the same mesh, before the tangent is "
@@ -55,6 +62,7 @@ namespace pfem_cut
     linear_solver             = prm.get("Linear solver");
     iterative_tolerance       = prm.get_double("Iterative tolerance");
     reuse_iterations          = prm.get_integer("Factorization reuse iterations");
+    iterative_max_iterations  = prm.get_integer("Iterative max iterations");
     ppp_alpha                 = prm.get_double("PPP alpha");
     extrapolate_initial_guess = prm.get_bool("Extrapolate initial guess");
     threads                   = prm.get_integer("Threads");
@@ -127,6 +135,7 @@ namespace pfem_cut
     length_scale = std::pow(triangulation_measure(t) / t.n_active_cells(), 1.0 / dim);
 
     umfpack.reset();
+    block_solver.reset();
     // The tangent goes straight into the CSR arrays of the Trilinos matrix
     // at positions computed once per mesh (values change only in place).
     if (layout_prepared && layout.matches(dof_handler))
@@ -154,6 +163,7 @@ namespace pfem_cut
     residual.reinit(dof_handler.n_dofs());
     internal_force.reinit(dof_handler.n_dofs());
     cell_geometry_current = false;
+    block_layout_current  = false;
     committed.assign(t.n_active_cells() * quadrature.size(), MaterialState());
     trial = committed;
     yield_memo.assign(committed.size(), StaticYieldMemo());
@@ -465,6 +475,7 @@ namespace pfem_cut
         vertex_p[v] = solution(vertex_to_dof[v][dim]);
       }
     cell_geometry_current = false; // the mesh moves to x_{n+1}
+    block_layout_current  = false;
     std::vector<bool> moved(tria->n_vertices(), false);
     for (const auto &cell : tria->active_cell_iterators())
       for (const unsigned int v : cell->vertex_indices())

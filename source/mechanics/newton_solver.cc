@@ -96,6 +96,12 @@ namespace pfem_cut
         Epetra_Vector &x_vector = *x.trilinos_vector()(0);
         umfpack.solve(A, &bv[0], &x_vector[0], eta, reuse_factors ? parameters.reuse_iterations : 0, "mechanics");
       }
+    else if (parameters.linear_solver == "amg")
+      {
+        const double   eta      = std::clamp(0.1 * r, 1e-12, 1e-2);
+        Epetra_Vector &x_vector = *x.trilinos_vector()(0);
+        solve_block_preconditioned(A, scaling, &bv[0], &x_vector[0], eta, reuse_factors);
+      }
     else if (parameters.linear_solver == "direct")
       {
         SolverControl                  control(1, 0);
@@ -123,6 +129,36 @@ namespace pfem_cut
     du = x;
     constraints.distribute(du);
     solve_seconds += timer.wall_time();
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::solve_block_preconditioned(Epetra_CrsMatrix &A, const Epetra_Vector &scaling,
+                                                  const double *b, double *x, double eta, bool reuse)
+  {
+    if (!block_layout_current)
+      {
+        // The split and the vertex positions x_n for the rigid-body modes.
+        std::vector<char>   is_pressure(dof_handler.n_dofs(), 0);
+        std::vector<double> coordinates(std::size_t(dof_handler.n_dofs()) * dim, 0.0);
+        for (unsigned int v = 0; v < vertex_to_dof.size(); ++v)
+          {
+            if (!tria->vertex_used(v))
+              continue;
+            is_pressure[vertex_to_dof[v][dim]] = 1;
+            for (unsigned int c = 0; c < n_components; ++c)
+              for (unsigned int d = 0; d < dim; ++d)
+                coordinates[std::size_t(vertex_to_dof[v][c]) * dim + d] = tria->get_vertices()[v][d];
+          }
+        block_solver.set_dof_layout(dim, is_pressure, coordinates);
+        block_layout_current = true;
+      }
+    if (!block_solver.solve(A, scaling, b, x, eta, parameters.iterative_max_iterations, reuse))
+      {
+        // GMRES did not reach η: this one solve by factorization.
+        umfpack.solve(A, b, x, eta, 0, "mechanics");
+        ++block_solver_fallbacks;
+      }
   }
 
   template <int dim>

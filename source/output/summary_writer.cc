@@ -129,7 +129,8 @@ namespace pfem_cut
   void
   SummaryWriter<dim>::write_totals(std::ostream &s, const RunTotals &totals) const
   {
-    const LuReuseSolver::Statistics &lu = in.mechanics.linear_solve_statistics();
+    const LuReuseSolver::Statistics          &lu  = in.mechanics.linear_solve_statistics();
+    const BlockSaddlePointSolver::Statistics &amg = in.mechanics.block_solve_statistics();
     s << "  \"steps\": " << totals.steps << ",\n  \"newton_iterations_total\": " << totals.newton_iterations
       << ",\n  \"line_search_cuts_total\": " << totals.line_search_cuts
       << ",\n  \"residual_only_assemblies_repeated\": " << totals.extra_assemblies
@@ -140,6 +141,12 @@ namespace pfem_cut
       << ",\n  \"linear_solves_on_kept_factors\": " << lu.reused_solves
       << ",\n  \"gmres_iterations_on_kept_factors\": " << lu.gmres_iterations
       << ",\n  \"kept_factors_rejected\": " << lu.rejected_reuses
+      << ",\n  \"amg_solves\": " << amg.solves << ",\n  \"amg_gmres_iterations\": " << amg.iterations
+      << ",\n  \"amg_setups\": " << amg.setups << ",\n  \"amg_solves_on_kept_hierarchies\": " << amg.reused_solves
+      << ",\n  \"amg_kept_hierarchies_rejected\": " << amg.rejected_reuses
+      << ",\n  \"amg_fallbacks_to_factorization\": " << in.mechanics.block_solve_fallbacks()
+      << ",\n  \"amg_setup_seconds\": " << amg.setup_seconds
+      << ",\n  \"amg_gmres_seconds\": " << amg.iteration_seconds
       << ",\n  \"wall_seconds\": " << totals.wall_seconds << ",\n  \"n_nodes\": " << in.tria.n_vertices()
       << ",\n  \"n_cells\": " << in.tria.n_active_cells() << ",\n  \"n_dofs\": " << in.mechanics.n_dofs()
       << "\n}\n";

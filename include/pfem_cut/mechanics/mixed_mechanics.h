@@ -12,8 +12,9 @@
 
 #include <pfem_cut/base/newton_report.h>
 #include <pfem_cut/constitutive/constitutive_model.h>
-#include <pfem_cut/linear_algebra/p1_csr_layout.h>
+#include <pfem_cut/linear_algebra/block_saddle_point_solver.h>
 #include <pfem_cut/linear_algebra/lu_reuse_solver.h>
+#include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
 
 #include <array>
@@ -34,6 +35,8 @@ namespace pfem_cut
     double       increment_tolerance = 1e-4;
     std::string  linear_solver   = "umfpack";
     double       iterative_tolerance = 1e-10;
+    /// 'amg': GMRES iterations before a solve falls back to a factorization.
+    unsigned int iterative_max_iterations = 200;
     /// 'umfpack': GMRES iterations on the last LU factors of the mesh
     /// before a new factorization (0: factorize at every Newton iteration).
     unsigned int reuse_iterations = 10;
@@ -134,6 +137,9 @@ namespace pfem_cut
     const LuReuseSolver::Statistics &linear_solve_statistics() const { return umfpack.statistics(); }
     /// For a restart from a checkpoint.
     void set_linear_solve_statistics(const LuReuseSolver::Statistics &s) { umfpack.set_statistics(s); }
+    /// The 'amg' solves, and how many of them fell back to a factorization.
+    const BlockSaddlePointSolver::Statistics &block_solve_statistics() const { return block_solver.statistics(); }
+    unsigned int                              block_solve_fallbacks() const { return block_solver_fallbacks; }
 
     const ConstitutiveModel &constitutive_model() const { return model; }
 
@@ -287,6 +293,15 @@ namespace pfem_cut
     /// Newton residual r (inexact Newton where the factors are reused;
     /// `reuse_factors` false: a new factorization).
     void   solve_linear(dealii::Vector<double> &du, double r, bool reuse_factors);
+    /// 'amg': the block-preconditioned GMRES of x = A⁻¹ b (scaled system,
+    /// `scaling` = D^{-1/2}) to a relative residual η, on the kept AMG
+    /// hierarchies if `reuse`, or a factorization where GMRES does not get
+    /// there.
+    void solve_block_preconditioned(Epetra_CrsMatrix &A, const Epetra_Vector &scaling, const double *b,
+                                    double *x, double eta, bool reuse);
+    BlockSaddlePointSolver block_solver;
+    bool                   block_layout_current   = false; ///< reset by setup() and commit()
+    unsigned int           block_solver_fallbacks = 0;
     /// contact_measure = boundary measure, interior vertices filled in.
     void update_contact_measure();
     /// 'umfpack': the direct solver, its symbolic factorization kept per

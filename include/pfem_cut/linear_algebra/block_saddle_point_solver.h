@@ -1,0 +1,118 @@
+#pragma once
+
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/vector.h>
+
+#include <Epetra_CrsMatrix.h>
+#include <Epetra_Vector.h>
+
+#include <memory>
+#include <vector>
+
+namespace pfem_cut
+{
+  /**
+   * Newton's linear solve of the u–p tangent by GMRES with a block
+   * preconditioner, for the sizes where a direct factorization costs too
+   * much (3D; doc/linear_solvers.md has the measured crossover).
+   *
+   * The scaled tangent (D^{-1/2} K D^{-1/2}, newton_solver.cc) is split into
+   *     [ A   Bᵀ ]   A: displacement block (material, geometric, contact),
+   *     [ B   C  ]   C: −∫NN/κ − PPP (Eq. 4), negative definite,
+   * and GMRES, right-preconditioned so that it stops on the true residual
+   * |K x − b| ≤ η|b|, uses the block lower-triangular
+   *     P = [ Â  0 ; B  Ŝ ],
+   * with Â one smoothed-aggregation AMG V-cycle (Trilinos ML, Chebyshev
+   * smoother, near-null space the rigid-body modes of the scaled A) and Ŝ
+   * one AMG V-cycle of −(C − B diag(A)⁻¹ Bᵀ), the diagonal ("SIMPLE")
+   * Schur complement. C carries the PPP term and the bulk modulus, and the
+   * diagonal of A the plastic and contact stiffness of each node, so the
+   * approximation follows both (cf. the pressure mass matrix of
+   * step-56/ASPECT, which is the same for a constant viscosity).
+   *
+   * The two AMG hierarchies cost some three times the GMRES iterations of
+   * a solve (doc/linear_solvers.md), so, as the LU factors of
+   * LuReuseSolver, they are kept for the next Newton iterates of the same
+   * sparsity pattern: between iterates the tangent changes by the plastic
+   * state and the contact set only. A solve on kept hierarchies may take
+   * at most twice the iterations of the last solve on fresh ones, plus 10;
+   * beyond that they are rebuilt for the current tangent and the solve
+   * starts again. A solve that does not reach η on fresh hierarchies
+   * reports false and leaves x undefined; the caller then factorizes.
+   */
+  class BlockSaddlePointSolver
+  {
+  public:
+    struct Statistics
+    {
+      unsigned int solves = 0, iterations = 0, failures = 0;
+      /// Hierarchies built, solves on kept ones, kept ones given up.
+      unsigned int setups = 0, reused_solves = 0, rejected_reuses = 0;
+      /// AMG setup (both blocks, Schur product included) and GMRES [s].
+      double setup_seconds = 0, iteration_seconds = 0;
+    };
+
+    /**
+     * The DoF split of the matrices to come: `is_pressure[i]` for every
+     * row, and the position of the vertex of every displacement row
+     * (`dim` coordinates per row, all rows in order), for the rotations of
+     * the near-null space. Rows of one vertex must be consecutive
+     * (displacement components first), as deal.II numbers a P1 system.
+     */
+    void set_dof_layout(unsigned int dim, const std::vector<char> &is_pressure,
+                        const std::vector<double> &coordinates);
+
+    /// Forget the kept hierarchies (new sparsity pattern).
+    void reset() { have_hierarchies = false; }
+
+    /**
+     * Solves A x = b to |A x − b| ≤ tolerance |b| in at most
+     * `max_iterations` GMRES iterations; `scaling` is D^{-1/2} of the
+     * symmetric scaling that made A, which maps the rigid-body modes into
+     * the scaled space. `reuse`: the kept hierarchies may serve (Newton
+     * converges). Returns whether the tolerance was reached.
+     */
+    bool solve(Epetra_CrsMatrix &A, const Epetra_Vector &scaling, const double *b, double *x, double tolerance,
+               unsigned int max_iterations, bool reuse);
+
+    const Statistics &statistics() const { return counts; }
+
+  private:
+    /// The blocks of A in the split numbering: A (u×u), B (p×u), Bᵀ as it
+    /// stands in A (u×p, rows of A), C (p×p).
+    struct CsrBlock
+    {
+      std::vector<int>    row_ptr{0}, cols;
+      std::vector<double> values;
+      void clear();
+      void end_row() { row_ptr.push_back(cols.size()); }
+    };
+    void split_blocks(Epetra_CrsMatrix &A);
+    /// −(C − B diag(A)⁻¹ Bᵀ), into `schur`.
+    void form_schur_approximation();
+    /// The AMG of the displacement block, with the rigid-body modes.
+    void setup_displacement_amg(const Epetra_Vector &scaling);
+    void setup_pressure_amg();
+    /// Right-preconditioned GMRES; whether it reached the tolerance, with
+    /// its iterations in `iterations`.
+    bool gmres(Epetra_CrsMatrix &A, const double *b, double *x, double tolerance, unsigned int max_iterations,
+               unsigned int &iterations);
+
+    unsigned int              dim = 2;
+    std::vector<char>         pressure_row;
+    std::vector<double>       coordinates;
+    std::vector<unsigned int> block_index; ///< row → its index in its block
+    std::vector<unsigned int> u_rows, p_rows;
+
+    CsrBlock                          uu, up, pu, pp, schur;
+    std::unique_ptr<Epetra_CrsMatrix> A_uu, S_pp;
+    std::vector<double>               null_space;
+    dealii::TrilinosWrappers::PreconditionAMG amg_u, amg_p;
+
+    bool         have_hierarchies = false;
+    unsigned int fresh_iterations = 0; ///< of the last solve on fresh hierarchies
+    Statistics   counts;
+
+    friend struct BlockTriangularPreconditioner;
+  };
+} // namespace pfem_cut
