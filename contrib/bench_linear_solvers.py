@@ -145,8 +145,9 @@ def render(results, args, started, finished):
                "OMP/OpenBLAS threads 1)%s." % (m, ", pinned with taskset to core %s" % args.cpu if args.cpu else ""))
     out.append("* date (UTC): %s – %s; 1-min load average before/after each run in the table (1 = the run "
                "itself)." % (started, finished))
-    out.append("* binary: `%s`, %d steps per run (steps 1–2 without contact); `Remeshing/Adaptive refinement = "
-               "false`, the scenes' other settings as shipped." % (args.binary_shown, args.steps))
+    out.append("* binary: `%s`, built from commit %s; %d steps per run (steps 1–2 without contact); "
+               "`Remeshing/Adaptive refinement = false`, the scenes' other settings as shipped."
+               % (args.binary_shown, args.commit, args.steps))
     out.append("")
     out.append("| dim | N (particles) | DoFs | solver | Newton its | linear solve / it [s] | GMRES its / solve "
                "| AMG setups / solves | setup share | fallbacks | peak RSS [MB] | wall [s] | Fc vs umfpack | load |")
@@ -215,9 +216,13 @@ def main():
     p.add_argument("--max-rss-gb", type=float, default=20)
     p.add_argument("--cpu", default="", help="pin the runs with taskset -c CPU")
     p.add_argument("--reuse", action="store_true", help="keep the runs that have a bench.json")
+    p.add_argument("--commit", default="", help="the commit the binary was built from (default: HEAD)")
     args = p.parse_args()
     args.dims = [int(x) for x in args.dims.split(",")]
     args.binary_shown = os.path.relpath(args.binary) if not os.path.isabs(args.binary) else "build/pfem_cut"
+    if not args.commit:
+        args.commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                                     text=True).stdout.strip()
     started = datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")
     results = []
     for dim in args.dims:
