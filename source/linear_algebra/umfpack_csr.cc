@@ -60,6 +60,23 @@ namespace pfem_cut
     symbolic = nullptr;
   }
 
+  namespace
+  {
+    /// "UMFPACK <phase> failed: <status> (<meaning>)" for the statuses a
+    /// user can act on.
+    std::string
+    umfpack_failure(const char *what, const char *phase, int status)
+    {
+      std::string meaning;
+      if (status == UMFPACK_ERROR_out_of_memory)
+        meaning = " (out of memory: the factors exceed the 32-bit index range of umfpack_di or the RAM; "
+                  "use Solver/Linear solver = amg or auto)";
+      else if (status == UMFPACK_ERROR_invalid_matrix)
+        meaning = " (invalid matrix)";
+      return std::string(what) + ": UMFPACK " + phase + " failed: " + std::to_string(status) + meaning;
+    }
+  } // namespace
+
   void
   UmfpackCsr::factorize(Epetra_CrsMatrix &A, const char *what)
   {
@@ -74,13 +91,13 @@ namespace pfem_cut
         const int status =
           umfpack_di_symbolic(csr.n, csr.n, csr.row_ptr, csr.cols, csr.values, &symbolic, control, nullptr);
         AssertThrow(status == UMFPACK_OK,
-                    ExcMessage(std::string(what) + ": UMFPACK symbolic factorization failed: " + std::to_string(status)));
+                    ExcMessage(umfpack_failure(what, "symbolic factorization", status)));
       }
     if (numeric)
       umfpack_di_free_numeric(&numeric);
     const int status = umfpack_di_numeric(csr.row_ptr, csr.cols, csr.values, symbolic, &numeric, control, nullptr);
     AssertThrow(status == UMFPACK_OK || status == UMFPACK_WARNING_singular_matrix,
-                ExcMessage(std::string(what) + ": UMFPACK numeric factorization failed: " + std::to_string(status)));
+                ExcMessage(umfpack_failure(what, "numeric factorization", status)));
   }
 
   void

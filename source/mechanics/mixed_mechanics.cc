@@ -23,8 +23,10 @@ namespace pfem_cut
                       "Relative residual: |R_u| / force scale and |R_p| / volume-change scale.");
     prm.declare_entry("Increment tolerance", "1e-4", Patterns::Double(0),
                       "Relative Newton correction |δu| / |Δu|.");
-    prm.declare_entry("Linear solver", "umfpack", Patterns::Selection("umfpack|direct|gmres|amg"),
-                      "'umfpack': UMFPACK on the Trilinos matrix's CSR arrays (no copy), symbolic "
+    prm.declare_entry("Linear solver", "auto", Patterns::Selection("auto|umfpack|direct|gmres|amg"),
+                      "'auto': 'umfpack' or 'amg', whichever was measured faster per Newton iteration at "
+                      "the mesh's particle count and dimension (doc/linear_solvers.md), chosen anew at "
+                      "every remesh. 'umfpack': UMFPACK on the Trilinos matrix's CSR arrays (no copy), symbolic "
                       "factorization reused while the mesh stays; the fastest for 2D. 'direct': "
                       "Trilinos Amesos with MUMPS. 'gmres': Trilinos GMRES with ILU(1). 'amg': GMRES with a "
                       "block-triangular preconditioner, one AMG V-cycle (Trilinos ML, rigid-body modes) on "
@@ -69,6 +71,22 @@ namespace pfem_cut
     prm.leave_subsection();
     require_input(residual_tolerance > 0, "Solver/Residual tolerance", "must be > 0");
     require_input(increment_tolerance > 0, "Solver/Increment tolerance", "must be > 0");
+  }
+
+  std::string
+  effective_linear_solver(const std::string &choice, unsigned int dim, std::size_t n_vertices)
+  {
+    if (choice != "auto")
+      return choice;
+    // Where amg's linear-solve time per step (per Newton iteration times
+    // the Newton iterations) was measured 20% below UMFPACK's, in
+    // particles, on the start of prm/cut2d.prm and prm/cut3d.prm
+    // (doc/linear_solvers.md, interpolated in log N). Closer to the
+    // crossover the gain is within the noise of the measurement, and the
+    // exact corrections of the direct solver are kept. MUMPS ('direct')
+    // was slower than UMFPACK in 2D at every size, and than amg in 3D.
+    const std::size_t threshold = dim == 2 ? 7500 : 1500;
+    return n_vertices > threshold ? "amg" : "umfpack";
   }
 
   template <int dim>
@@ -136,6 +154,7 @@ namespace pfem_cut
 
     umfpack.reset();
     block_solver.reset();
+    linear_solver = effective_linear_solver(parameters.linear_solver, dim, t.n_used_vertices());
     // The tangent goes straight into the CSR arrays of the Trilinos matrix
     // at positions computed once per mesh (values change only in place).
     if (layout_prepared && layout.matches(dof_handler))

@@ -88,7 +88,7 @@ namespace pfem_cut
     Epetra_Vector &bv = *b.trilinos_vector()(0);
     bv.Multiply(1.0, scaling, bv, 0.0);
 
-    if (parameters.linear_solver == "umfpack")
+    if (linear_solver == "umfpack")
       {
         // Inexact Newton: a linear residual η|b| with η ∝ r leaves the
         // quadratic rate, r_{k+1} ≈ (η/r_k + C) r_k², intact.
@@ -96,13 +96,13 @@ namespace pfem_cut
         Epetra_Vector &x_vector = *x.trilinos_vector()(0);
         umfpack.solve(A, &bv[0], &x_vector[0], eta, reuse_factors ? parameters.reuse_iterations : 0, "mechanics");
       }
-    else if (parameters.linear_solver == "amg")
+    else if (linear_solver == "amg")
       {
         const double   eta      = std::clamp(0.1 * r, 1e-12, 1e-2);
         Epetra_Vector &x_vector = *x.trilinos_vector()(0);
         solve_block_preconditioned(A, scaling, &bv[0], &x_vector[0], eta, reuse_factors);
       }
-    else if (parameters.linear_solver == "direct")
+    else if (linear_solver == "direct")
       {
         SolverControl                  control(1, 0);
         TrilinosWrappers::SolverDirect solver(control,

@@ -33,7 +33,7 @@ namespace pfem_cut
     unsigned int max_iterations  = 25;
     double       residual_tolerance  = 1e-5;
     double       increment_tolerance = 1e-4;
-    std::string  linear_solver   = "umfpack";
+    std::string  linear_solver   = "auto";
     double       iterative_tolerance = 1e-10;
     /// 'amg': GMRES iterations before a solve falls back to a factorization.
     unsigned int iterative_max_iterations = 200;
@@ -49,6 +49,14 @@ namespace pfem_cut
     static void declare_parameters(ParameterHandler &prm);
     void        parse_parameters(ParameterHandler &prm);
   };
+
+  /**
+   * The linear solver that `choice` means on a mesh of `n_vertices`
+   * particles in `dim` dimensions: `choice` itself, or for 'auto' the
+   * fastest per Newton iteration by the measurements of
+   * doc/linear_solvers.md ('umfpack' below the crossover, 'amg' above).
+   */
+  std::string effective_linear_solver(const std::string &choice, unsigned int dim, std::size_t n_vertices);
 
   /// Per-vertex forces and stiffness added by a nodal contribution (contact).
   template <int dim>
@@ -133,6 +141,8 @@ namespace pfem_cut
      */
     void set_vertex_tags(std::vector<std::uint64_t> tags) { vertex_tags = std::move(tags); }
     unsigned int layout_predictions_used = 0, layout_predictions_failed = 0;
+    /// The linear solver of the current mesh ('auto' resolved by setup()).
+    const std::string &current_linear_solver() const { return linear_solver; }
     /// Factorizations and reuses of the 'umfpack' linear solve.
     const LuReuseSolver::Statistics &linear_solve_statistics() const { return umfpack.statistics(); }
     /// For a restart from a checkpoint.
@@ -300,6 +310,7 @@ namespace pfem_cut
     void solve_block_preconditioned(Epetra_CrsMatrix &A, const Epetra_Vector &scaling, const double *b,
                                     double *x, double eta, bool reuse);
     BlockSaddlePointSolver block_solver;
+    std::string            linear_solver; ///< SolverParameters::linear_solver, 'auto' resolved
     bool                   block_layout_current   = false; ///< reset by setup() and commit()
     unsigned int           block_solver_fallbacks = 0;
     /// contact_measure = boundary measure, interior vertices filled in.
