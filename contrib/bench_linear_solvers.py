@@ -70,7 +70,12 @@ def run_one(args, dim, n_target, solver):
               "command": " ".join(cmd)}
     if args.reuse and os.path.exists(os.path.join(d, "bench.json")):
         with open(os.path.join(d, "bench.json")) as f:
-            return json.load(f)
+            r = json.load(f)
+        if "utc_end" not in r:  # a record without times: the file's own time
+            end = os.path.getmtime(os.path.join(d, "bench.json"))
+            r["utc_start"], r["utc_end"] = [datetime.datetime.utcfromtimestamp(t).strftime("%Y-%m-%d %H:%M")
+                                            for t in (end - r["wall"], end)]
+        return r
     os.makedirs(d, exist_ok=True)
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", DEAL_II_NUM_THREADS="1")
     load_before = loadavg()[0]
@@ -93,7 +98,9 @@ def run_one(args, dim, n_target, solver):
             if stopped:
                 proc.kill()
             status = proc.poll()
-    result.update(wall=time.time() - start, peak_rss_mb=peak_kb / 1024, exit_code=status, stopped=stopped,
+    result.update(utc_start=datetime.datetime.utcfromtimestamp(start).strftime("%Y-%m-%d %H:%M"),
+                  utc_end=datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M"),
+                  wall=time.time() - start, peak_rss_mb=peak_kb / 1024, exit_code=status, stopped=stopped,
                   load_before=load_before, load_after=loadavg()[0])
     summary = os.path.join(d, "summary.json")
     if status == 0 and os.path.exists(summary):
@@ -137,8 +144,10 @@ def crossover(rows_a, rows_b):
     return ("above %d (not reached)" % pairs[-1][0]) if sign[-1] > 0 else ("below %d" % pairs[0][0])
 
 
-def render(results, args, started, finished):
+def render(results, args):
     out = []
+    started = min(r.get("utc_start", "?") for r in results)
+    finished = max(r.get("utc_end", "?") for r in results)
     mi = machine_info()
     m = "%s, `nproc` = %s, %s RAM" % (mi["model"], mi["nproc"], mi["mem"])
     out.append("* machine: %s; runs one at a time, each single-threaded (`Solver/Threads = 1`, "
@@ -200,6 +209,28 @@ def render(results, args, started, finished):
     return "\n".join(out)
 
 
+def plot(results, args, path):
+    """Linear-solve time per Newton iteration against N, both dimensions."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, len(args.dims), figsize=(5.5 * len(args.dims), 4.2), squeeze=False)
+    for ax, dim in zip(axes[0], args.dims):
+        for solver, marker in zip(SOLVERS, "osD"):
+            rows = sorted((r for r in results if r["dim"] == dim and r["solver"] == solver and ok(r)),
+                          key=lambda r: r["particles"])
+            if rows:
+                ax.loglog([r["particles"] for r in rows], [per_iteration(r) for r in rows], marker=marker,
+                          label=solver)
+        ax.set_title("%dD" % dim)
+        ax.set_xlabel("particles N")
+        ax.set_ylabel("linear solve per Newton iteration [s]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--binary", required=True)
@@ -223,7 +254,6 @@ def main():
     if not args.commit:
         args.commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
                                      text=True).stdout.strip()
-    started = datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")
     results = []
     for dim in args.dims:
         for n in [int(x) for x in getattr(args, "sizes%d" % dim).split(",")]:
@@ -234,10 +264,13 @@ def main():
                 results.append(r)
                 print("%dD N=%d %s: %s" % (dim, n, solver, ("%.3g s/it, %d Newton" % (
                     per_iteration(r), r["newton"])) if ok(r) else (r.get("stopped") or "failed")), flush=True)
-    finished = datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")
     with open(os.path.join(args.outdir, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
-    section = render(results, args, started, finished)
+    section = render(results, args)
+    figure = os.path.join(os.path.dirname(args.doc), "figures", "linear_solvers.png")
+    os.makedirs(os.path.dirname(figure), exist_ok=True)
+    plot(results, args, figure)
+    section += "\n\n![linear solve per Newton iteration against N](figures/linear_solvers.png)"
     page = open(args.doc).read() if os.path.exists(args.doc) else "%s\n%s\n" % (BEGIN, END)
     head, rest = page.split(BEGIN)
     _, tail = rest.split(END)
