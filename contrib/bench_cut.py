@@ -58,6 +58,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
 
+# The section of doc/performance.md that contrib/bench_linear_solvers.py owns.
+LINEAR_SOLVERS_BEGIN = "<!-- linear solvers: begin (contrib/bench_linear_solvers.py) -->"
+LINEAR_SOLVERS_END = "<!-- linear solvers: end -->"
+
 BLOCK_X = 3.7  # mm
 BLOCK_Y = 1.8  # mm
 TRAVEL_MM = 2.22  # 500 × 1.33e-6 s × 3.3333 m/s
@@ -1884,8 +1888,15 @@ def write_outputs(results, args, steps, started, finished):
     w("\nAllocations in hot loops are not measured by this harness: the ctest `hot_loop_allocations` "
       "asserts them (per-call counts independent of the number of cells and quadrature points).\n")
 
+    # The section that contrib/bench_linear_solvers.py writes stays.
+    kept = ""
+    if os.path.exists(args.doc):
+        old_page = open(args.doc).read()
+        if LINEAR_SOLVERS_BEGIN in old_page and LINEAR_SOLVERS_END in old_page:
+            kept = old_page[old_page.index(LINEAR_SOLVERS_BEGIN):old_page.index(LINEAR_SOLVERS_END)]
+            kept = "\n" + kept + LINEAR_SOLVERS_END + "\n"
     with open(args.doc, "w") as f:
-        f.write("\n".join(L) + "\n")
+        f.write("\n".join(L) + "\n" + kept)
     print("wrote %s and %s/perf_*" % (args.doc, figdir))
 
 

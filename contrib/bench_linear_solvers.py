@@ -27,7 +27,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_cut import fit_power, loadavg, machine_info  # noqa: E402
+from bench_cut import LINEAR_SOLVERS_BEGIN, LINEAR_SOLVERS_END, fit_power, loadavg, machine_info  # noqa: E402
 
 SCENES = {2: ("prm/cut2d.prm", (3.7, 1.8)), 3: ("prm/cut3d.prm", (3.7, 1.8, 0.3))}
 SOLVERS = ["umfpack", "direct", "amg"]
@@ -144,6 +144,43 @@ def crossover(rows_a, rows_b):
     return ("above %d (not reached)" % pairs[-1][0]) if sign[-1] > 0 else ("below %d" % pairs[0][0])
 
 
+def write_between(path, begin, end, text):
+    """Replaces what lies between the markers `begin` and `end` of the page
+    at `path` (appends both with the text if the page has none)."""
+    page = open(path).read() if os.path.exists(path) else ""
+    if begin in page and end in page:
+        head, rest = page.split(begin, 1)
+        tail = rest.split(end, 1)[1]
+    else:
+        head, tail = page.rstrip("\n") + "\n\n", "\n"
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(head + begin + "\n" + text + "\n" + end + tail)
+    os.replace(tmp, path)
+
+
+def fits_and_crossovers(results, args):
+    """The power-law fits and the crossover table (both pages)."""
+    out = ["Power-law fits of the linear-solve time per Newton iteration, t = a N^b (least squares in "
+           "log–log over the completed runs of each solver; N = particles at the end):", "",
+           "| dim | solver | exponent b | a [s] | runs | N range |", "|---|---|---|---|---|---|"]
+    for dim in args.dims:
+        for solver in SOLVERS:
+            rows = [r for r in results if r["dim"] == dim and r["solver"] == solver and ok(r)]
+            if len(rows) < 2:
+                continue
+            b, a = fit_power([r["particles"] for r in rows], [per_iteration(r) for r in rows])
+            out.append("| %d | %s | **%.2f** | %.3g | %d | %d–%d |" % (
+                dim, solver, b, a, len(rows), min(r["particles"] for r in rows), max(r["particles"] for r in rows)))
+    out += ["", "Crossover N (particles) where `amg` becomes faster per Newton iteration than the direct solver:",
+            "", "| dim | against umfpack | against direct (MUMPS) |", "|---|---|---|"]
+    for dim in args.dims:
+        series = {s: [r for r in results if r["dim"] == dim and r["solver"] == s and ok(r)] for s in SOLVERS}
+        out.append("| %d | %s | %s |" % (dim, crossover(series["umfpack"], series["amg"]),
+                                        crossover(series["direct"], series["amg"])))
+    return out
+
+
 def render(results, args):
     out = []
     started = min(r.get("utc_start", "?") for r in results)
@@ -180,28 +217,7 @@ def render(results, args):
             r["amg_fallbacks"] if amg else "–", r["peak_rss_mb"], r["wall"], dfc,
             r["load_before"], r["load_after"]))
     out.append("")
-    out.append("Power-law fits of the linear-solve time per Newton iteration, t = a N^b (least squares in "
-               "log–log over the completed runs of each solver; N = particles at the end):")
-    out.append("")
-    out.append("| dim | solver | exponent b | a [s] | runs | N range |")
-    out.append("|---|---|---|---|---|---|")
-    for dim in args.dims:
-        for solver in SOLVERS:
-            rows = [r for r in results if r["dim"] == dim and r["solver"] == solver and ok(r)]
-            if len(rows) < 2:
-                continue
-            b, a = fit_power([r["particles"] for r in rows], [per_iteration(r) for r in rows])
-            out.append("| %d | %s | **%.2f** | %.3g | %d | %d–%d |" % (
-                dim, solver, b, a, len(rows), min(r["particles"] for r in rows), max(r["particles"] for r in rows)))
-    out.append("")
-    out.append("Crossover N (particles) where `amg` becomes faster per Newton iteration than the direct solver:")
-    out.append("")
-    out.append("| dim | against umfpack | against direct (MUMPS) |")
-    out.append("|---|---|---|")
-    for dim in args.dims:
-        series = {s: [r for r in results if r["dim"] == dim and r["solver"] == s and ok(r)] for s in SOLVERS}
-        out.append("| %d | %s | %s |" % (dim, crossover(series["umfpack"], series["amg"]),
-                                        crossover(series["direct"], series["amg"])))
+    out += fits_and_crossovers(results, args)
     out.append("")
     out.append("Fc vs umfpack: relative difference of the last step's cutting force to the umfpack run of the "
                "same N. The solvers agree to the Newton tolerance, not to round-off: amg solves each Newton "
@@ -236,6 +252,8 @@ def main():
     p.add_argument("--binary", required=True)
     p.add_argument("--outdir", required=True)
     p.add_argument("--doc", default="doc/linear_solvers.md")
+    p.add_argument("--performance-doc", default="doc/performance.md",
+                   help="the page that gets the fits and crossovers too")
     p.add_argument("--dims", default="2,3")
     p.add_argument("--sizes2", default="1000,3000,10000,30000,100000")
     p.add_argument("--sizes3", default="1000,3000,10000,30000,100000,300000")
@@ -271,13 +289,14 @@ def main():
     os.makedirs(os.path.dirname(figure), exist_ok=True)
     plot(results, args, figure)
     section += "\n\n![linear solve per Newton iteration against N](figures/linear_solvers.png)"
-    page = open(args.doc).read() if os.path.exists(args.doc) else "%s\n%s\n" % (BEGIN, END)
-    head, rest = page.split(BEGIN)
-    _, tail = rest.split(END)
-    tmp = args.doc + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(head + BEGIN + "\n" + section + "\n" + END + tail)
-    os.replace(tmp, args.doc)
+    write_between(args.doc, BEGIN, END, section)
+    summary = ["## Linear solvers against N", "",
+               "From `contrib/bench_linear_solvers.py` (the first steps of `prm/cut2d.prm` and `prm/cut3d.prm` "
+               "with uniform particles, one solver at a time, single-threaded; the runs, the method and what "
+               "`Solver/Linear solver = auto` picks: `doc/linear_solvers.md`; dates %s – %s)." % (
+                   min(r.get("utc_start", "?") for r in results), max(r.get("utc_end", "?") for r in results)),
+               ""] + fits_and_crossovers(results, args)
+    write_between(args.performance_doc, LINEAR_SOLVERS_BEGIN, LINEAR_SOLVERS_END, "\n".join(summary))
     return 0
 
 
