@@ -18,7 +18,9 @@
 //    plus 10, to the same residual;
 //  * reset() (a new pattern) builds new hierarchies;
 //  * a solve that cannot reach the tolerance in its iteration limit
-//    returns false and is counted as a failure (the caller factorizes).
+//    returns false and is counted as a failure (the caller factorizes);
+//  * 'auto' (effective_linear_solver): UMFPACK in 2D at any size, in 3D up
+//    to 4,000 particles, amg above; an explicit choice stays.
 #include <pfem_cut/constitutive/j2_plasticity.h>
 #include <pfem_cut/geometry/initial_geometry.h>
 #include <pfem_cut/linear_algebra/block_saddle_point_solver.h>
@@ -31,6 +33,7 @@
 
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "pfem_test_utils.h"
@@ -154,5 +157,12 @@ main(int argc, char **argv)
   run<3>(model, "nu 0.3", 45);
   run<2>(model_incompressible, "nu 0.4999", 80);
   run<3>(model_incompressible, "nu 0.4999", 50);
+  for (const auto &[choice, dim, n, expected] :
+       std::vector<std::tuple<std::string, unsigned int, std::size_t, std::string>>{
+         {"auto", 2, 1000000, "umfpack"}, {"auto", 3, 4000, "umfpack"}, {"auto", 3, 4001, "amg"},
+         {"direct", 3, 1000000, "direct"}, {"amg", 2, 100, "amg"}})
+    check(effective_linear_solver(choice, dim, n) == expected,
+          "'" + choice + "' in " + std::to_string(dim) + "D at " + std::to_string(n) + " particles: " + expected, n,
+          n, 0);
   return test_checks::finish();
 }

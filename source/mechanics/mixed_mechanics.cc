@@ -24,9 +24,9 @@ namespace pfem_cut
     prm.declare_entry("Increment tolerance", "1e-4", Patterns::Double(0),
                       "Relative Newton correction |δu| / |Δu|.");
     prm.declare_entry("Linear solver", "auto", Patterns::Selection("auto|umfpack|direct|gmres|amg"),
-                      "'auto': 'umfpack' or 'amg', whichever was measured faster per Newton iteration at "
-                      "the mesh's particle count and dimension (doc/linear_solvers.md), chosen anew at "
-                      "every remesh. 'umfpack': UMFPACK on the Trilinos matrix's CSR arrays (no copy), symbolic "
+                      "'auto': 'umfpack' in 2D; in 3D 'umfpack' up to 4,000 particles and 'amg' above, "
+                      "chosen anew at every remesh (the measured crossover of whole cuts, "
+                      "doc/linear_solvers.md). 'umfpack': UMFPACK on the Trilinos matrix's CSR arrays (no copy), symbolic "
                       "factorization reused while the mesh stays; the fastest for 2D. 'direct': "
                       "Trilinos Amesos with MUMPS. 'gmres': Trilinos GMRES with ILU(1). 'amg': GMRES with a "
                       "block-triangular preconditioner, one AMG V-cycle (Trilinos ML, rigid-body modes) on "
@@ -78,14 +78,14 @@ namespace pfem_cut
   {
     if (choice != "auto")
       return choice;
-    // Where amg's linear-solve time per step (per Newton iteration times
-    // the Newton iterations) was measured 20% below UMFPACK's, in
-    // particles, on the start of prm/cut2d.prm and prm/cut3d.prm
-    // (doc/linear_solvers.md, interpolated in log N). Closer to the
-    // crossover the gain is within the noise of the measurement, and the
-    // exact corrections of the direct solver are kept. MUMPS ('direct')
-    // was slower than UMFPACK in 2D at every size, and than amg in 3D.
-    const std::size_t threshold = dim == 2 ? 7500 : 1500;
+    // From whole cuts (doc/linear_solvers.md, "What auto picks"): in 2D
+    // UMFPACK with its LU reuse was faster at every size measured (at
+    // 1.1e4 particles amg took twice its linear-solve time), so 2D stays
+    // with UMFPACK; in 3D amg was 11% slower at 1.7e3 particles and about
+    // twice as fast at 1e4, and the switch lies between, at 4,000.
+    if (dim == 2)
+      return "umfpack";
+    const std::size_t threshold = 4000;
     return n_vertices > threshold ? "amg" : "umfpack";
   }
 

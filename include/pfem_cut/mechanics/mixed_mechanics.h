@@ -53,8 +53,8 @@ namespace pfem_cut
   /**
    * The linear solver that `choice` means on a mesh of `n_vertices`
    * particles in `dim` dimensions: `choice` itself, or for 'auto' the
-   * fastest per Newton iteration by the measurements of
-   * doc/linear_solvers.md ('umfpack' below the crossover, 'amg' above).
+   * faster of 'umfpack' and 'amg' in the whole cuts measured in
+   * doc/linear_solvers.md ('umfpack' in 2D and below the 3D crossover).
    */
   std::string effective_linear_solver(const std::string &choice, unsigned int dim, std::size_t n_vertices);
 
