@@ -189,6 +189,7 @@ namespace pfem_cut
   void
   BlockSaddlePointSolver::setup_displacement_amg(const Epetra_Vector &scaling)
   {
+    amg_u.clear(); // it refers to the old A_uu
     A_uu = make_epetra_matrix(uu.row_ptr, uu.cols, uu.values);
 
     // Rigid-body modes of the unscaled operator, r, are D^{1/2} r = r / s
@@ -233,6 +234,7 @@ namespace pfem_cut
   void
   BlockSaddlePointSolver::setup_pressure_amg()
   {
+    amg_p.clear(); // it refers to the old S_pp
     S_pp = make_epetra_matrix(schur.row_ptr, schur.cols, schur.values);
     TrilinosWrappers::PreconditionAMG::AdditionalData data;
     data.elliptic        = true;
