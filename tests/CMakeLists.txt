@@ -27,6 +27,16 @@ foreach(_prm ${_prm_tests})
   set_tests_properties(${_name} PROPERTIES TIMEOUT 900)
 endforeach()
 
+# The scene tests with Solver/Linear solver = amg compare with the direct
+# solver's stored histories; these check that those runs did solve with amg.
+foreach(_d 2d 3d)
+  set_tests_properties(cut${_d}_short_amg PROPERTIES FIXTURES_SETUP amg_run_${_d})
+  add_test(NAME amg_used_${_d}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/amg_used.py
+            ${CMAKE_CURRENT_BINARY_DIR}/cut${_d}_short_amg/output/summary.json)
+  set_tests_properties(amg_used_${_d} PROPERTIES FIXTURES_REQUIRED amg_run_${_d})
+endforeach()
+
 add_test(NAME parameter_reference
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parameter_reference.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/parameter_reference)

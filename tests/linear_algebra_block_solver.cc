@@ -7,15 +7,16 @@
 // after three converged steps, checks:
 //  * a solve reaches the requested |Kx − b| ≤ 1e-8 |b| and agrees with
 //    UMFPACK's solution to 1e-6 (the condition number of the scaled
-//    tangent, some 1e3–1e4, times the tolerance), in fewer iterations than
-//    the preconditioner without the B diag(A)⁻¹Bᵀ part of its Schur
-//    complement (the pressure block C alone) needs. Measured for this
-//    random right-hand side, with / without that part: ν = 0.3: 47 / 59
-//    (2D), 35 / 56 (3D); ν = 0.4999, where the Schur complement is mostly
-//    that part: 62 / 150 (2D), 38 / 90 (3D). Bounds: 54, 45, 80, 50;
+//    tangent, some 1e3–1e4, times the tolerance), within iteration bounds
+//    set between the counts measured once with and without the
+//    B diag(A)⁻¹Bᵀ part of the Schur approximation (without it: the
+//    pressure block C alone; not run here). For this random right-hand
+//    side, with / without: ν = 0.3: 47 / 59 (2D), 35 / 56 (3D); ν = 0.4999,
+//    where the Schur complement is mostly that part: 62 / 150 (2D),
+//    38 / 90 (3D). Bounds: 54, 45, 80, 50;
 //  * a 2% change of the diagonal (the next Newton iterate's tangent) is
-//    solved on the kept hierarchies, within twice the fresh iterations
-//    plus 10, to the same residual;
+//    solved on the kept hierarchies, in at most 10 iterations more than the
+//    fresh solve (measured 0–3), to the same residual;
 //  * reset() (a new pattern) builds new hierarchies;
 //  * a solve that cannot reach the tolerance in its iteration limit
 //    returns false and is counted as a failure (the caller factorizes);
@@ -129,8 +130,8 @@ namespace
     const bool ok_kept = solver.solve(A, scaling, b.data(), x.data(), 1e-8, 200, true);
     check(ok_kept && s.reused_solves == 1 && s.setups == 1, tag + "2% diagonal change: solved on kept hierarchies",
           s.reused_solves, 1, 0);
-    check(s.iterations - fresh <= 2 * fresh + 10, tag + "kept hierarchies: iterations <= 2 fresh + 10",
-          s.iterations - fresh, 2 * fresh + 10, 0);
+    check(s.iterations - fresh <= fresh + 10, tag + "kept hierarchies: iterations <= fresh + 10",
+          s.iterations - fresh, fresh + 10, 0);
     const double r_kept = csr_relative_residual(A, x.data(), b.data());
     check(r_kept <= 1e-8, tag + "kept hierarchies: |Kx-b|/|b| <= 1e-8", r_kept, 0, 1e-8);
 

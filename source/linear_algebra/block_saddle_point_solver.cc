@@ -298,7 +298,10 @@ namespace pfem_cut
     counts.setup_seconds += setup_timer.wall_time();
     const bool converged = gmres(A, b, x, tolerance, max_iterations, fresh_iterations);
     if (!converged)
-      ++counts.failures;
+      {
+        ++counts.failures;
+        have_hierarchies = false; // they did not serve this tangent: no reuse
+      }
     return converged;
   }
 } // namespace pfem_cut

@@ -78,11 +78,12 @@ namespace pfem_cut
   {
     if (choice != "auto")
       return choice;
-    // From whole cuts (doc/linear_solvers.md, "What auto picks"): in 2D
-    // UMFPACK with its LU reuse was faster at every size measured (at
-    // 1.1e4 particles amg took twice its linear-solve time), so 2D stays
-    // with UMFPACK; in 3D amg was 11% slower at 1.7e3 particles and about
-    // twice as fast at 1e4, and the switch lies between, at 4,000.
+    // From whole cuts (doc/linear_solvers.md, "What auto picks"): in the
+    // one whole 2D cut measured (1.1e4 particles) amg took twice the
+    // linear-solve time of UMFPACK with its LU reuse, so 2D stays with
+    // UMFPACK; in 3D amg (for a fifth of the solves) made the refined
+    // cut3d 11% slower at 1.7e3 particles and was 2.9x faster at 1e4, and
+    // the switch lies between, at 4,000.
     if (dim == 2)
       return "umfpack";
     const std::size_t threshold = 4000;

@@ -30,8 +30,9 @@ namespace pfem_cut
    * approximation follows both (cf. the pressure mass matrix of
    * step-56/ASPECT, which is the same for a constant viscosity).
    *
-   * The two AMG hierarchies cost some three times the GMRES iterations of
-   * a solve (doc/linear_solvers.md), so, as the LU factors of
+   * The two AMG hierarchies cost as much as the GMRES iterations of a
+   * solve or more (38–64% of the linear-solve time, doc/linear_solvers.md),
+   * so, as the LU factors of
    * LuReuseSolver, they are kept for the next Newton iterates of the same
    * sparsity pattern: between iterates the tangent changes by the plastic
    * state and the contact set only. A solve on kept hierarchies may take
@@ -48,7 +49,8 @@ namespace pfem_cut
       unsigned int solves = 0, iterations = 0, failures = 0;
       /// Hierarchies built, solves on kept ones, kept ones given up.
       unsigned int setups = 0, reused_solves = 0, rejected_reuses = 0;
-      /// AMG setup (both blocks, Schur product included) and GMRES [s].
+      /// Setup (the block split of every solve, the Schur product and both
+      /// AMG hierarchies) and GMRES (rejected reuses included) [s].
       double setup_seconds = 0, iteration_seconds = 0;
     };
 
