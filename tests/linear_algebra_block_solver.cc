@@ -85,17 +85,6 @@ namespace
       A.OptimizeStorage();
 
     const unsigned int  n_dofs = K.m();
-    std::vector<char>   is_pressure(n_dofs, 0);
-    std::vector<double> x_dof(std::size_t(n_dofs) * dim, 0.0);
-    const auto         &vertex_dofs = mech.vertex_dofs();
-    for (unsigned int v = 0; v < vertex_dofs.size(); ++v)
-      {
-        is_pressure[vertex_dofs[v][dim]] = 1;
-        for (unsigned int c = 0; c <= dim; ++c)
-          for (unsigned int d = 0; d < dim; ++d)
-            x_dof[std::size_t(vertex_dofs[v][c]) * dim + d] = tria.get_vertices()[v][d];
-      }
-
     std::vector<double>       b(n_dofs), x(n_dofs), x_lu(n_dofs);
     test_checks::PseudoRandom rnd(7);
     for (double &v : b)
@@ -106,7 +95,7 @@ namespace
 
     BlockSaddlePointSolver solver;
     const auto            &s = solver.statistics();
-    solver.set_dof_layout(dim, is_pressure, x_dof);
+    solver.set_vertex_layout<dim>(mech.vertex_dofs(), tria.get_vertices(), tria.get_used_vertices(), n_dofs);
     const bool ok = solver.solve(A, scaling, b.data(), x.data(), 1e-8, 200, true);
     const unsigned int fresh = s.iterations;
     check(ok && s.setups == 1, tag + "fresh solve converged, one setup", s.setups, 1, 0);

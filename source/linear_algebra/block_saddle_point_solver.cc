@@ -26,7 +26,7 @@ namespace pfem_cut
 
   namespace
   {
-    /// A serial Epetra matrix with the rows of `block` (columns sorted).
+    /// A serial Epetra matrix of the given CSR arrays (columns sorted).
     std::unique_ptr<Epetra_CrsMatrix>
     make_epetra_matrix(const std::vector<int> &row_ptr, const std::vector<int> &cols,
                        const std::vector<double> &values)
@@ -43,21 +43,6 @@ namespace pfem_cut
       matrix->FillComplete();
       matrix->OptimizeStorage();
       return matrix;
-    }
-
-    /// y = M x for a CSR block of the split (rows of the block, columns of
-    /// the other block's numbering).
-    template <typename Block>
-    void
-    block_vmult(const Block &M, const double *x, double *y, unsigned int n_rows)
-    {
-      for (unsigned int r = 0; r < n_rows; ++r)
-        {
-          double s = 0;
-          for (int k = M.row_ptr[r]; k < M.row_ptr[r + 1]; ++k)
-            s += M.values[k] * x[M.cols[k]];
-          y[r] = s;
-        }
     }
   } // namespace
 
@@ -87,7 +72,8 @@ namespace pfem_cut
         r_p[i] = r[solver.p_rows[i]];
       solver.amg_u.vmult(z_u, r_u);
       // r_p − B z_u into z_p, then −(−S)⁻¹ of it.
-      block_vmult(solver.pu, z_u.begin(), z_p.begin(), solver.p_rows.size());
+      const auto &B = solver.pu;
+      csr_vmult(B.row_ptr.data(), B.cols.data(), B.values.data(), solver.p_rows.size(), z_u.begin(), z_p.begin());
       for (unsigned int i = 0; i < r_p.size(); ++i)
         r_p[i] = z_p[i] - r_p[i];
       solver.amg_p.vmult(z_p, r_p);

@@ -88,20 +88,15 @@ namespace pfem_cut
     Epetra_Vector &bv = *b.trilinos_vector()(0);
     bv.Multiply(1.0, scaling, bv, 0.0);
 
+    // Inexact Newton ('umfpack' on kept factors, 'amg'): a linear residual
+    // η|b| with η ∝ r leaves the quadratic rate, r_{k+1} ≈ (η/r_k + C) r_k²,
+    // intact.
+    const double   eta      = std::clamp(0.1 * r, 1e-12, 1e-2);
+    Epetra_Vector &x_vector = *x.trilinos_vector()(0);
     if (linear_solver == "umfpack")
-      {
-        // Inexact Newton: a linear residual η|b| with η ∝ r leaves the
-        // quadratic rate, r_{k+1} ≈ (η/r_k + C) r_k², intact.
-        const double   eta      = std::clamp(0.1 * r, 1e-12, 1e-2);
-        Epetra_Vector &x_vector = *x.trilinos_vector()(0);
-        umfpack.solve(A, &bv[0], &x_vector[0], eta, reuse_factors ? parameters.reuse_iterations : 0, "mechanics");
-      }
+      umfpack.solve(A, &bv[0], &x_vector[0], eta, reuse_factors ? parameters.reuse_iterations : 0, "mechanics");
     else if (linear_solver == "amg")
-      {
-        const double   eta      = std::clamp(0.1 * r, 1e-12, 1e-2);
-        Epetra_Vector &x_vector = *x.trilinos_vector()(0);
-        solve_block_preconditioned(A, scaling, &bv[0], &x_vector[0], eta, reuse_factors);
-      }
+      solve_block_preconditioned(A, scaling, &bv[0], &x_vector[0], eta, reuse_factors);
     else if (linear_solver == "direct")
       {
         SolverControl                  control(1, 0);
@@ -139,18 +134,8 @@ namespace pfem_cut
     if (!block_layout_current)
       {
         // The split and the vertex positions x_n for the rigid-body modes.
-        std::vector<char>   is_pressure(dof_handler.n_dofs(), 0);
-        std::vector<double> coordinates(std::size_t(dof_handler.n_dofs()) * dim, 0.0);
-        for (unsigned int v = 0; v < vertex_to_dof.size(); ++v)
-          {
-            if (!tria->vertex_used(v))
-              continue;
-            is_pressure[vertex_to_dof[v][dim]] = 1;
-            for (unsigned int c = 0; c < n_components; ++c)
-              for (unsigned int d = 0; d < dim; ++d)
-                coordinates[std::size_t(vertex_to_dof[v][c]) * dim + d] = tria->get_vertices()[v][d];
-          }
-        block_solver.set_dof_layout(dim, is_pressure, coordinates);
+        block_solver.set_vertex_layout<dim>(vertex_to_dof, tria->get_vertices(), tria->get_used_vertices(),
+                                            dof_handler.n_dofs());
         block_layout_current = true;
       }
     if (!block_solver.solve(A, scaling, b, x, eta, parameters.iterative_max_iterations, reuse))

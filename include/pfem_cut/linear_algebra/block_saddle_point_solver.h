@@ -1,11 +1,13 @@
 #pragma once
 
+#include <deal.II/base/point.h>
 #include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/vector.h>
 
 #include <Epetra_CrsMatrix.h>
 #include <Epetra_Vector.h>
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -63,6 +65,28 @@ namespace pfem_cut
      */
     void set_dof_layout(unsigned int dim, const std::vector<char> &is_pressure,
                         const std::vector<double> &coordinates);
+
+    /// set_dof_layout() for a P1 u–p system from its vertex → DoF table
+    /// (dim displacement DoFs, then the pressure) and the vertex positions;
+    /// vertices with `used[v]` false carry no DoFs.
+    template <int dim, typename DofIndex>
+    void
+    set_vertex_layout(const std::vector<std::array<DofIndex, dim + 1>> &vertex_dofs,
+                      const std::vector<dealii::Point<dim>> &vertices, const std::vector<bool> &used,
+                      std::size_t n_dofs)
+    {
+      std::vector<char>   is_pressure(n_dofs, 0);
+      std::vector<double> x(n_dofs * dim, 0.0);
+      for (std::size_t v = 0; v < vertex_dofs.size(); ++v)
+        if (used[v])
+          {
+            is_pressure[vertex_dofs[v][dim]] = 1;
+            for (unsigned int c = 0; c <= dim; ++c)
+              for (unsigned int d = 0; d < dim; ++d)
+                x[std::size_t(vertex_dofs[v][c]) * dim + d] = vertices[v][d];
+          }
+      set_dof_layout(dim, is_pressure, x);
+    }
 
     /// Forget the kept hierarchies (new sparsity pattern).
     void reset() { have_hierarchies = false; }
