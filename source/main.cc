@@ -6,7 +6,8 @@
 int
 main(int argc, char **argv)
 {
-  // One MPI rank; the thread count is set from Solver/Threads.
+  // One MPI rank or several (mpirun; base/mpi_ranks.h); the thread count
+  // is set from Solver/Threads.
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, dealii::numbers::invalid_unsigned_int);
   return pfem_cut::main_program(argc, argv);
 }

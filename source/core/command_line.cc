@@ -1,6 +1,7 @@
 #include <pfem_cut/core/command_line.h>
 #include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/base/input_error.h>
+#include <pfem_cut/base/mpi_ranks.h>
 #include <pfem_cut/core/shared_libraries.h>
 #include <pfem_cut/core/simulator.h>
 #include <pfem_cut/output/checkpoint.h>
@@ -244,7 +245,8 @@ namespace pfem_cut
         {
           if (!libraries.empty())
             set_shared_libraries(prm, libraries);
-          prm.print_parameters(std::cout, ParameterHandler::PRM);
+          if (is_output_rank())
+            prm.print_parameters(std::cout, ParameterHandler::PRM);
           return 0;
         }
       read_scene(prm, a, scene);
@@ -257,21 +259,27 @@ namespace pfem_cut
   int
   main_program(int argc, char **argv)
   {
+    // Every rank reads the same input and finds the same errors: rank 0
+    // reports them. An exception of one rank alone is reported by it.
+    std::ostream null_stream(nullptr);
+    std::ostream &out = is_output_rank() ? std::cout : null_stream;
+    std::ostream &err = is_output_rank() ? std::cerr : null_stream;
+    const std::string rank_prefix = n_ranks() > 1 ? "rank " + std::to_string(this_rank()) + ": " : "";
     Arguments   a;
     std::string error;
     if (!parse_arguments(std::vector<std::string>(argv + 1, argv + argc), a, error))
       {
-        std::cerr << error;
+        err << error;
         return 2;
       }
     if (a.help)
       {
-        std::cout << usage;
+        out << usage;
         return 0;
       }
     if (!a.print && a.file.empty() && a.resume.empty())
       {
-        std::cerr << usage;
+        err << usage;
         return 2;
       }
     const std::string source = !a.resume.empty() ? a.resume : !a.file.empty() ? a.file : "the command line";
@@ -281,17 +289,17 @@ namespace pfem_cut
       }
     catch (const InputError &e)
       {
-        std::cerr << "pfem_cut: error in " << source << ": " << e.what() << std::endl;
+        err << "pfem_cut: error in " << source << ": " << e.what() << std::endl;
         return 2;
       }
     catch (const UnrecoverableWriteError &e)
       {
-        std::cerr << "pfem_cut: error in " << source << ": " << e.what() << std::endl;
+        err << "pfem_cut: error in " << source << ": " << e.what() << std::endl;
         std::_Exit(1);
       }
     catch (const std::exception &e)
       {
-        std::cerr << "pfem_cut: error in " << source << ": " << essence(e.what()) << std::endl;
+        std::cerr << "pfem_cut: " << rank_prefix << "error in " << source << ": " << essence(e.what()) << std::endl;
         return 1;
       }
   }

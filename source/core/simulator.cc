@@ -1,5 +1,6 @@
 #include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/base/input_error.h>
+#include <pfem_cut/base/mpi_ranks.h>
 #include <pfem_cut/contact/tool_edge_size.h>
 #include <pfem_cut/core/boundary_id_check.h>
 #include <pfem_cut/core/memory_estimate.h>
@@ -51,7 +52,8 @@ namespace pfem_cut
     require_input(validation.quantity != "point displacement" || validation.point.size() == dim,
                   "Validation/Point", "needs " + std::to_string(dim) + " values");
     time_step = TimeStepControl(run_parameters);
-    log       = RunLog(run_parameters.quiet);
+    // Rank 0 writes the files and the terminal (base/mpi_ranks.h).
+    log       = RunLog(run_parameters.quiet || !is_output_rank());
 
     check_output_directory(run_parameters.output_directory);
     check_memory(estimate_memory(geometry, dim), available_memory());
@@ -119,7 +121,8 @@ namespace pfem_cut
       attach_tool(*pfem, *tool, time, remesh_parameters);
     if (self_contact)
       pfem->set_vertex_couplings([](const SimplexMesh<dim> &mesh) { return self_contact_couplings(mesh); });
-    pfem->set_failure_dump((std::filesystem::path(run_parameters.output_directory) / "failed_remesh.txt").string(),
+    if (is_output_rank())
+      pfem->set_failure_dump((std::filesystem::path(run_parameters.output_directory) / "failed_remesh.txt").string(),
                            [this]() {
                              std::ostringstream t;
                              t << std::setprecision(17) << time;
@@ -194,7 +197,7 @@ namespace pfem_cut
           return fail(failure);
         postprocess(report, line);
         if (stop_now())
-          return interrupt(StopRequest::signal());
+          return interrupt(stop_signal);
       }
     return finish();
   }
@@ -204,6 +207,9 @@ namespace pfem_cut
   Simulator<dim>::open_output(const CheckpointState<dim> *resumed)
   {
     namespace fs = std::filesystem;
+    wall.restart();
+    if (!is_output_rank())
+      return; // no writers: every rank computes the same numbers
     const fs::path     out = run_parameters.output_directory;
     fs::create_directories(out);
     const unsigned int stale = resumed ? 0 : remove_stale_snapshots(out) + remove_checkpoints(out);
@@ -224,7 +230,6 @@ namespace pfem_cut
                                                    SummarySources<dim>{validation, tria, *mechanics, *thermal,
                                                                        displacement, timer, pfem.get(), tool.get(),
                                                                        forces.get(), surface_y});
-    wall.restart();
   }
 
   template <int dim>
@@ -359,6 +364,8 @@ namespace pfem_cut
     log(line + tail.str());
 
     TimerOutput::Scope scope(timer, "output");
+    if (!is_output_rank())
+      return;
     statistics->write_row(step, time, report.iterations, tria, *mechanics,
                           validation_value(validation, tria, displacement, *mechanics));
     if (forces)
@@ -373,7 +380,8 @@ namespace pfem_cut
   void
   Simulator<dim>::write_fields(unsigned int snapshot_step)
   {
-    fields->write(snapshot_step, time, last_dt);
+    if (fields)
+      fields->write(snapshot_step, time, last_dt);
   }
 
   template <int dim>
@@ -392,7 +400,8 @@ namespace pfem_cut
   {
     log("ERROR: " + why);
     totals.wall_seconds = wall_seconds_before + wall.wall_time();
-    summary->write("failed: " + why, run_totals(), time);
+    if (summary)
+      summary->write("failed: " + why, run_totals(), time);
     return 1;
   }
 
@@ -408,7 +417,8 @@ namespace pfem_cut
     log("mechanics: assembly " + std::to_string(mechanics->assembly_seconds) + " s, linear solve " +
         std::to_string(mechanics->solve_seconds) + " s");
     const RunTotals t = run_totals();
-    summary->write("completed", t, time);
+    if (summary)
+      summary->write("completed", t, time);
     const unsigned int remeshes = pfem ? pfem->statistics().remeshes : 0,
                        undone   = pfem ? pfem->statistics().remeshes_undone : 0;
     log("done: " + std::to_string(t.steps) + " steps, " + std::to_string(t.newton_iterations) +

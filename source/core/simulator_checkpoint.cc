@@ -10,6 +10,7 @@
 // cells in their stored order, so that vertex, cell and DoF numbering, the
 // smoothing of point 1 and with them every later number are those of the
 // run that was stopped.
+#include <pfem_cut/base/mpi_ranks.h>
 #include <pfem_cut/core/simulator.h>
 #include <pfem_cut/core/stop_request.h>
 
@@ -34,8 +35,10 @@ namespace pfem_cut
   Simulator<dim>::save_checkpoint()
   {
     TimerOutput::Scope          scope(timer, "checkpoint");
+    last_checkpoint_step = step;
+    if (!is_output_rank())
+      return; // the state is the same on every rank: rank 0 stores it
     const std::filesystem::path file = write_checkpoint(checkpoint_state(), run_parameters.output_directory);
-    last_checkpoint_step             = step;
     log("wrote " + file.filename().string());
   }
 
@@ -128,6 +131,8 @@ namespace pfem_cut
     time_step.restore(c.next_dt, c.totals.cut_backs);
     if (forces)
       forces->restore(c.force_history, c.max_penetration);
+    if (!is_output_rank())
+      return;
     fields->restore_series(c.snapshot_series);
     const unsigned int later = remove_snapshots_after(run_parameters.output_directory, fields->last_snapshot());
     std::ostringstream line;
@@ -142,7 +147,10 @@ namespace pfem_cut
   bool
   Simulator<dim>::stop_now()
   {
-    if (StopRequest::signal() == 0 || time_step.finished(time))
+    // On several ranks all stop at the same step (a signal may reach them
+    // at different times).
+    stop_signal = Utilities::MPI::max(StopRequest::signal(), run_communicator());
+    if (stop_signal == 0 || time_step.finished(time))
       return false;
     // Between two remeshes the solvers keep more of the earlier steps on
     // this mesh than a checkpoint holds (e.g. UMFPACK's symbolic
@@ -169,6 +177,8 @@ namespace pfem_cut
     // The checkpoint first: the snapshot below is not part of the series
     // that the continued run writes.
     save_checkpoint();
+    if (!is_output_rank())
+      return 128 + signal;
     if (run_parameters.output_interval > 0 && fields->last_snapshot() != step)
       write_fields(step);
     if (run_parameters.write_hdf5 && forces)

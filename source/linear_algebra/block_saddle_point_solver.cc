@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace pfem_cut
 {
@@ -100,6 +101,78 @@ namespace pfem_cut
         block_index[r] = rows.size();
         rows.push_back(r);
       }
+    all_u_rows.resize(u_rows.size());
+    std::iota(all_u_rows.begin(), all_u_rows.end(), 0u);
+    distributed.active = false;
+  }
+
+  void
+  BlockSaddlePointSolver::set_row_ownership(const std::vector<char> &owned, MPI_Comm comm)
+  {
+    DistributedRows &d = distributed;
+    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+    d.active               = n_ranks > 1;
+    if (!d.active)
+      return;
+    std::vector<int> mine;
+    for (unsigned int r = 0; r < owned.size(); ++r)
+      if (owned[r])
+        mine.push_back(r);
+    if (mine != d.owned || d.comm != comm)
+      d.pattern_set = false;
+    d.comm  = comm;
+    d.owned = std::move(mine);
+    const unsigned int n = pressure_row.size();
+    d.full_set = IndexSet(n);
+    d.u_set    = IndexSet(u_rows.size());
+    d.p_set    = IndexSet(p_rows.size());
+    d.local_u.clear();
+    d.local_p.clear();
+    d.block_u.clear();
+    std::vector<types::global_dof_index> full, u, p;
+    for (unsigned int i = 0; i < d.owned.size(); ++i)
+      {
+        const int r = d.owned[i];
+        full.push_back(r);
+        if (pressure_row[r])
+          {
+            d.local_p.push_back(i);
+            p.push_back(block_index[r]);
+          }
+        else
+          {
+            d.local_u.push_back(i);
+            d.block_u.push_back(block_index[r]);
+            u.push_back(block_index[r]);
+          }
+      }
+    d.full_set.add_indices(full.begin(), full.end());
+    d.u_set.add_indices(u.begin(), u.end());
+    d.p_set.add_indices(p.begin(), p.end());
+    d.full_set.compress();
+    d.u_set.compress();
+    d.p_set.compress();
+
+    // Every rank's rows, to gather x.
+    const int my_count = d.owned.size();
+    d.counts.assign(n_ranks, 0);
+    MPI_Allgather(&my_count, 1, MPI_INT, d.counts.data(), 1, MPI_INT, comm);
+    d.offsets.assign(n_ranks + 1, 0);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      d.offsets[r + 1] = d.offsets[r] + d.counts[r];
+    d.gathered.resize(d.offsets[n_ranks]);
+    MPI_Allgatherv(d.owned.data(), my_count, MPI_INT, d.gathered.data(), d.counts.data(), d.offsets.data(), MPI_INT,
+                   comm);
+
+    d.full_index.resize(n);
+    d.u_index.resize(n);
+    d.p_index.resize(n);
+    for (unsigned int r = 0; r < n; ++r)
+      {
+        d.full_index[r] = r;
+        d.u_index[r]    = pressure_row[r] ? -1 : int(block_index[r]);
+        d.p_index[r]    = pressure_row[r] ? int(block_index[r]) : -1;
+      }
   }
 
   void
@@ -173,19 +246,18 @@ namespace pfem_cut
   }
 
   void
-  BlockSaddlePointSolver::setup_displacement_amg(const Epetra_Vector &scaling)
+  BlockSaddlePointSolver::setup_displacement_amg(const Epetra_CrsMatrix &matrix,
+                                                 const std::vector<unsigned int> &local_rows,
+                                                 const Epetra_Vector &scaling)
   {
-    amg_u.clear(); // it refers to the old A_uu
-    A_uu = make_epetra_matrix(uu.row_ptr, uu.cols, uu.values);
-
     // Rigid-body modes of the unscaled operator, r, are D^{1/2} r = r / s
     // for the scaled one: translations and the rotations about the origin
     // (one in 2D, three in 3D), by the vertex positions.
-    const unsigned int n_u = u_rows.size(), n_rotations = dim == 2 ? 1 : 3, n_modes = dim + n_rotations;
+    const unsigned int n_u = local_rows.size(), n_rotations = dim == 2 ? 1 : 3, n_modes = dim + n_rotations;
     null_space.assign(std::size_t(n_modes) * n_u, 0.0);
     for (unsigned int i = 0; i < n_u; ++i)
       {
-        const unsigned int row = u_rows[i], component = i % dim;
+        const unsigned int row = u_rows[local_rows[i]], component = local_rows[i] % dim;
         const double       w   = 1.0 / scaling[row];
         const double      *x   = &coordinates[std::size_t(row) * dim];
         null_space[std::size_t(component) * n_u + i] = w;
@@ -208,24 +280,22 @@ namespace pfem_cut
     data.elliptic              = true;
     data.smoother_sweeps       = 2;
     data.aggregation_threshold = 0.02;
-    data.set_parameters(list, unused_modes, *A_uu);
+    data.set_parameters(list, unused_modes, matrix);
     list.set("PDE equations", int(dim));
     list.set("null space: type", "pre-computed");
     list.set("null space: dimension", int(n_modes));
     list.set("null space: vectors", null_space.data());
     list.set("ML output", 0);
-    amg_u.initialize(*A_uu, list);
+    amg_u.initialize(matrix, list);
   }
 
   void
-  BlockSaddlePointSolver::setup_pressure_amg()
+  BlockSaddlePointSolver::setup_pressure_amg(const Epetra_CrsMatrix &S)
   {
-    amg_p.clear(); // it refers to the old S_pp
-    S_pp = make_epetra_matrix(schur.row_ptr, schur.cols, schur.values);
     TrilinosWrappers::PreconditionAMG::AdditionalData data;
     data.elliptic        = true;
     data.smoother_sweeps = 2;
-    amg_p.initialize(*S_pp, data);
+    amg_p.initialize(S, data);
   }
 
   bool
@@ -259,6 +329,8 @@ namespace pfem_cut
   BlockSaddlePointSolver::solve(Epetra_CrsMatrix &A, const Epetra_Vector &scaling, const double *b, double *x,
                                 double tolerance, unsigned int max_iterations, bool reuse)
   {
+    if (distributed.active)
+      return solve_distributed(A, scaling, b, x, tolerance, max_iterations, reuse);
     ++counts.solves;
     if (!A.StorageOptimized())
       A.OptimizeStorage();
@@ -277,8 +349,13 @@ namespace pfem_cut
       }
     setup_timer.restart();
     form_schur_approximation();
-    setup_displacement_amg(scaling);
-    setup_pressure_amg();
+    // Each AMG refers to its matrix: released before the matrix is replaced.
+    amg_u.clear();
+    amg_p.clear();
+    A_uu = make_epetra_matrix(uu.row_ptr, uu.cols, uu.values);
+    S_pp = make_epetra_matrix(schur.row_ptr, schur.cols, schur.values);
+    setup_displacement_amg(*A_uu, all_u_rows, scaling);
+    setup_pressure_amg(*S_pp);
     have_hierarchies = true;
     ++counts.setups;
     counts.setup_seconds += setup_timer.wall_time();

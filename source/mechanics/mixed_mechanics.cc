@@ -1,4 +1,5 @@
 #include <pfem_cut/base/input_error.h>
+#include <pfem_cut/base/mpi_ranks.h>
 #include <pfem_cut/geometry/simplex_mesh.h>
 #include <pfem_cut/geometry/simplex_quadrature.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
@@ -71,13 +72,21 @@ namespace pfem_cut
     prm.leave_subsection();
     require_input(residual_tolerance > 0, "Solver/Residual tolerance", "must be > 0");
     require_input(increment_tolerance > 0, "Solver/Increment tolerance", "must be > 0");
+    require_input(n_ranks() == 1 || linear_solver == "auto" || linear_solver == "amg", "Solver/Linear solver",
+                  "'" + linear_solver + "' solves on one MPI rank; on " + std::to_string(n_ranks()) +
+                    " ranks use 'amg' or 'auto'");
   }
 
   std::string
-  effective_linear_solver(const std::string &choice, unsigned int dim, std::size_t n_vertices)
+  effective_linear_solver(const std::string &choice, unsigned int dim, std::size_t n_vertices,
+                          unsigned int n_ranks)
   {
     if (choice != "auto")
       return choice;
+    // On several ranks only amg is distributed (SolverParameters refuses
+    // the others there).
+    if (n_ranks > 1)
+      return "amg";
     // From whole cuts (doc/linear_solvers.md, "What auto picks"): in the
     // one whole 2D cut measured (1.1e4 particles) amg took twice the
     // linear-solve time of UMFPACK with its LU reuse, so 2D stays with
@@ -155,7 +164,8 @@ namespace pfem_cut
 
     umfpack.reset();
     block_solver.reset();
-    linear_solver = effective_linear_solver(parameters.linear_solver, dim, t.n_used_vertices());
+    partition.build(t, run_communicator());
+    linear_solver = effective_linear_solver(parameters.linear_solver, dim, t.n_used_vertices(), partition.n_ranks());
     // The tangent goes straight into the CSR arrays of the Trilinos matrix
     // at positions computed once per mesh (values change only in place).
     if (layout_prepared && layout.matches(dof_handler))
@@ -320,7 +330,7 @@ namespace pfem_cut
     if (!cell_geometry_current)
       update_cell_geometry();
 
-    failure = assemble_cells(dt, bc.body_force, with_matrix);
+    failure = first_message_across_ranks(assemble_cells(dt, bc.body_force, with_matrix), run_communicator());
     if (!failure.empty())
       return 0;
     double total_volume = 0;
@@ -340,11 +350,12 @@ namespace pfem_cut
     layout.gather_vector(cell_residuals.data(), internal_force.begin());
     layout.gather_vector(cell_volume_scales.data(), volume_scale.begin());
     if (with_matrix)
-      {
-        layout.gather_matrix(cell_matrices.data(), values);
-        for (const auto &[dof, value] : prescribed)
-          values[layout.diagonal(dof)] = 1.0;
-      }
+      layout.gather_matrix(cell_matrices.data(), values);
+    if (partition.distributed())
+      sum_over_ranks(volume_scale, with_matrix ? values : nullptr, total_volume);
+    if (with_matrix)
+      for (const auto &[dof, value] : prescribed)
+        values[layout.diagonal(dof)] = 1.0;
 
     const double external_norm2 = bc.traction.empty() ? 0.0 : add_tractions(bc, t_n, dt);
     total_contact_force         = 0;
@@ -352,6 +363,19 @@ namespace pfem_cut
     const double r = relative_residual(external_norm2, contact_norm2, total_volume, volume_scale, failure);
     assembly_seconds += timer.wall_time();
     return r;
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::sum_over_ranks(dealii::Vector<double> &volume_scale, double *values, double &total_volume)
+  {
+    // Each rank gathered its own cells (the others' slots hold zeros).
+    const MPI_Comm comm = partition.communicator();
+    MPI_Allreduce(MPI_IN_PLACE, internal_force.begin(), internal_force.size(), MPI_DOUBLE, MPI_SUM, comm);
+    MPI_Allreduce(MPI_IN_PLACE, volume_scale.begin(), volume_scale.size(), MPI_DOUBLE, MPI_SUM, comm);
+    MPI_Allreduce(MPI_IN_PLACE, &total_volume, 1, MPI_DOUBLE, MPI_SUM, comm);
+    if (values)
+      MPI_Allreduce(MPI_IN_PLACE, values, layout.n_nonzeros(), MPI_DOUBLE, MPI_SUM, comm);
   }
 
   template <int dim>
@@ -485,6 +509,9 @@ namespace pfem_cut
   void
   MixedMechanics<dim>::commit()
   {
+    // Every rank updated the material points of its own cells.
+    partition.share_cell_data(trial, quadrature.size());
+    partition.share_cell_data(yield_memo, quadrature.size());
     committed.swap(trial);
     trial       = committed;
     previous_dt = last_dt;

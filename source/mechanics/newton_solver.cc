@@ -136,6 +136,15 @@ namespace pfem_cut
         // The split and the vertex positions x_n for the rigid-body modes.
         block_solver.set_vertex_layout<dim>(vertex_to_dof, tria->get_vertices(), tria->get_used_vertices(),
                                             dof_handler.n_dofs());
+        if (partition.distributed())
+          {
+            std::vector<char> owned(dof_handler.n_dofs(), 0);
+            for (unsigned int v = 0; v < vertex_to_dof.size(); ++v)
+              if (tria->vertex_used(v) && partition.owns_vertex(v))
+                for (const auto dof : vertex_to_dof[v])
+                  owned[dof] = 1;
+            block_solver.set_row_ownership(owned, partition.communicator());
+          }
         block_layout_current = true;
       }
     if (!block_solver.solve(A, scaling, b, x, eta, parameters.iterative_max_iterations, reuse))

@@ -163,6 +163,7 @@ namespace pfem_cut
     std::filesystem::path resume_from;
     unsigned int          last_checkpoint_step = 0;
     bool                  stop_deferred        = false; ///< logged that a stop waits for the remesh
+    int                   stop_signal          = 0;     ///< the signal all ranks stop for (stop_now())
     /// Wall time of the run before the checkpoint it continues from [s].
     double wall_seconds_before = 0;
 

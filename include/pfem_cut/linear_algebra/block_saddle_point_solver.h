@@ -1,8 +1,12 @@
 #pragma once
 
+#include <deal.II/base/index_set.h>
 #include <deal.II/base/point.h>
 #include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
+
+#include <pfem_cut/linear_algebra/owned_rows_matrix.h>
 
 #include <Epetra_CrsMatrix.h>
 #include <Epetra_Vector.h>
@@ -88,8 +92,24 @@ namespace pfem_cut
       set_dof_layout(dim, is_pressure, x);
     }
 
+    /**
+     * For a run on several ranks (after set_dof_layout()): the rows this
+     * rank owns (`owned[i]`, every row of a vertex with its vertex). With
+     * more than one rank in `comm`, solve() is distributed: A, its blocks and
+     * the Schur approximation become Epetra matrices of the owned rows on
+     * `comm`, the AMG hierarchies and GMRES work on them, and x is gathered
+     * on every rank. The matrix passed to solve() is still the whole
+     * (replicated) tangent.
+     */
+    void set_row_ownership(const std::vector<char> &owned, MPI_Comm comm);
+
     /// Forget the kept hierarchies (new sparsity pattern).
-    void reset() { have_hierarchies = false; }
+    void
+    reset()
+    {
+      have_hierarchies        = false;
+      distributed.pattern_set = false;
+    }
 
     /**
      * Solves A x = b to |A x − b| ≤ tolerance |b| in at most
@@ -113,12 +133,33 @@ namespace pfem_cut
       void clear();
       void end_row() { row_ptr.push_back(cols.size()); }
     };
+    /// The rows of one rank, the maps and matrices of the distributed solve.
+    struct DistributedRows
+    {
+      MPI_Comm                  comm   = MPI_COMM_SELF;
+      bool                      active = false, pattern_set = false;
+      std::vector<int>          owned;              ///< full rows owned, ascending
+      std::vector<unsigned int> local_u, local_p;   ///< their local positions: u rows, p rows
+      std::vector<unsigned int> block_u;            ///< u-block index of each local_u row
+      std::vector<int>          counts, offsets, gathered; ///< every rank's owned rows, in rank order
+      std::vector<int>          full_index, u_index, p_index; ///< row → index in A, in the u / p block (−1: none)
+      dealii::IndexSet          full_set, u_set, p_set;
+      OwnedRowsMatrix           A, A_uu, B, S;
+    };
+    bool solve_distributed(Epetra_CrsMatrix &A, const Epetra_Vector &scaling, const double *b, double *x,
+                           double tolerance, unsigned int max_iterations, bool reuse);
+    /// The patterns of the distributed matrices (once per sparsity pattern).
+    void build_distributed_patterns(Epetra_CrsMatrix &A);
+    bool gmres_distributed(const double *b, double *x, double tolerance, unsigned int max_iterations,
+                           unsigned int &iterations);
+    /// The AMG of the displacement block `matrix` (its local rows: the
+    /// u-block rows `local_rows`), with the rigid-body modes.
+    void setup_displacement_amg(const Epetra_CrsMatrix &matrix, const std::vector<unsigned int> &local_rows,
+                                const Epetra_Vector &scaling);
     void split_blocks(Epetra_CrsMatrix &A);
     /// −(C − B diag(A)⁻¹ Bᵀ), into `schur`.
     void form_schur_approximation();
-    /// The AMG of the displacement block, with the rigid-body modes.
-    void setup_displacement_amg(const Epetra_Vector &scaling);
-    void setup_pressure_amg();
+    void setup_pressure_amg(const Epetra_CrsMatrix &S);
     /// Right-preconditioned GMRES; whether it reached the tolerance, with
     /// its iterations in `iterations`.
     bool gmres(Epetra_CrsMatrix &A, const double *b, double *x, double tolerance, unsigned int max_iterations,
@@ -130,6 +171,10 @@ namespace pfem_cut
     std::vector<unsigned int> block_index; ///< row → its index in its block
     std::vector<unsigned int> u_rows, p_rows;
 
+    /// Before the hierarchies, which refer to its matrices.
+    DistributedRows           distributed;
+    std::vector<unsigned int> all_u_rows; ///< 0 … n_u − 1: the local rows of the serial A_uu
+
     CsrBlock                          uu, up, pu, pp, schur;
     std::unique_ptr<Epetra_CrsMatrix> A_uu, S_pp;
     std::vector<double>               null_space;
@@ -140,5 +185,6 @@ namespace pfem_cut
     Statistics   counts;
 
     friend struct BlockTriangularPreconditioner;
+    friend struct DistributedBlockPreconditioner;
   };
 } // namespace pfem_cut

@@ -16,6 +16,7 @@
 #include <pfem_cut/linear_algebra/lu_reuse_solver.h>
 #include <pfem_cut/linear_algebra/p1_csr_layout.h>
 #include <pfem_cut/mechanics/boundary_conditions.h>
+#include <pfem_cut/mechanics/cell_partition.h>
 
 #include <array>
 #include <cmath>
@@ -56,7 +57,8 @@ namespace pfem_cut
    * faster of 'umfpack' and 'amg' in the whole cuts measured in
    * doc/linear_solvers.md ('umfpack' in 2D and below the 3D crossover).
    */
-  std::string effective_linear_solver(const std::string &choice, unsigned int dim, std::size_t n_vertices);
+  std::string effective_linear_solver(const std::string &choice, unsigned int dim, std::size_t n_vertices,
+                                      unsigned int n_ranks = 1);
 
   /// Per-vertex forces and stiffness added by a nodal contribution (contact).
   template <int dim>
@@ -239,6 +241,11 @@ namespace pfem_cut
     /// Per-thread buffers of the cell assembly (mixed_cell_assembly.cc).
     struct CellScratch;
 
+    /// On several ranks: the sums over the ranks' cells of the residual,
+    /// the volume scales, the tangent (`values`, if not null) and the
+    /// volume, on every rank.
+    void sum_over_ranks(dealii::Vector<double> &volume_scale, double *values, double &total_volume);
+
     void make_constraints(double dt, const MechanicalBoundaryConditions<dim> &bc);
     /// boundary_vertices_by_id and boundary_measure of the current mesh.
     void collect_boundary_vertices();
@@ -323,6 +330,8 @@ namespace pfem_cut
     const SolverParameters  &parameters;
 
     Triangulation<dim>       *tria = nullptr;
+    /// The cells this rank integrates, the rows it owns (all on one rank).
+    CellPartition             partition;
     FESystem<dim>             fe;
     MappingFE<dim>            mapping;
     /// Degree 2 (dim+1 points): exact for the P1×P1 pressure terms; the

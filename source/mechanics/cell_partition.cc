@@ -1,0 +1,73 @@
+#include <pfem_cut/mechanics/cell_partition.h>
+
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/sparsity_tools.h>
+
+#include <numeric>
+
+namespace pfem_cut
+{
+  template <int dim>
+  void
+  CellPartition::build(const dealii::Triangulation<dim> &tria, MPI_Comm c)
+  {
+    comm    = c;
+    n_parts = dealii::Utilities::MPI::n_mpi_processes(comm);
+    rank    = dealii::Utilities::MPI::this_mpi_process(comm);
+    const unsigned int n_cells = tria.n_active_cells();
+
+    std::vector<unsigned int> cell_rank(n_cells, 0);
+    if (n_parts > 1 && n_cells >= n_parts)
+      {
+        if (rank == 0)
+          {
+            dealii::DynamicSparsityPattern connectivity;
+            dealii::GridTools::get_face_connectivity_of_cells(tria, connectivity);
+            dealii::SparsityPattern graph;
+            graph.copy_from(connectivity);
+            dealii::SparsityTools::partition(graph, n_parts, cell_rank, dealii::SparsityTools::Partitioner::metis);
+          }
+        MPI_Bcast(cell_rank.data(), n_cells, MPI_UNSIGNED, 0, comm);
+      }
+
+    cells_of_rank.assign(n_parts, {});
+    for (unsigned int cell = 0; cell < n_cells; ++cell)
+      cells_of_rank[cell_rank[cell]].push_back(cell);
+    vertex_rank.assign(tria.n_vertices(), n_parts);
+    for (const auto &cell : tria.active_cell_iterators())
+      for (const unsigned int v : cell->vertex_indices())
+        {
+          unsigned int &owner = vertex_rank[cell->vertex_index(v)];
+          owner               = std::min(owner, cell_rank[cell->active_cell_index()]);
+        }
+    for (unsigned int &owner : vertex_rank)
+      if (owner == n_parts)
+        owner = 0; // an unused vertex: no DoFs, no rows
+  }
+
+  void
+  CellPartition::share_bytes(char *data, std::size_t bytes_per_cell) const
+  {
+    // Each rank's cells, packed in its cell order, then gathered by all.
+    std::vector<int> counts(n_parts), offsets(n_parts + 1, 0);
+    for (unsigned int r = 0; r < n_parts; ++r)
+      {
+        counts[r]      = int(cells_of_rank[r].size() * bytes_per_cell);
+        offsets[r + 1] = offsets[r] + counts[r];
+      }
+    std::vector<char> mine(counts[rank]), all(offsets[n_parts]);
+    for (std::size_t i = 0; i < cells_of_rank[rank].size(); ++i)
+      std::memcpy(&mine[i * bytes_per_cell], data + cells_of_rank[rank][i] * bytes_per_cell, bytes_per_cell);
+    MPI_Allgatherv(mine.data(), counts[rank], MPI_CHAR, all.data(), counts.data(), offsets.data(), MPI_CHAR, comm);
+    for (unsigned int r = 0; r < n_parts; ++r)
+      if (r != rank)
+        for (std::size_t i = 0; i < cells_of_rank[r].size(); ++i)
+          std::memcpy(data + cells_of_rank[r][i] * bytes_per_cell, &all[offsets[r] + i * bytes_per_cell],
+                      bytes_per_cell);
+  }
+
+  template void CellPartition::build(const dealii::Triangulation<2> &, MPI_Comm);
+  template void CellPartition::build(const dealii::Triangulation<3> &, MPI_Comm);
+} // namespace pfem_cut
