@@ -6,6 +6,8 @@
 #                     summary.json), compared with numdiff (tolerances in
 #                     tests/NAME.numdiff, "abs rel").
 find_program(NUMDIFF_EXECUTABLE numdiff REQUIRED)
+# The scenes with a NAME.ranks file run on that many MPI ranks.
+find_program(MPIEXEC_EXECUTABLE NAMES mpiexec mpirun REQUIRED)
 
 file(GLOB _cc_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 foreach(_src ${_cc_tests})
@@ -23,23 +25,37 @@ foreach(_prm ${_prm_tests})
   get_filename_component(_name ${_prm} NAME_WE)
   add_test(NAME ${_name}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_prm_test.sh $<TARGET_FILE:pfem_cut> ${_name}
-            ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${_name} ${NUMDIFF_EXECUTABLE})
+            ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${_name} ${NUMDIFF_EXECUTABLE}
+            ${MPIEXEC_EXECUTABLE})
   set_tests_properties(${_name} PROPERTIES TIMEOUT 900)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.ranks)
+    file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.ranks _ranks)
+    string(STRIP "${_ranks}" _ranks)
+    set_tests_properties(${_name} PROPERTIES PROCESSORS ${_ranks})
+  endif()
 endforeach()
 
-# The scene tests with Solver/Linear solver = amg compare with the direct
-# solver's stored histories; these check that those runs did solve with amg.
-foreach(_d 2d 3d)
-  set_tests_properties(cut${_d}_short_amg PROPERTIES FIXTURES_SETUP amg_run_${_d})
-  add_test(NAME amg_used_${_d}
+# The scene tests with Solver/Linear solver = amg, on one rank and on two,
+# compare with the direct solver's stored histories; these check that those
+# runs did solve with amg, on that many ranks.
+foreach(_case "2d;amg;1" "3d;amg;1" "2d;2ranks;2" "3d;2ranks;2")
+  list(GET _case 0 _d)
+  list(GET _case 1 _kind)
+  list(GET _case 2 _ranks)
+  set_tests_properties(cut${_d}_short_${_kind} PROPERTIES FIXTURES_SETUP ${_kind}_run_${_d})
+  add_test(NAME ${_kind}_used_${_d}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/amg_used.py
-            ${CMAKE_CURRENT_BINARY_DIR}/cut${_d}_short_amg/output/summary.json)
-  set_tests_properties(amg_used_${_d} PROPERTIES FIXTURES_REQUIRED amg_run_${_d})
+            ${CMAKE_CURRENT_BINARY_DIR}/cut${_d}_short_${_kind}/output/summary.json ${_ranks})
+  set_tests_properties(${_kind}_used_${_d} PROPERTIES FIXTURES_REQUIRED ${_kind}_run_${_d})
 endforeach()
 
 add_test(NAME parameter_reference
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parameter_reference.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/parameter_reference)
+
+add_test(NAME mpi_bad_input
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_bad_input.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/mpi_bad_input ${MPIEXEC_EXECUTABLE})
 
 add_test(NAME assembly_threads
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/assembly_threads.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}

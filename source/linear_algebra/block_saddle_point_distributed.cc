@@ -131,15 +131,18 @@ namespace pfem_cut
     amg_p.clear();
     d.A_uu.update(values);
     // The Schur approximation of the owned pressure rows, from the
-    // replicated blocks (form_schur_approximation() makes all rows).
+    // replicated blocks: row i of `schur` is owned pressure row i.
     split_blocks(A);
-    form_schur_approximation();
-    std::vector<int> p_owned_block, identity(p_rows.size());
-    std::iota(identity.begin(), identity.end(), 0);
+    std::vector<unsigned int> p_owned_block;
     for (const unsigned int i : d.local_p)
       p_owned_block.push_back(block_index[d.owned[i]]);
+    form_schur_approximation(p_owned_block);
+    std::vector<int> schur_rows(p_owned_block.size()), identity(p_rows.size());
+    std::iota(schur_rows.begin(), schur_rows.end(), 0);
+    std::iota(identity.begin(), identity.end(), 0);
     const Epetra_Map p_map = d.p_set.make_trilinos_map(d.comm, false);
-    d.S.build(schur.row_ptr.data(), schur.cols.data(), p_owned_block, identity, identity, p_map, p_map);
+    d.S.build(schur.row_ptr.data(), schur.cols.data(), schur_rows,
+              std::vector<int>(p_owned_block.begin(), p_owned_block.end()), identity, p_map, p_map);
     d.S.update(schur.values.data());
     setup_displacement_amg(d.A_uu.matrix(), d.block_u, scaling);
     setup_pressure_amg(d.S.matrix());

@@ -103,6 +103,8 @@ namespace pfem_cut
       }
     all_u_rows.resize(u_rows.size());
     std::iota(all_u_rows.begin(), all_u_rows.end(), 0u);
+    all_p_rows.resize(p_rows.size());
+    std::iota(all_p_rows.begin(), all_p_rows.end(), 0u);
     distributed.active = false;
   }
 
@@ -199,7 +201,7 @@ namespace pfem_cut
   }
 
   void
-  BlockSaddlePointSolver::form_schur_approximation()
+  BlockSaddlePointSolver::form_schur_approximation(const std::vector<unsigned int> &rows)
   {
     const unsigned int  n_u = u_rows.size(), n_p = p_rows.size();
     std::vector<double> inverse_diagonal(n_u, 0.0);
@@ -213,7 +215,7 @@ namespace pfem_cut
     std::vector<double> row(n_p, 0.0);
     std::vector<char>   used(n_p, 0);
     std::vector<int>    touched;
-    for (unsigned int i = 0; i < n_p; ++i)
+    for (const unsigned int i : rows)
       {
         touched.clear();
         auto add = [&](int j, double v) {
@@ -348,7 +350,7 @@ namespace pfem_cut
         ++counts.rejected_reuses;
       }
     setup_timer.restart();
-    form_schur_approximation();
+    form_schur_approximation(all_p_rows);
     // Each AMG refers to its matrix: released before the matrix is replaced.
     amg_u.clear();
     amg_p.clear();

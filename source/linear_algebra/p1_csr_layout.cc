@@ -293,6 +293,27 @@ namespace pfem_cut
   } // namespace
 
   void
+  P1CsrLayout::restrict_gathers_to_cells(const std::vector<char> &mine)
+  {
+    // The sources are slots of the cells in cell order: keep those of `mine`.
+    auto restrict = [&](std::vector<unsigned int> &start, std::vector<unsigned int> &source, unsigned int per_cell) {
+      unsigned int kept = 0, begin = 0;
+      for (unsigned int t = 0; t + 1 < start.size(); ++t)
+        {
+          const unsigned int end = start[t + 1];
+          for (unsigned int k = begin; k < end; ++k)
+            if (mine[source[k] / per_cell])
+              source[kept++] = source[k];
+          begin        = end;
+          start[t + 1] = kept;
+        }
+      source.resize(kept);
+    };
+    restrict(entry_start, entry_source, dofs_per_cell * dofs_per_cell);
+    restrict(row_start, row_source, dofs_per_cell);
+  }
+
+  void
   P1CsrLayout::gather_matrix(const double *cell_matrices, double *values) const
   {
     Assert(!entry_start.empty(), ExcMessage("P1CsrLayout: built without the gather maps"));

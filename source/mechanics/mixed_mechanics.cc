@@ -178,6 +178,13 @@ namespace pfem_cut
         layout.reinit_matrix(matrix);
       }
     layout_prepared = false;
+    if (partition.distributed())
+      {
+        std::vector<char> mine(t.n_active_cells(), 0);
+        for (const unsigned int c : partition.my_cells())
+          mine[c] = 1;
+        layout.restrict_gathers_to_cells(mine);
+      }
     constrained.assign(dof_handler.n_dofs(), 0);
     cells.assign(t.n_active_cells(), {});
     for (const auto &cell : dof_handler.active_cell_iterators())

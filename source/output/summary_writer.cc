@@ -2,6 +2,7 @@
 #include <pfem_cut/output/scene_quantities.h>
 #include <pfem_cut/output/summary_writer.h>
 #include <pfem_cut/base/checked_output.h>
+#include <pfem_cut/base/mpi_ranks.h>
 
 #include <cmath>
 #include <fstream>
@@ -147,6 +148,7 @@ namespace pfem_cut
       << ",\n  \"amg_fallbacks_to_factorization\": " << in.mechanics.block_solve_fallbacks()
       << ",\n  \"amg_setup_seconds\": " << amg.setup_seconds
       << ",\n  \"amg_gmres_seconds\": " << amg.iteration_seconds
+      << ",\n  \"mpi_ranks\": " << n_ranks()
       << ",\n  \"wall_seconds\": " << totals.wall_seconds << ",\n  \"n_nodes\": " << in.tria.n_vertices()
       << ",\n  \"n_cells\": " << in.tria.n_active_cells() << ",\n  \"n_dofs\": " << in.mechanics.n_dofs()
       << "\n}\n";

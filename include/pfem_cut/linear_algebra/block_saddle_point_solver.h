@@ -157,8 +157,9 @@ namespace pfem_cut
     void setup_displacement_amg(const Epetra_CrsMatrix &matrix, const std::vector<unsigned int> &local_rows,
                                 const Epetra_Vector &scaling);
     void split_blocks(Epetra_CrsMatrix &A);
-    /// −(C − B diag(A)⁻¹ Bᵀ), into `schur`.
-    void form_schur_approximation();
+    /// Rows `rows` (pressure-block indices) of −(C − B diag(A)⁻¹ Bᵀ), into
+    /// `schur`, in that order.
+    void form_schur_approximation(const std::vector<unsigned int> &rows);
     void setup_pressure_amg(const Epetra_CrsMatrix &S);
     /// Right-preconditioned GMRES; whether it reached the tolerance, with
     /// its iterations in `iterations`.
@@ -174,6 +175,7 @@ namespace pfem_cut
     /// Before the hierarchies, which refer to its matrices.
     DistributedRows           distributed;
     std::vector<unsigned int> all_u_rows; ///< 0 … n_u − 1: the local rows of the serial A_uu
+    std::vector<unsigned int> all_p_rows; ///< 0 … n_p − 1
 
     CsrBlock                          uu, up, pu, pp, schur;
     std::unique_ptr<Epetra_CrsMatrix> A_uu, S_pp;

@@ -93,6 +93,13 @@ namespace pfem_cut
     /// cell, in cell order), in parallel over the rows.
     void gather_vector(const double *cell_vectors, double *out) const;
 
+    /**
+     * On several ranks (CellPartition): the gathers sum the cells with
+     * `mine[c]` only, the other cells' slots are not read. Each rank then
+     * holds the part of the sums of its own cells, which the ranks add up.
+     */
+    void restrict_gathers_to_cells(const std::vector<char> &mine);
+
     unsigned int n_rows() const { return row_ptr.empty() ? 0 : row_ptr.size() - 1; }
     std::size_t  n_nonzeros() const { return cols.size(); }
 
