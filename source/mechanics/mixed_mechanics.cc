@@ -34,7 +34,8 @@ namespace pfem_cut
                       "the displacement block and one on the diagonal Schur complement of the pressure "
                       "(PPP and bulk modulus included), solved to a relative residual of 0.1 times the "
                       "Newton residual; a solve that needs more than 'Iterative max iterations' is done "
-                      "by UMFPACK instead (doc/linear_solvers.md).");
+                      "by UMFPACK instead (doc/linear_solvers.md). On several MPI ranks only 'amg' is "
+                      "distributed, and 'auto' picks it (doc/parallel.md).");
     prm.declare_entry("Iterative tolerance", "1e-10", Patterns::Double(0),
                       "Relative tolerance of the GMRES solve.");
     prm.declare_entry("Iterative max iterations", "200", Patterns::Integer(1),
