@@ -5,9 +5,13 @@ a colour bar. Run with pvbatch under X (Debian's pvbatch needs a display):
   xvfb-run -a -s "-screen 0 1280x800x24" pvbatch contrib/render/render_chip.py \\
       output/cut2d equivalent_plastic_strain doc/figures/cut2d_chip_paraview.png
 """
+import os
 import sys
 
 import paraview.simple as pv
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from field_view import coloured_view  # noqa: E402
 
 run, field, png = sys.argv[1], sys.argv[2], sys.argv[3]
 reader = pv.PVDReader(FileName=run + "/fields.pvd")
@@ -15,23 +19,8 @@ reader.UpdatePipelineInformation()
 times = reader.TimestepValues
 last = times[-1] if times else 0.0
 merged = pv.CleantoGrid(Input=reader)
-view = pv.CreateRenderView()
-view.ViewSize = [1280, 800]
-view.ViewTime = last
+view = coloured_view(merged, field, last)
 view.OrientationAxesVisibility = 0
-try:
-    view.UseColorPaletteForBackground = 0  # ParaView >= 5.10
-except AttributeError:
-    pass
-view.Background = [1, 1, 1]
-display = pv.Show(merged, view)
-pv.ColorBy(display, ("POINTS", field))  # deal.II writes every field as point data
-display.RescaleTransferFunctionToDataRange(True, False)
-display.SetScalarBarVisibility(view, True)
-bar = pv.GetScalarBar(pv.GetColorTransferFunction(field), view)
-bar.Title = field.replace("_", " ")
-bar.ComponentTitle = ""
-bar.TitleColor = bar.LabelColor = [0, 0, 0]
 try:
     tool = pv.PVDReader(FileName=run + "/tool.pvd")
     tool_display = pv.Show(tool, view)

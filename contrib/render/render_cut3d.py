@@ -9,9 +9,13 @@ display):
 
 SNAPSHOT is the index in fields.pvd (0 = t = 0, -1 = the last).
 """
+import os
 import sys
 
 import paraview.simple as pv
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from field_view import coloured_view  # noqa: E402
 
 run, field, png = sys.argv[1], sys.argv[2], sys.argv[3]
 index = int(sys.argv[4]) if len(sys.argv) > 4 else -1
@@ -20,23 +24,8 @@ reader.UpdatePipelineInformation()
 times = reader.TimestepValues
 time = times[index] if times else 0.0
 surface = pv.ExtractSurface(Input=pv.CleantoGrid(Input=reader))
-view = pv.CreateRenderView()
-view.ViewSize = [1280, 800]
-view.ViewTime = time
+view = coloured_view(surface, field, time)
 view.OrientationAxesVisibility = 1
-try:
-    view.UseColorPaletteForBackground = 0  # ParaView >= 5.10
-except AttributeError:
-    pass
-view.Background = [1, 1, 1]
-display = pv.Show(surface, view)
-pv.ColorBy(display, ("POINTS", field))  # deal.II writes every field as point data
-display.RescaleTransferFunctionToDataRange(True, False)
-display.SetScalarBarVisibility(view, True)
-bar = pv.GetScalarBar(pv.GetColorTransferFunction(field), view)
-bar.Title = field.replace("_", " ")
-bar.ComponentTitle = ""
-bar.TitleColor = bar.LabelColor = [0, 0, 0]
 # From the front-top, on the side of the free face z = 0 and of the tool
 # (which moves in -x from the block's far end, x = max).
 bounds = reader.GetDataInformation().GetBounds()
