@@ -1,7 +1,5 @@
 #include <pfem_cut/base/mpi_ranks.h>
 
-#include <vector>
-
 namespace pfem_cut
 {
   std::string

@@ -5,7 +5,7 @@
 #include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/lac/sparsity_tools.h>
 
-#include <numeric>
+#include <cstring>
 
 namespace pfem_cut
 {
@@ -35,6 +35,9 @@ namespace pfem_cut
     cells_of_rank.assign(n_parts, {});
     for (unsigned int cell = 0; cell < n_cells; ++cell)
       cells_of_rank[cell_rank[cell]].push_back(cell);
+    vertex_rank.clear();
+    if (!distributed())
+      return;
     vertex_rank.assign(tria.n_vertices(), n_parts);
     for (const auto &cell : tria.active_cell_iterators())
       for (const unsigned int v : cell->vertex_indices())

@@ -65,20 +65,19 @@ namespace pfem_cut
     // results, which assemble() then gathers in cell order
     // (P1CsrLayout::gather_*): bit-identical for any number of threads,
     // and no serial scatter limits the speed-up.
-    // On several ranks, this rank's cells only (CellPartition).
-    const bool         all     = !partition.distributed();
+    // This rank's cells (CellPartition; on one rank every cell).
     const auto        &mine    = partition.my_cells();
-    const unsigned int n_cells = all ? cells.size() : mine.size();
+    const unsigned int n_cells = mine.size();
     parallel::apply_to_subranges(
       0u, n_cells,
       [&](const unsigned int begin, const unsigned int end) {
         CellScratch scratch;
         for (unsigned int i = begin; i < end; ++i)
-          assemble_cell(cells[all ? i : mine[i]], scratch, dt, body_force, with_matrix);
+          assemble_cell(cells[mine[i]], scratch, dt, body_force, with_matrix);
       },
       /*grainsize=*/64);
     for (unsigned int i = 0; i < n_cells; ++i)
-      if (const std::string &failure = cell_failures[all ? i : mine[i]]; !failure.empty())
+      if (const std::string &failure = cell_failures[mine[i]]; !failure.empty())
         return failure;
     return std::string();
   }

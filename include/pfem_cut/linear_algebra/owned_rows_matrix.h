@@ -32,8 +32,6 @@ namespace pfem_cut
 
     Epetra_CrsMatrix       &matrix() { return *m; }
     const Epetra_CrsMatrix &matrix() const { return *m; }
-    bool                    empty() const { return !m; }
-    void                    clear() { m.reset(); }
 
   private:
     std::unique_ptr<Epetra_CrsMatrix> m;

@@ -3,7 +3,6 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/tria.h>
 
-#include <cstring>
 #include <type_traits>
 #include <vector>
 
@@ -29,10 +28,10 @@ namespace pfem_cut
 
     bool                             distributed() const { return n_parts > 1; }
     unsigned int                     n_ranks() const { return n_parts; }
-    /// Active cell indices this rank integrates, ascending.
+    /// Active cell indices this rank integrates, ascending (on one rank:
+    /// every cell).
     const std::vector<unsigned int> &my_cells() const { return cells_of_rank[rank]; }
-    unsigned int                     vertex_owner(unsigned int v) const { return vertex_rank[v]; }
-    bool owns_vertex(unsigned int v) const { return vertex_rank[v] == rank; }
+    bool owns_vertex(unsigned int v) const { return !distributed() || vertex_rank[v] == rank; }
     MPI_Comm                         communicator() const { return comm; }
 
     /**
