@@ -65,7 +65,8 @@ add_test(NAME assembly_threads
 # scene per dimension runs once (fixture readers_run_Nd) with every output
 # on; VTK's XML reader, h5py and ParaView's pvbatch then check time steps,
 # mesh sizes and fields against the run's own summary.json, statistics.csv
-# and CSV snapshots. Packages: contrib/install_dependencies.sh.
+# and CSV snapshots; read_newton_trace.py checks newton_trace.csv against
+# statistics.csv and the log. Packages: contrib/install_dependencies.sh.
 set(_readers ${CMAKE_CURRENT_SOURCE_DIR}/readers)
 find_program(PVBATCH_EXECUTABLE pvbatch)
 foreach(_case "2d;cut2d_short;30;7" "3d;cut3d_short;10;4")
@@ -80,7 +81,9 @@ foreach(_case "2d;cut2d_short;30;7" "3d;cut3d_short;10;4")
   set_tests_properties(readers_run_${_dim} PROPERTIES FIXTURES_SETUP readers_${_dim} TIMEOUT 300)
   add_test(NAME readers_vtk_${_dim} COMMAND /usr/bin/python3 ${_readers}/read_vtk.py ${_work}/output)
   add_test(NAME readers_h5_${_dim} COMMAND /usr/bin/python3 ${_readers}/read_h5.py ${_work}/output)
-  set(_reader_tests readers_vtk_${_dim} readers_h5_${_dim})
+  add_test(NAME readers_newton_trace_${_dim}
+    COMMAND /usr/bin/python3 ${_readers}/read_newton_trace.py ${_work}/output)
+  set(_reader_tests readers_vtk_${_dim} readers_h5_${_dim} readers_newton_trace_${_dim})
   if(PVBATCH_EXECUTABLE)
     add_test(NAME readers_paraview_${_dim}
       COMMAND ${_readers}/run_paraview.sh ${_readers} ${_work}/output ${_work}/last_step.png)
@@ -95,11 +98,13 @@ endif()
 # Checkpoint and restart (doc/user_guide.md): a short cut killed with SIGKILL
 # and one stopped with SIGTERM, each continued with --resume, must write the
 # forces.csv and statistics.csv of the uninterrupted run byte for byte (and
-# the same snapshots). 2D with every output format, 3D shortened to 16 steps.
+# the same snapshots). 2D with every output format and the Newton trace, 3D
+# shortened to 16 steps.
 add_test(NAME checkpoint_resume_2d
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_resume.py $<TARGET_FILE:pfem_cut>
           ${CMAKE_CURRENT_SOURCE_DIR}/cut2d_short.prm ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_resume_2d
-          --set "Output/Output interval=5" --set "Output/Write HDF5=true" --set "Output/Write CSV snapshots=true")
+          --set "Output/Output interval=5" --set "Output/Write HDF5=true" --set "Output/Write CSV snapshots=true"
+          --set "Output/Write Newton trace=true")
 add_test(NAME checkpoint_resume_3d
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_resume.py $<TARGET_FILE:pfem_cut>
           ${CMAKE_CURRENT_SOURCE_DIR}/cut3d_short.prm ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_resume_3d
@@ -151,3 +156,10 @@ add_test(NAME oxley_example
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/oxley_example.py --pfem-cut $<TARGET_FILE:pfem_cut>)
 set_tests_properties(oxley_example PROPERTIES TIMEOUT 300)
 # ---- end of Oxley's machining theory ---------------------------------------
+
+# The Newton trace of a run with Δt cut-backs: prm/cut2d.prm at four times
+# its Δt for 60 steps (4 cut-backs), checked like the readers' runs, the
+# rows of the failed attempts included.
+add_test(NAME newton_trace_cutbacks
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/newton_trace_cutbacks.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/newton_trace_cutbacks)

@@ -42,6 +42,11 @@ namespace pfem_cut
     prm.declare_entry("Write CSV snapshots", "false", Patterns::Bool(),
                       "Also write nodes-NNNNN.csv and cells-NNNNN.csv (plain text) at each output step, "
                       "read by contrib/plot_field.py.");
+    prm.declare_entry("Write Newton trace", "false", Patterns::Bool(),
+                      "Write newton_trace.csv: a row per assembled Newton iterate of every attempt of every "
+                      "step (failed attempts included), with the relative residual and its displacement and "
+                      "pressure parts, the line-search step length, and where the largest nodal residual "
+                      "sits. For finding where a slow or failed step spends its iterations.");
     prm.declare_entry("Quiet", "false", Patterns::Bool(), "Print no progress line to the terminal.");
     prm.declare_entry("Checkpoint interval", "0", Patterns::Integer(0),
                       "Write checkpoint-NNNNN.h5 (the state that `pfem_cut --resume` continues from) every "
@@ -78,6 +83,7 @@ namespace pfem_cut
     write_vtu        = prm.get_bool("Write VTU");
     write_csv        = prm.get_bool("Write CSV snapshots");
     write_hdf5       = prm.get_bool("Write HDF5");
+    write_newton_trace = prm.get_bool("Write Newton trace");
     prm.leave_subsection();
     prm.enter_subsection("Physics");
     thickness   = prm.get_double("Thickness");

@@ -66,6 +66,7 @@ namespace pfem_cut
 
     build_triangulation(mesh, tria);
     mechanics = std::make_unique<MixedMechanics<dim>>(*model, solver_parameters);
+    mechanics->record_iterations(run_parameters.write_newton_trace);
     mechanics->setup(tria);
     set_interior_contact();
     thermal = std::make_unique<StaggeredThermal<dim>>(thermal_parameters, *mechanics, tria, run_parameters.temperature);
@@ -224,6 +225,9 @@ namespace pfem_cut
     if (tool)
       forces = std::make_unique<ForceHistory<dim>>(out, *tool, *contact, force_scale(),
                                                    resumed ? resumed->forces_bytes : 0);
+    if (run_parameters.write_newton_trace)
+      newton_trace =
+        std::make_unique<NewtonTrace>(out / "newton_trace.csv", resumed ? resumed->newton_trace_bytes : 0);
     fields = std::make_unique<FieldWriter<dim>>(run_parameters, tria, *mechanics, *thermal, *model, displacement,
                                                 tool.get());
     summary = std::make_unique<SummaryWriter<dim>>(out / "summary.json",
@@ -260,8 +264,15 @@ namespace pfem_cut
   NewtonReport
   Simulator<dim>::solve_mechanics(double dt)
   {
-    TimerOutput::Scope scope(timer, "mechanics (Newton)");
-    return mechanics->solve_step(time, dt, bc, contact ? &nodal_forces : nullptr);
+    NewtonReport report;
+    {
+      TimerOutput::Scope scope(timer, "mechanics (Newton)");
+      report = mechanics->solve_step(time, dt, bc, contact ? &nodal_forces : nullptr);
+    }
+    ++attempts_at_step;
+    if (newton_trace)
+      newton_trace->write_attempt(step + 1, attempts_at_step, dt, report);
+    return report;
   }
 
   template <int dim>
@@ -363,6 +374,7 @@ namespace pfem_cut
          << elapsed / time * (time_step.end_time() - time) << " s";
     log(line + tail.str());
 
+    attempts_at_step = 0;
     TimerOutput::Scope scope(timer, "output");
     if (!is_output_rank())
       return;

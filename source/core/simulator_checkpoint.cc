@@ -85,6 +85,8 @@ namespace pfem_cut
         c.forces_bytes    = forces->bytes();
       }
     c.statistics_bytes = statistics->bytes();
+    if (newton_trace)
+      c.newton_trace_bytes = newton_trace->bytes();
     c.snapshot_series  = fields->series();
     return c;
   }

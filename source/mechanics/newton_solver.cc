@@ -213,10 +213,16 @@ namespace pfem_cut
       {
         std::string  failure;
         const double r = assemble(bc, contact, t_n, dt, with_matrix, failure);
+        const auto   note = [&](NewtonIterate::Outcome outcome) {
+          if (iteration_trace)
+            report.trace.push_back(
+              iterate_record(it, outcome, failure.empty() ? r : std::nan(""), line_search.step_length));
+        };
         if (it == 0 && failure.empty())
           line_search.frozen_scale = {{last_residual_norms[2], last_residual_norms[3]}};
         if (line_search.rejects(it, r, failure, last_residual_norms, parameters.residual_tolerance))
           {
+            note(NewtonIterate::Outcome::halved);
             line_search.step_length *= 0.5;
             solution.add(-line_search.step_length, du);
             ++line_search.backtracks;
@@ -230,6 +236,7 @@ namespace pfem_cut
             // the remesh, can invert a small new cell next to the tool: that
             // is the guess failing, not the step. Start from Δu = 0 instead
             // of cutting Δt.
+            note(NewtonIterate::Outcome::reset);
             extrapolated = false;
             set_initial_guess(dt, false);
             ++report.predictor_resets;
@@ -237,6 +244,7 @@ namespace pfem_cut
           }
         if (!failure.empty())
           {
+            note(NewtonIterate::Outcome::failed);
             report.failure = "Newton iteration " + std::to_string(it) + ": " + failure;
             return report;
           }
@@ -244,6 +252,7 @@ namespace pfem_cut
         if (it > 0 && r < parameters.residual_tolerance &&
             increment_ratio * line_search.step_length < parameters.increment_tolerance)
           {
+            note(NewtonIterate::Outcome::accepted);
             report.converged  = true;
             report.iterations = it;
             last_dt           = dt;
@@ -252,11 +261,13 @@ namespace pfem_cut
         if (!with_matrix)
           {
             // Not converged after all: this iterate again, with the tangent.
+            note(NewtonIterate::Outcome::reassembled);
             report.residuals.pop_back();
             with_matrix = true;
             ++report.extra_assemblies;
             continue;
           }
+        note(NewtonIterate::Outcome::accepted);
         if (it == parameters.max_iterations)
           break;
         if (it > 2 && r > 1e4 * report.residuals.front())
@@ -285,11 +296,11 @@ namespace pfem_cut
   }
 
   template <int dim>
-  void
-  MixedMechanics<dim>::describe_nonconvergence(NewtonReport &report) const
+  typename MixedMechanics<dim>::LargestResidual
+  MixedMechanics<dim>::largest_nodal_residual() const
   {
-    // Where: the vertex carrying the largest out-of-balance force.
-    double worst = -1;
+    LargestResidual largest;
+    double          largest2 = -1;
     for (unsigned int v = 0; v < vertex_to_dof.size(); ++v)
       {
         if (!tria->vertex_used(v))
@@ -297,27 +308,61 @@ namespace pfem_cut
         double r2 = 0;
         for (unsigned int d = 0; d < dim; ++d)
           r2 += residual(vertex_to_dof[v][d]) * residual(vertex_to_dof[v][d]);
-        if (r2 > worst)
+        if (r2 > largest2)
           {
-            worst               = r2;
-            report.worst_vertex = v;
+            largest2       = r2;
+            largest.vertex = v;
           }
       }
+    if (largest.vertex < 0)
+      return largest;
+    largest.norm     = std::sqrt(largest2);
+    largest.position = tria->get_vertices()[largest.vertex];
+    for (unsigned int d = 0; d < dim; ++d)
+      largest.position[d] += solution(vertex_to_dof[largest.vertex][d]);
+    return largest;
+  }
+
+  template <int dim>
+  NewtonIterate
+  MixedMechanics<dim>::iterate_record(unsigned int it, NewtonIterate::Outcome outcome, double r,
+                                      double step_length) const
+  {
+    NewtonIterate record;
+    record.iteration   = it;
+    record.outcome     = outcome;
+    record.residual    = r;
+    record.residual_u  = last_residual_norms[0] / std::max(last_residual_norms[2], 1e-300);
+    record.residual_p  = last_residual_norms[1] / std::max(last_residual_norms[3], 1e-300);
+    record.step_length = step_length;
+    const LargestResidual largest = largest_nodal_residual();
+    if (largest.vertex >= 0)
+      {
+        record.largest_node_residual    = largest.norm / std::max(last_residual_norms[2], 1e-300);
+        record.largest_node_on_boundary = boundary_measure[largest.vertex] > 0;
+        for (unsigned int d = 0; d < dim; ++d)
+          record.largest_node_position[d] = largest.position[d];
+      }
+    return record;
+  }
+
+  template <int dim>
+  void
+  MixedMechanics<dim>::describe_nonconvergence(NewtonReport &report) const
+  {
+    // Where: the vertex carrying the largest out-of-balance force.
+    const LargestResidual largest = largest_nodal_residual();
+    report.worst_vertex           = largest.vertex;
     std::ostringstream s;
     s << "Newton did not converge in " << parameters.max_iterations << " iterations (relative residual "
       << report.residuals.back() << ", tolerance " << parameters.residual_tolerance << ")";
-    if (report.worst_vertex >= 0)
+    if (largest.vertex >= 0)
       {
-        const unsigned int v = report.worst_vertex;
-        Point<dim>         x = tria->get_vertices()[v];
         for (unsigned int d = 0; d < dim; ++d)
-          {
-            x[d] += solution(vertex_to_dof[v][d]);
-            report.worst_position[d] = x[d];
-          }
-        report.worst_on_boundary = boundary_measure[v] > 0;
-        s << "; largest residual " << std::sqrt(worst) / std::max(last_residual_norms[2], 1e-300)
-          << " of the force scale at node " << v << " (x = " << x << ", "
+          report.worst_position[d] = largest.position[d];
+        report.worst_on_boundary = boundary_measure[largest.vertex] > 0;
+        s << "; largest residual " << largest.norm / std::max(last_residual_norms[2], 1e-300)
+          << " of the force scale at node " << largest.vertex << " (x = " << largest.position << ", "
           << (report.worst_on_boundary ? "boundary" : "interior") << ")";
       }
     report.failure = s.str();

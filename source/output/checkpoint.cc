@@ -16,7 +16,7 @@ namespace pfem_cut
   namespace
   {
     /// Raised to 2 when the layout of the file changes.
-    constexpr unsigned int format_version = 3;
+    constexpr unsigned int format_version = 4;
 
     template <typename T>
     hid_t
@@ -307,7 +307,8 @@ namespace pfem_cut
       f.write("output/force_history", rows, 3);
       f.write_scalar("output/max_penetration", s.max_penetration);
       f.write("output/csv_bytes",
-              std::vector<std::uint64_t>{std::uint64_t(s.forces_bytes), std::uint64_t(s.statistics_bytes)});
+              std::vector<std::uint64_t>{std::uint64_t(s.forces_bytes), std::uint64_t(s.statistics_bytes),
+                                         std::uint64_t(s.newton_trace_bytes)});
       f.write_string("output/snapshot_series", s.snapshot_series);
     }
 
@@ -389,10 +390,11 @@ namespace pfem_cut
         std::copy_n(rows.begin() + 3 * k, 3, s.force_history[k].begin());
       s.max_penetration = f.read_scalar<double>("output/max_penetration");
       const std::vector<std::uint64_t> bytes = f.read<std::uint64_t>("output/csv_bytes");
-      if (bytes.size() != 2)
-        throw std::runtime_error("checkpoint: output/csv_bytes needs two values");
-      s.forces_bytes     = bytes[0];
-      s.statistics_bytes = bytes[1];
+      if (bytes.size() != 3)
+        throw std::runtime_error("checkpoint: output/csv_bytes needs three values");
+      s.forces_bytes       = bytes[0];
+      s.statistics_bytes   = bytes[1];
+      s.newton_trace_bytes = bytes[2];
       s.snapshot_series  = f.read_string("output/snapshot_series");
     }
 

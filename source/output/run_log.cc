@@ -36,7 +36,7 @@ namespace pfem_cut
   {
     namespace fs = std::filesystem;
     static const std::regex own(
-      R"((fields|cells|nodes|tool)-[0-9]{5}\.(vtu|csv|h5)|fields\.(pvd|xdmf)|tool\.pvd|forces\.h5|failed_remesh\.txt)");
+      R"((fields|cells|nodes|tool)-[0-9]{5}\.(vtu|csv|h5)|fields\.(pvd|xdmf)|tool\.pvd|forces\.h5|failed_remesh\.txt|newton_trace\.csv)");
     std::vector<fs::path> remove;
     for (const auto &entry : fs::directory_iterator(directory))
       if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), own))

@@ -6,6 +6,31 @@
 
 namespace pfem_cut
 {
+  /// One assembled iterate of a Newton solve (Output/Write Newton trace).
+  struct NewtonIterate
+  {
+    /// What the solver did with the iterate.
+    enum class Outcome
+    {
+      accepted,    ///< a Newton iterate: converged, or the next correction starts from it
+      halved,      ///< rejected by the line search: the correction is halved
+      reassembled, ///< predicted converged but not: assembled again with the tangent
+      reset,       ///< the extrapolated guess inverted a cell: restarted from Δu = 0
+      failed       ///< the assembly failed (an inverted cell, a non-finite residual)
+    };
+    unsigned int iteration = 0; ///< Newton corrections applied before this iterate
+    Outcome      outcome = Outcome::accepted;
+    /// The relative residual and its displacement and pressure parts
+    /// (doc/theory.md, "Newton"); NaN where the assembly failed.
+    double residual = 0, residual_u = 0, residual_p = 0;
+    double step_length = 1; ///< fraction of the correction applied
+    /// The vertex with the largest displacement residual: that residual
+    /// over the force scale, its trial position, whether on the boundary.
+    double                largest_node_residual = 0;
+    std::array<double, 3> largest_node_position{};
+    bool                  largest_node_on_boundary = false;
+  };
+
   /// Outcome of one Newton solve.
   struct NewtonReport
   {
@@ -24,5 +49,7 @@ namespace pfem_cut
     int                 worst_vertex = -1;
     std::array<double, 3> worst_position{};
     bool                worst_on_boundary = false;
+    /// Every assembled iterate, if MixedMechanics::record_iterations is on.
+    std::vector<NewtonIterate> trace;
   };
 } // namespace pfem_cut

@@ -29,6 +29,7 @@ namespace pfem_cut
     bool         write_vtu = true;
     bool         write_hdf5 = false; ///< HDF5 + XDMF fields, forces.h5
     bool         write_csv = false; ///< plain-text snapshots for the plot scripts
+    bool         write_newton_trace = false; ///< newton_trace.csv, a row per Newton iterate
     double       thickness = 1e-3; ///< 2D out-of-plane thickness [m] for forces
     double       temperature = 293.15; ///< uniform temperature when isothermal [K]
     bool         quiet = false;

@@ -17,6 +17,7 @@
 #include <pfem_cut/output/checkpoint.h>
 #include <pfem_cut/output/field_writer.h>
 #include <pfem_cut/output/force_history.h>
+#include <pfem_cut/output/newton_trace.h>
 #include <pfem_cut/output/run_log.h>
 #include <pfem_cut/output/statistics_writer.h>
 #include <pfem_cut/output/summary_writer.h>
@@ -158,6 +159,7 @@ namespace pfem_cut
     TimeStepControl time_step{RunParameters()};
     double          time = 0, last_dt = 0;
     unsigned int    step = 0; ///< accepted steps
+    unsigned int    attempts_at_step = 0; ///< Newton solves of the step being taken
     RunTotals       totals;
     /// The checkpoint run() continues from (empty: none).
     std::filesystem::path resume_from;
@@ -173,6 +175,7 @@ namespace pfem_cut
     RunLog                     log{false};
     std::unique_ptr<StatisticsWriter<dim>> statistics;
     std::unique_ptr<ForceHistory<dim>>     forces;
+    std::unique_ptr<NewtonTrace>           newton_trace;
     std::unique_ptr<FieldWriter<dim>>      fields;
     std::unique_ptr<SummaryWriter<dim>>    summary;
   };

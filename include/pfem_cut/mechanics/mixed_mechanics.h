@@ -172,6 +172,11 @@ namespace pfem_cut
     /// Vertex temperatures (empty: every point at `uniform_temperature`).
     void set_temperature(const std::vector<double> *vertex_temperature, double uniform_temperature);
 
+    /// Whether solve_step() records every assembled iterate in
+    /// NewtonReport::trace (Output/Write Newton trace): one pass over the
+    /// vertices per assembly, for the largest nodal residual.
+    void record_iterations(bool on) { iteration_trace = on; }
+
     /// Newton–Raphson for one step of length dt at time t → t + dt.
     /// On success the trial state is kept for commit(); on failure nothing
     /// changes.
@@ -306,6 +311,19 @@ namespace pfem_cut
     /// The failure message of a step that did not converge, with the vertex
     /// of the largest out-of-balance force.
     void describe_nonconvergence(NewtonReport &report) const;
+    /// The vertex with the largest displacement residual of the last
+    /// assembly: index (−1 if none), that residual's norm, and its trial
+    /// position x_n + Δu.
+    struct LargestResidual
+    {
+      int        vertex = -1;
+      double     norm   = 0;
+      Point<dim> position;
+    };
+    LargestResidual largest_nodal_residual() const;
+    /// The trace record of the last assembly (iteration `it`).
+    NewtonIterate iterate_record(unsigned int it, NewtonIterate::Outcome outcome, double r,
+                                 double step_length) const;
     /// du = −K⁻¹ R, the linear solve to a relative residual tied to the
     /// Newton residual r (inexact Newton where the factors are reused;
     /// `reuse_factors` false: a new factorization).
@@ -399,6 +417,7 @@ namespace pfem_cut
     double                     length_scale = 1; ///< mean cell size
     /// |R_u|, |R_p| of the last assembly and their scales.
     std::array<double, 4>      last_residual_norms{};
+    bool                       iteration_trace = false;
     Tensor<1, dim>             total_contact_force;
   };
 } // namespace pfem_cut

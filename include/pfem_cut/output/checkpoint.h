@@ -59,8 +59,9 @@ namespace pfem_cut
     // The output so far.
     std::vector<std::array<double, 3>> force_history; ///< ForceHistory rows
     double                             max_penetration = 0;
-    /// Bytes of forces.csv and statistics.csv up to this step.
-    std::uintmax_t forces_bytes = 0, statistics_bytes = 0;
+    /// Bytes of forces.csv, statistics.csv and newton_trace.csv (0: not
+    /// written) up to this step.
+    std::uintmax_t forces_bytes = 0, statistics_bytes = 0, newton_trace_bytes = 0;
     /// The snapshot series (FieldWriter::series()).
     std::string snapshot_series;
   };

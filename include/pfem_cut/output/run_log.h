@@ -27,7 +27,8 @@ namespace pfem_cut
    * Snapshots of an earlier run into the same folder would mix with this
    * run's (a longer earlier run leaves its last steps behind, and a script
    * that globs cells-*.csv reads them): removes the files the program writes
-   * per step, and its collections (fields.pvd/xdmf, tool.pvd, forces.h5).
+   * per step, and its collections (fields.pvd/xdmf, tool.pvd, forces.h5,
+   * newton_trace.csv).
    * Nothing else in the folder is touched. Returns the number removed.
    */
   unsigned int remove_stale_snapshots(const std::filesystem::path &directory);
