@@ -1780,8 +1780,8 @@ def write_outputs(results, args, steps, started, finished):
     if solver_res:
         L.extend(solver_section(solver_res, args))
     w("## Speed targets (from the %s grid above)\n" % variant)
-    w("Items 2 and 3 give the value at the default resolution of item 1 and the range over the grid runs, items 4 and 5 the range over the grid runs (not the few-step N-scaling runs, whose values are in their own rows of the phase table).\n")
-    # default resolution (the rule): the coarsest completed uniform run
+    w("Items 2 and 3 give the value at the target resolution of item 1 and the range over the grid runs, items 4 and 5 the range over the grid runs (not the few-step N-scaling runs, whose values are in their own rows of the phase table).\n")
+    # target resolution: the coarsest completed uniform run
     # whose cutting-force error is ≤ 2 %; its feed-force error is reported.
     cand = [r for r in uni if r is not ref and r["err"]["steady_cutting_force_mean"] <= 0.02]
     default = max(cand, key=lambda r: r["h"]) if cand else (ref if ref is not None and ref["ok"] else None)
@@ -1794,7 +1794,7 @@ def write_outputs(results, args, steps, started, finished):
             est = default["time_per_step"] * STEPS_NOMINAL
             how = ("estimated from the shortened scene: %.3f s per step × 500 = %.0f s wall (%.0f s CPU)" %
                    (default["time_per_step"], est, default["cpu"] / default["steps_done"] * STEPS_NOMINAL))
-        w("1. **≤ 60 s for the full scene at the default resolution — %s.** The coarsest completed uniform "
+        w("1. **≤ 60 s for the full scene at the target resolution — %s.** The coarsest completed uniform "
           "spacing whose steady cutting-force error is ≤ 2%% against the finest run (h = %g mm) is h = %g mm "
           "(`%s`, cutting-force error %.2f%%, feed-force error %.2f%%)%s. At that resolution: %s, against the "
           "target 60 s." % (
@@ -1838,7 +1838,7 @@ def write_outputs(results, args, steps, started, finished):
                   100 * r["err"]["steady_feed_force_mean"]))
         else:
             w("   The resolution of the current `prm/cut2d.prm` was not run in this variant.")
-    # Items 2 and 3 at the default resolution of item 1 (the run the issue's
+    # Items 2 and 3 at the target resolution of item 1 (the run the speed
     # targets are about), and over the whole grid.
     at_default = default if default is not None and math.isfinite(default.get("non_solve_ratio", float("nan"))) \
         else None
@@ -1849,9 +1849,9 @@ def write_outputs(results, args, steps, started, finished):
     if ratios:
         w("2. **Non-solve ≤ 50%% of the linear-solve time — %s.** (wall − linear solve) / linear solve "
           "is %s; over the grid runs it is %.2f–%.2f (median %.2f; %s)." % (
-              ("%s at the default resolution" % verdict(at_default["non_solve_ratio"], 0.5)) if at_default else
-              "no default resolution",
-              ("%.2f at the default resolution (`%s`)" % (at_default["non_solve_ratio"], at_default["name"]))
+              ("%s at the target resolution" % verdict(at_default["non_solve_ratio"], 0.5)) if at_default else
+              "no target resolution",
+              ("%.2f at the target resolution (`%s`)" % (at_default["non_solve_ratio"], at_default["name"]))
               if at_default else "–",
               min(ratios), max(ratios), sorted(ratios)[len(ratios) // 2],
               "≤ 0.5 in all" if max(ratios) <= 0.5 else "above 0.5 in %s" % ", ".join(
@@ -1861,9 +1861,9 @@ def write_outputs(results, args, steps, started, finished):
     if fr:
         w("3. **Remeshing ≤ 10%% of the step time — %s.** Remeshing takes %s; over the grid "
           "runs %.1f–%.1f%% (median %.1f%%; %s)." % (
-              ("%s at the default resolution" % verdict(at_default["remesh_frac"], 0.10)) if at_default else
-              "no default resolution",
-              ("%.1f%% of the wall time at the default resolution" % (100 * at_default["remesh_frac"]))
+              ("%s at the target resolution" % verdict(at_default["remesh_frac"], 0.10)) if at_default else
+              "no target resolution",
+              ("%.1f%% of the wall time at the target resolution" % (100 * at_default["remesh_frac"]))
               if at_default else "–",
               100 * min(fr), 100 * max(fr), 100 * sorted(fr)[len(fr) // 2],
               "≤ 10% in all" if max(fr) <= 0.10 else "above 10%% in %s" % ", ".join(
