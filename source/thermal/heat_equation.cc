@@ -61,9 +61,13 @@ namespace pfem_cut
     // P1: one DoF per vertex, so vertex temperatures (the particles' nodal
     // variable, Section 3) map one-to-one to DoFs.
     vertex_to_dof.assign(t.n_vertices(), numbers::invalid_dof_index);
+    cells.clear();
     for (const auto &cell : dof_handler.active_cell_iterators())
-      for (const unsigned int v : cell->vertex_indices())
-        vertex_to_dof[cell->vertex_index(v)] = cell->vertex_dof_index(v, 0);
+      {
+        cells.push_back(cell);
+        for (const unsigned int v : cell->vertex_indices())
+          vertex_to_dof[cell->vertex_index(v)] = cell->vertex_dof_index(v, 0);
+      }
 
     // Γ_Dθ (Eq. 2): the vertices of faces with a prescribed temperature.
     dirichlet.clear();
@@ -201,20 +205,7 @@ namespace pfem_cut
         const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix()).ExtractCrsDataPointers(row_ptr, cols, as.values);
       }
 
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      {
-        integrate_cell(cell, as, scratch);
-        add_local_system(cell->active_cell_index(), as, scratch);
-        for (unsigned int i = 0; i < dpc; ++i)
-          as.level(scratch.dofs[i]) += scratch.cell_level(i);
-      }
-    // F_θ,ext of Eq. 4 on Γ_Nθ: prescribed flux q̄ = q·n and convection
-    // q·n = h(θ − T∞). Everything else is adiabatic (no term at all).
-    if (!parameters.prescribed_flux.empty() || !parameters.convection.empty())
-      for (const auto &cell : dof_handler.active_cell_iterators())
-        for (const unsigned int f : cell->face_indices())
-          if (cell->face(f)->at_boundary() && integrate_face(cell, f, as, scratch))
-            add_local_system(cell->active_cell_index(), as, scratch);
+    assemble_cells(as, scratch);
 
     // Γ_Dθ rows are satisfied exactly (θ = θ̄ there): they belong neither to
     // the residual nor to its scale.
@@ -229,6 +220,47 @@ namespace pfem_cut
     heat_lost      = as.heat_lost;
     round_off      = 1e-14 * as.level.l2_norm();
     return as.scale.l2_norm();
+  }
+
+  template <int dim>
+  void
+  HeatEquation<dim>::assemble_cells(Assembly &as, CellScratch &scratch)
+  {
+    const unsigned int dpc         = fe.n_dofs_per_cell();
+    const bool         distributed = partition && partition->distributed();
+    const auto         for_my_cells = [&](const auto &f) {
+      if (distributed)
+        for (const unsigned int c : partition->my_cells())
+          f(cells[c]);
+      else
+        for (const auto &cell : cells)
+          f(cell);
+    };
+    for_my_cells([&](const typename DoFHandler<dim>::active_cell_iterator &cell) {
+      integrate_cell(cell, as, scratch);
+      add_local_system(cell->active_cell_index(), as, scratch);
+      for (unsigned int i = 0; i < dpc; ++i)
+        as.level(scratch.dofs[i]) += scratch.cell_level(i);
+    });
+    // F_θ,ext of Eq. 4 on Γ_Nθ: prescribed flux q̄ = q·n and convection
+    // q·n = h(θ − T∞). Everything else is adiabatic (no term at all).
+    if (!parameters.prescribed_flux.empty() || !parameters.convection.empty())
+      for_my_cells([&](const typename DoFHandler<dim>::active_cell_iterator &cell) {
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && integrate_face(cell, f, as, scratch))
+            add_local_system(cell->active_cell_index(), as, scratch);
+      });
+    if (!distributed)
+      return;
+    const MPI_Comm comm = partition->communicator();
+    for (dealii::Vector<double> *v : {&residual, &as.scale, &as.level})
+      MPI_Allreduce(MPI_IN_PLACE, v->begin(), v->size(), MPI_DOUBLE, MPI_SUM, comm);
+    double heat[2] = {as.heat_generated, as.heat_lost};
+    MPI_Allreduce(MPI_IN_PLACE, heat, 2, MPI_DOUBLE, MPI_SUM, comm);
+    as.heat_generated = heat[0];
+    as.heat_lost      = heat[1];
+    if (as.with_matrix)
+      MPI_Allreduce(MPI_IN_PLACE, as.values, layout.n_nonzeros(), MPI_DOUBLE, MPI_SUM, comm);
   }
 
   template <int dim>

@@ -22,6 +22,9 @@ namespace pfem_cut
     // No particle past the melting point, with either heat-source option
     // (doc/thermal.md, "Bound at the melting temperature").
     heat->set_melting_temperature(melting_temperature(mechanics.constitutive_model()));
+    // The cells of the mechanics' partition: each rank integrates the heat
+    // equation on the cells whose material points it updates.
+    heat->set_cell_partition(&mechanics.cell_partition());
     heat->setup(tria);
     theta.assign(tria.n_vertices(), parameters.initial_temperature);
     mechanics.set_temperature(&theta, parameters.initial_temperature);

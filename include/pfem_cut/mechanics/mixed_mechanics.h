@@ -154,6 +154,8 @@ namespace pfem_cut
     unsigned int                              block_solve_fallbacks() const { return block_solver_fallbacks; }
 
     const ConstitutiveModel &constitutive_model() const { return model; }
+    /// Which rank integrates each cell of the current mesh (rebuilt by setup()).
+    const CellPartition &cell_partition() const { return partition; }
 
     /// Number of material (quadrature) points per cell: where the
     /// constitutive update runs and the history lives.

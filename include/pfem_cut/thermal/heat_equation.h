@@ -11,6 +11,7 @@
 
 #include <pfem_cut/constitutive/material_state.h>
 #include <pfem_cut/linear_algebra/p1_csr_layout.h>
+#include <pfem_cut/mechanics/cell_partition.h>
 #include <pfem_cut/linear_algebra/umfpack_csr.h>
 #include <pfem_cut/base/newton_report.h>
 #include <pfem_cut/thermal/thermal_parameters.h>
@@ -100,6 +101,12 @@ namespace pfem_cut
     /// caller keeps it alive). Call again after every remesh.
     void setup(const Triangulation<dim> &tria);
 
+    /// On several MPI ranks: each rank integrates the cells `partition`
+    /// gives it (the mechanics' partition of the same mesh, kept alive and
+    /// rebuilt by the caller) and the sums are added over the ranks; the
+    /// solve stays replicated. Null: every cell here.
+    void set_cell_partition(const CellPartition *p) { partition = p; }
+
     /**
      * One backward-Euler step of length dt on the current mesh.
      *  heat_source_qp     D at the quadrature points [W/m³], index
@@ -176,6 +183,9 @@ namespace pfem_cut
                         Assembly &as, CellScratch &scratch) const;
     /// The local system into the CSR values, the residual and its scale.
     void add_local_system(unsigned int cell_index, Assembly &as, const CellScratch &scratch);
+    /// The volume and boundary terms of this rank's cells (all cells on one
+    /// rank), then, on several, the sums over the ranks.
+    void assemble_cells(Assembly &as, CellScratch &scratch);
     ThermalReport solve_with(double dt, const std::vector<double> &source, const SourceModel *source_model,
                              std::vector<double> &vertex_temperature, const std::vector<double> *jacobian_qp);
     /// Sizes and signs of solve()'s inputs; throws ExcMessage.
@@ -202,6 +212,9 @@ namespace pfem_cut
     QGaussSimplex<dim>         quadrature;
     QGaussSimplex<dim - 1>     face_quadrature;
     DoFHandler<dim>            dof_handler;
+    /// The active cells by index, for the loop over a rank's cells.
+    std::vector<typename DoFHandler<dim>::active_cell_iterator> cells;
+    const CellPartition       *partition = nullptr;
     AffineConstraints<double>  constraints; // homogeneous: Newton corrections on Γ_Dθ vanish
     std::vector<std::pair<types::global_dof_index, double>> dirichlet;
     std::vector<types::global_dof_index> vertex_to_dof;
