@@ -150,8 +150,8 @@ main(int argc, char **argv)
   // (φ = 0, inactive) and moves down by δ in two steps.
   {
     MechanicalBoundaryConditions<2> bc;
-    bc.fixed[0] = {true, false}; // x = 0: symmetry (frictionless)
-    bc.fixed[2] = {false, true}; // y = 0: frictionless support
+    bc.fixed[0] = {{true, false}}; // x = 0: symmetry (frictionless)
+    bc.fixed[2] = {{false, true}}; // y = 0: frictionless support
     const double dt = 1.0, n_steps = 2;
     const double kb = Ep * L / H;
     std::printf("\nplane-strain compression: L = %g m, H = %g m, mesh %ux%u (h = %g m), E = %g Pa, nu = %g, "
@@ -196,10 +196,10 @@ main(int argc, char **argv)
   // --- 2. 3D compression (plane strain through fixed z faces).
   {
     MechanicalBoundaryConditions<3> bc;
-    bc.fixed[0] = {true, false, false};
-    bc.fixed[2] = {false, true, false};
-    bc.fixed[4] = {false, false, true};
-    bc.fixed[5] = {false, false, true};
+    bc.fixed[0] = {{true, false, false}};
+    bc.fixed[2] = {{false, true, false}};
+    bc.fixed[4] = {{false, false, true}};
+    bc.fixed[5] = {{false, false, true}};
     ContactParameters cp;
     const double      h3 = L / 6;
     cp.penalty           = 100 * E / h3;
@@ -221,7 +221,7 @@ main(int argc, char **argv)
   // --- 3. Sliding with friction over a clamped block.
   {
     MechanicalBoundaryConditions<2> bc;
-    bc.fixed[2] = {true, true};
+    bc.fixed[2] = {{true, true}};
     // The tool slides 10 µm per step, against a shear drag of the top of
     // ~1 µm: the block slips (|w| ≫ v_ε), it does not stick. It presses
     // down δ/4 per step so that every step has a non-zero Δu.

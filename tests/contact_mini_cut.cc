@@ -46,7 +46,7 @@ namespace
     MixedMechanics<2> mech(model, sp);
     mech.setup(tria);
     MechanicalBoundaryConditions<2> bc;
-    bc.fixed[7] = {true, true}; // far side x = 0 and bottom: clamped
+    bc.fixed[7] = {{true, true}}; // far side x = 0 and bottom: clamped
 
     ToolParameters tp; // the cut2d defaults: front 10 µm clear of x = 3.7 mm
     RigidTool<2>   tool(tp);
