@@ -18,6 +18,20 @@
 
 namespace pfem_cut
 {
+  namespace
+  {
+    /// The first dim coordinates of a NewtonReport position.
+    template <int dim>
+    Point<dim>
+    point_of(const std::array<double, 3> &x)
+    {
+      Point<dim> p;
+      for (unsigned int d = 0; d < dim; ++d)
+        p[d] = x[d];
+      return p;
+    }
+  } // namespace
+
   void
   declare_all_parameters(ParameterHandler &prm)
   {
@@ -271,7 +285,12 @@ namespace pfem_cut
     }
     ++attempts_at_step;
     if (newton_trace)
-      newton_trace->write_attempt(step + 1, attempts_at_step, dt, report);
+      {
+        if (tool)
+          for (NewtonIterate &i : report.trace)
+            i.largest_node_tool_distance = tool->signed_distance(point_of<dim>(i.largest_node_position), time + dt);
+        newton_trace->write_attempt(step + 1, attempts_at_step, dt, report);
+      }
     return report;
   }
 
@@ -299,11 +318,9 @@ namespace pfem_cut
     log(line);
     if (tool && report.worst_vertex >= 0)
       {
-        Point<dim> x;
-        for (unsigned int d = 0; d < dim; ++d)
-          x[d] = report.worst_position[d];
         std::ostringstream where;
-        where << ", tool distance " << std::setprecision(3) << tool->signed_distance(x, time + dt);
+        where << ", tool distance " << std::setprecision(3)
+              << tool->signed_distance(point_of<dim>(report.worst_position), time + dt);
         report.failure += where.str();
       }
     const TimeStepControl::Retry retry = time_step.failed(dt);

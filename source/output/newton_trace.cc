@@ -32,7 +32,7 @@ namespace pfem_cut
   {
     if (continue_at == 0)
       file << "step,attempt,dt,converged,iteration,outcome,residual,residual_u,residual_p,step_length,"
-              "largest_node_residual,x,y,z,on_boundary\n";
+              "largest_node_residual,x,y,z,on_boundary,tool_distance\n";
   }
 
   void
@@ -46,7 +46,8 @@ namespace pfem_cut
              << i.largest_node_residual;
         for (const double x : i.largest_node_position)
           file << "," << std::setprecision(9) << x;
-        file << "," << int(i.largest_node_on_boundary) << "\n";
+        file << "," << int(i.largest_node_on_boundary) << "," << std::setprecision(6)
+             << i.largest_node_tool_distance << "\n";
       }
     file.flush();
   }

@@ -9,7 +9,8 @@ run's own statistics.csv, log.txt and parameters.prm:
   * a 'halved' iterate is followed by the same iteration at half its step
     length;
   * the largest nodal residual does not exceed the displacement residual it
-    is part of (relative 1e-12).
+    is part of (relative 1e-12);
+  * with a rigid tool every row has a finite tool distance, without one none.
 With --expect-failed-attempts, at least one step must have had a failed
 attempt (a Δt cut-back), so that those rows are checked too.
 Exit code 1 on the first mismatch.
@@ -31,7 +32,9 @@ def fail(message):
 
 rows = list(csv.DictReader(open(os.path.join(out, "newton_trace.csv"))))
 stats = {int(r["step"]): int(r["newton_iterations"]) for r in csv.DictReader(open(os.path.join(out, "statistics.csv")))}
-tol = float(re.search(r"set Residual tolerance\s*=\s*(\S+)", open(os.path.join(out, "parameters.prm")).read()).group(1))
+prm = open(os.path.join(out, "parameters.prm")).read()
+tol = float(re.search(r"set Residual tolerance\s*=\s*(\S+)", prm).group(1))
+with_tool = re.search(r"set Rigid tool\s*=\s*true", prm) is not None
 logged = {}
 for line in open(os.path.join(out, "log.txt")):
     m = re.match(r"step (\d+) .*Newton \d+: ([-+0-9.e ]+?)\s+(Fc=|nodes)", line)
@@ -72,6 +75,8 @@ for step, rs in by_step.items():
             if n is None or n["iteration"] != r["iteration"] or \
                abs(float(n["step_length"]) - 0.5 * float(r["step_length"])) > 1e-15:
                 fail("step %d: halved iterate %s not followed by half its step" % (step, r["iteration"]))
+        if math.isfinite(float(r["tool_distance"])) != with_tool:
+            fail("step %d iteration %s: tool distance %s with Rigid tool = %s" % (step, r["iteration"], r["tool_distance"], with_tool))
         ru, largest = float(r["residual_u"]), float(r["largest_node_residual"])
         if not math.isnan(ru) and largest > ru * (1 + 1e-12) + 1e-300:
             fail("step %d iteration %s: largest nodal residual %g above residual_u %g" % (step, r["iteration"], largest, ru))

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ namespace pfem_cut
     double                largest_node_residual = 0;
     std::array<double, 3> largest_node_position{};
     bool                  largest_node_on_boundary = false;
+    /// Its signed distance to the rigid tool at the end of the step (NaN
+    /// without a tool; filled in by the Simulator, which knows the tool).
+    double largest_node_tool_distance = std::numeric_limits<double>::quiet_NaN();
   };
 
   /// Outcome of one Newton solve.
