@@ -379,11 +379,11 @@ namespace pfem_cut
   {
     // Each rank gathered its own cells (the others' slots hold zeros).
     const MPI_Comm comm = partition.communicator();
-    MPI_Allreduce(MPI_IN_PLACE, internal_force.begin(), internal_force.size(), MPI_DOUBLE, MPI_SUM, comm);
-    MPI_Allreduce(MPI_IN_PLACE, volume_scale.begin(), volume_scale.size(), MPI_DOUBLE, MPI_SUM, comm);
-    MPI_Allreduce(MPI_IN_PLACE, &total_volume, 1, MPI_DOUBLE, MPI_SUM, comm);
+    pfem_cut::sum_over_ranks(internal_force.begin(), internal_force.size(), comm);
+    pfem_cut::sum_over_ranks(volume_scale.begin(), volume_scale.size(), comm);
+    pfem_cut::sum_over_ranks(&total_volume, 1, comm);
     if (values)
-      MPI_Allreduce(MPI_IN_PLACE, values, layout.n_nonzeros(), MPI_DOUBLE, MPI_SUM, comm);
+      pfem_cut::sum_over_ranks(values, layout.n_nonzeros(), comm);
   }
 
   template <int dim>

@@ -395,7 +395,7 @@ namespace pfem_cut
       s.forces_bytes       = bytes[0];
       s.statistics_bytes   = bytes[1];
       s.newton_trace_bytes = bytes[2];
-      s.snapshot_series  = f.read_string("output/snapshot_series");
+      s.snapshot_series    = f.read_string("output/snapshot_series");
     }
 
     void

@@ -1,5 +1,6 @@
 #include <pfem_cut/base/input_error.h>
 #include <pfem_cut/geometry/simplex_quadrature.h>
+#include <pfem_cut/base/mpi_ranks.h>
 #include <pfem_cut/thermal/heat_equation.h>
 
 #include <deal.II/base/timer.h>
@@ -226,10 +227,10 @@ namespace pfem_cut
   void
   HeatEquation<dim>::assemble_cells(Assembly &as, CellScratch &scratch)
   {
-    const unsigned int dpc         = fe.n_dofs_per_cell();
-    const bool         distributed = partition && partition->distributed();
+    // This rank's cells (on one rank, and without a partition, every cell).
+    const unsigned int dpc          = fe.n_dofs_per_cell();
     const auto         for_my_cells = [&](const auto &f) {
-      if (distributed)
+      if (partition)
         for (const unsigned int c : partition->my_cells())
           f(cells[c]);
       else
@@ -250,17 +251,17 @@ namespace pfem_cut
           if (cell->face(f)->at_boundary() && integrate_face(cell, f, as, scratch))
             add_local_system(cell->active_cell_index(), as, scratch);
       });
-    if (!distributed)
+    if (!partition || !partition->distributed())
       return;
     const MPI_Comm comm = partition->communicator();
     for (dealii::Vector<double> *v : {&residual, &as.scale, &as.level})
-      MPI_Allreduce(MPI_IN_PLACE, v->begin(), v->size(), MPI_DOUBLE, MPI_SUM, comm);
+      sum_over_ranks(v->begin(), v->size(), comm);
     double heat[2] = {as.heat_generated, as.heat_lost};
-    MPI_Allreduce(MPI_IN_PLACE, heat, 2, MPI_DOUBLE, MPI_SUM, comm);
+    sum_over_ranks(heat, 2, comm);
     as.heat_generated = heat[0];
     as.heat_lost      = heat[1];
     if (as.with_matrix)
-      MPI_Allreduce(MPI_IN_PLACE, as.values, layout.n_nonzeros(), MPI_DOUBLE, MPI_SUM, comm);
+      sum_over_ranks(as.values, layout.n_nonzeros(), comm);
   }
 
   template <int dim>

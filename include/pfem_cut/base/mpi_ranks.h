@@ -2,6 +2,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <cstddef>
 #include <string>
 
 namespace pfem_cut
@@ -36,6 +37,14 @@ namespace pfem_cut
   is_output_rank()
   {
     return this_rank() == 0;
+  }
+
+  /// values[0..n) summed over the ranks of `comm`, in place, on every rank
+  /// (each rank assembled its own cells; the other slots hold zeros).
+  inline void
+  sum_over_ranks(double *values, std::size_t n, MPI_Comm comm)
+  {
+    MPI_Allreduce(MPI_IN_PLACE, values, int(n), MPI_DOUBLE, MPI_SUM, comm);
   }
 
   /**
