@@ -135,23 +135,44 @@ namespace pfem_cut
   }
 
   template <int dim>
-  bool
-  MixedMechanics<dim>::cell_kinematics(const typename DoFHandler<dim>::active_cell_iterator &cell,
-                                       CellScratch &scratch, bool with_matrix, std::string &failure) const
+  Tensor<2, dim>
+  MixedMechanics<dim>::deformation_increment(const CellGeometry &geometry) const
   {
-    const CellGeometry &geometry = cell_geometry[scratch.c];
-    const auto         &gX       = geometry.grad_X;
     // Linear simplex: ∇Δu and hence f = 1 + ∇Δu are constant on the cell.
     Tensor<2, dim> grad_du;
-    for (unsigned int a = 0; a < CellScratch::nv; ++a)
+    for (unsigned int a = 0; a <= dim; ++a)
       {
         const auto &vd = vertex_to_dof[geometry.vertices[a]];
         for (unsigned int d = 0; d < dim; ++d)
           for (unsigned int e = 0; e < dim; ++e)
-            grad_du[d][e] += solution(vd[d]) * gX[a][e];
+            grad_du[d][e] += solution(vd[d]) * geometry.grad_X[a][e];
       }
-    const Tensor<2, dim> f_d = unit_symmetric_tensor<dim>() + grad_du;
-    const double         j   = determinant(f_d);
+    return unit_symmetric_tensor<dim>() + grad_du;
+  }
+
+  template <int dim>
+  int
+  MixedMechanics<dim>::first_inverted_cell()
+  {
+    if (!cell_geometry_current)
+      update_cell_geometry();
+    // Every cell on every rank (a few flops a cell): the same answer on all
+    // ranks without communication, and the assembly's own test (det f > 0).
+    for (unsigned int c = 0; c < cell_geometry.size(); ++c)
+      if (!(determinant(deformation_increment(cell_geometry[c])) > 0))
+        return int(c);
+    return -1;
+  }
+
+  template <int dim>
+  bool
+  MixedMechanics<dim>::cell_kinematics(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                                       CellScratch &scratch, bool with_matrix, std::string &failure) const
+  {
+    const CellGeometry  &geometry = cell_geometry[scratch.c];
+    const auto          &gX       = geometry.grad_X;
+    const Tensor<2, dim> f_d      = deformation_increment(geometry);
+    const double         j        = determinant(f_d);
     if (!(j > 0))
       {
         std::ostringstream s;
@@ -340,4 +361,8 @@ namespace pfem_cut
 
   template std::string MixedMechanics<2>::assemble_cells(double, const Tensor<1, 2> &, bool);
   template std::string MixedMechanics<3>::assemble_cells(double, const Tensor<1, 3> &, bool);
+  template int         MixedMechanics<2>::first_inverted_cell();
+  template int         MixedMechanics<3>::first_inverted_cell();
+  template Tensor<2, 2> MixedMechanics<2>::deformation_increment(const CellGeometry &) const;
+  template Tensor<2, 3> MixedMechanics<3>::deformation_increment(const CellGeometry &) const;
 } // namespace pfem_cut

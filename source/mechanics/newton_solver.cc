@@ -208,9 +208,45 @@ namespace pfem_cut
     // the quadratic rate puts the new residual at about tol. If the
     // prediction fails, the same iterate is assembled again with the
     // tangent. This saves the tangent of the last assembly of most steps.
-    bool with_matrix = true;
+    bool       with_matrix = true;
+    const auto halve       = [&]() {
+      line_search.step_length *= 0.5;
+      solution.add(-line_search.step_length, du);
+      ++line_search.backtracks;
+      ++report.line_search_cuts;
+      with_matrix = true;
+    };
+    // The last step's increment, carried by the particles through the
+    // remesh, can invert a small new cell next to the tool: that is the
+    // guess failing, not the step. Start from Δu = 0 instead of cutting Δt.
+    const auto reset_guess = [&]() {
+      extrapolated = false;
+      set_initial_guess(dt, false);
+      ++report.predictor_resets;
+    };
     for (unsigned int it = 0; it <= parameters.max_iterations;)
       {
+        // An iterate that inverts a cell is halved (the guess: reset)
+        // before it is assembled: the assembly would fail at that cell, and
+        // the test costs a few flops per cell. Near the tool one correction
+        // can take several halvings to be admissible.
+        if ((it == 0 && extrapolated) || (it > 0 && line_search.backtracks < Backtracking::max_backtracks))
+          if (const int cell = first_inverted_cell(); cell >= 0)
+            {
+              NewtonIterate record;
+              if (iteration_trace)
+                record = inverted_record(it, NewtonIterate::Outcome::inverted, cell, line_search.step_length);
+              if (it > 0)
+                halve();
+              else
+                {
+                  record.outcome = NewtonIterate::Outcome::reset;
+                  reset_guess();
+                }
+              if (iteration_trace)
+                report.trace.push_back(record);
+              continue;
+            }
         std::string  failure;
         const double r = assemble(bc, contact, t_n, dt, with_matrix, failure);
         const auto   note = [&](NewtonIterate::Outcome outcome) {
@@ -223,23 +259,14 @@ namespace pfem_cut
         if (line_search.rejects(it, r, failure, last_residual_norms, parameters.residual_tolerance))
           {
             note(NewtonIterate::Outcome::halved);
-            line_search.step_length *= 0.5;
-            solution.add(-line_search.step_length, du);
-            ++line_search.backtracks;
-            ++report.line_search_cuts;
-            with_matrix = true;
+            halve();
             continue;
           }
         if (!failure.empty() && it == 0 && extrapolated)
           {
-            // The last step's increment, carried by the particles through
-            // the remesh, can invert a small new cell next to the tool: that
-            // is the guess failing, not the step. Start from Δu = 0 instead
-            // of cutting Δt.
+            // E.g. a constitutive update that fails at the guess.
             note(NewtonIterate::Outcome::reset);
-            extrapolated = false;
-            set_initial_guess(dt, false);
-            ++report.predictor_resets;
+            reset_guess();
             continue;
           }
         if (!failure.empty())
@@ -342,6 +369,29 @@ namespace pfem_cut
         record.largest_node_on_boundary = boundary_measure[largest.vertex] > 0;
         for (unsigned int d = 0; d < dim; ++d)
           record.largest_node_position[d] = largest.position[d];
+      }
+    return record;
+  }
+
+  template <int dim>
+  NewtonIterate
+  MixedMechanics<dim>::inverted_record(unsigned int it, NewtonIterate::Outcome outcome, unsigned int cell,
+                                       double step_length) const
+  {
+    NewtonIterate record;
+    record.iteration             = it;
+    record.outcome               = outcome;
+    record.residual              = std::nan("");
+    record.residual_u            = std::nan("");
+    record.residual_p            = std::nan("");
+    record.step_length           = step_length;
+    record.largest_node_residual = std::nan("");
+    for (const unsigned int v : cell_geometry[cell].vertices)
+      {
+        record.largest_node_on_boundary |= boundary_measure[v] > 0;
+        for (unsigned int d = 0; d < dim; ++d)
+          record.largest_node_position[d] +=
+            (tria->get_vertices()[v][d] + solution(vertex_to_dof[v][d])) / (dim + 1);
       }
     return record;
   }

@@ -16,6 +16,8 @@ namespace pfem_cut
             return "accepted";
           case NewtonIterate::Outcome::halved:
             return "halved";
+          case NewtonIterate::Outcome::inverted:
+            return "inverted";
           case NewtonIterate::Outcome::reassembled:
             return "reassembled";
           case NewtonIterate::Outcome::reset:

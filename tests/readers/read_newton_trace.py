@@ -6,15 +6,18 @@ run's own statistics.csv, log.txt and parameters.prm:
     of statistics.csv, and their residuals are the ones the log line prints
     (to its 2 significant digits: relative 6%, or both below 1e-12);
   * the last iterate of a converged attempt is below Residual tolerance;
-  * a 'halved' iterate is followed by the same iteration at half its step
-    length;
+  * a 'halved' iterate, and an 'inverted' one (not assembled: the correction
+    inverts a cell), is followed by the same iteration at half its step
+    length; an 'inverted' or 'reset' row has no residual;
   * the largest nodal residual does not exceed the displacement residual it
     is part of (relative 1e-12);
   * with a rigid tool every row has a finite tool distance, without one none.
 With --expect-failed-attempts, at least one step must have had a failed
-attempt (a Δt cut-back), so that those rows are checked too.
+attempt (a Δt cut-back), and with --expect-inverted at least one iterate
+must have been halved for an inverted cell, so that those rows are checked
+too.
 Exit code 1 on the first mismatch.
-usage: read_newton_trace.py OUTPUT_DIR [--expect-failed-attempts]"""
+usage: read_newton_trace.py OUTPUT_DIR [--expect-failed-attempts] [--expect-inverted]"""
 import csv
 import math
 import os
@@ -23,6 +26,7 @@ import sys
 
 out = sys.argv[1]
 expect_failed = "--expect-failed-attempts" in sys.argv[2:]
+expect_inverted = "--expect-inverted" in sys.argv[2:]
 
 
 def fail(message):
@@ -69,7 +73,9 @@ for step, rs in by_step.items():
         if len(residuals) != len(logged[step]):
             fail("step %d: %d residuals in the trace, %d in the log" % (step, len(residuals), len(logged[step])))
     for k, r in enumerate(rs):
-        if r["outcome"] == "halved":
+        if r["outcome"] in ("inverted", "reset") and not math.isnan(float(r["residual"])):
+            fail("step %d: %s iterate %s with a residual %s" % (step, r["outcome"], r["iteration"], r["residual"]))
+        if r["outcome"] in ("halved", "inverted"):
             halved += 1
             n = rs[k + 1] if k + 1 < len(rs) else None
             if n is None or n["iteration"] != r["iteration"] or \
@@ -84,5 +90,8 @@ for step, rs in by_step.items():
 with_failed = sum(1 for rs in by_step.values() if rs[-1]["attempt"] != "1")
 if expect_failed and with_failed == 0:
     fail("no step with a failed attempt")
-print("newton_trace.csv: %d rows, %d steps (%d with failed attempts), %d halved iterates, consistent with "
-      "statistics.csv and log.txt" % (len(rows), len(by_step), with_failed, halved))
+inverted = sum(1 for r in rows if r["outcome"] == "inverted")
+if expect_inverted and inverted == 0:
+    fail("no iterate halved for an inverted cell")
+print("newton_trace.csv: %d rows, %d steps (%d with failed attempts), %d halved iterates (%d of them inverted), consistent with "
+      "statistics.csv and log.txt" % (len(rows), len(by_step), with_failed, halved, inverted))

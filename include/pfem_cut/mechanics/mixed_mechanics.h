@@ -286,6 +286,11 @@ namespace pfem_cut
                        double                                               dt,
                        const Tensor<1, dim>                                &body_force,
                        bool                                                 with_matrix);
+    /// f = 1 + ∇_{x_n}Δu of the cell at the iterate `solution`.
+    Tensor<2, dim> deformation_increment(const CellGeometry &geometry) const;
+    /// The first cell that the iterate `solution` inverts (det f ≤ 0, the
+    /// test of cell_kinematics), or −1: an assembly there would fail.
+    int first_inverted_cell();
     /// f = 1 + ∇_{x_n}Δu, det f, ∇_{x_{n+1}}N and the strain increment;
     /// false (and a message) if the cell is inverted.
     bool cell_kinematics(const typename DoFHandler<dim>::active_cell_iterator &cell,
@@ -326,6 +331,10 @@ namespace pfem_cut
     /// The trace record of the last assembly (iteration `it`).
     NewtonIterate iterate_record(unsigned int it, NewtonIterate::Outcome outcome, double r,
                                  double step_length) const;
+    /// The trace record of an iterate not assembled because it inverts
+    /// `cell`: where that cell lies.
+    NewtonIterate inverted_record(unsigned int it, NewtonIterate::Outcome outcome, unsigned int cell,
+                                  double step_length) const;
     /// du = −K⁻¹ R, the linear solve to a relative residual tied to the
     /// Newton residual r (inexact Newton where the factors are reused;
     /// `reuse_factors` false: a new factorization).
