@@ -69,4 +69,31 @@ namespace pfem_cut
       }
     return values;
   }
+
+  std::string
+  exception_essence(const std::string &what)
+  {
+    std::string out;
+    std::size_t pos = what.find("Additional information:");
+    std::string text = pos == std::string::npos ? what : what.substr(pos + 23);
+    const std::size_t stack = text.find("Stacktrace");
+    if (stack != std::string::npos)
+      text = text.substr(0, stack);
+    for (char c : text)
+      out += (c == '\n' ? ' ' : c);
+    while (out.find("  ") != std::string::npos)
+      out.replace(out.find("  "), 2, " ");
+    while (!out.empty() && (out.front() == ' ' || out.front() == '-'))
+      out.erase(out.begin());
+    while (!out.empty() && (out.back() == ' ' || out.back() == '-'))
+      out.pop_back();
+    // A huge value would push the entry's name past the cut below.
+    std::istringstream words(out);
+    std::string        shortened;
+    for (std::string word; words >> word;)
+      shortened += (shortened.empty() ? "" : " ") +
+                   (word.size() > 200 ? word.substr(0, 20) + "...(" + std::to_string(word.size()) + " characters)" :
+                                        word);
+    return shortened.size() > 400 ? shortened.substr(0, 400) + "..." : shortened;
+  }
 } // namespace pfem_cut

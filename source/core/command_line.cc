@@ -2,6 +2,7 @@
 #include <pfem_cut/base/checked_output.h>
 #include <pfem_cut/base/input_error.h>
 #include <pfem_cut/base/mpi_ranks.h>
+#include <pfem_cut/base/string_lists.h>
 #include <pfem_cut/core/shared_libraries.h>
 #include <pfem_cut/core/simulator.h>
 #include <pfem_cut/output/checkpoint.h>
@@ -85,33 +86,6 @@ namespace pfem_cut
       require_input(statements, "parameter file", "sets no parameter (it is empty or only comments)");
     }
 
-    /// First line of a deal.II exception text that says what went wrong.
-    std::string
-    essence(const std::string &what)
-    {
-      std::string out;
-      std::size_t pos = what.find("Additional information:");
-      std::string text = pos == std::string::npos ? what : what.substr(pos + 23);
-      const std::size_t stack = text.find("Stacktrace");
-      if (stack != std::string::npos)
-        text = text.substr(0, stack);
-      for (char c : text)
-        out += (c == '\n' ? ' ' : c);
-      while (out.find("  ") != std::string::npos)
-        out.replace(out.find("  "), 2, " ");
-      while (!out.empty() && (out.front() == ' ' || out.front() == '-'))
-        out.erase(out.begin());
-      while (!out.empty() && (out.back() == ' ' || out.back() == '-'))
-        out.pop_back();
-      // A huge value would push the entry's name past the cut below.
-      std::istringstream words(out);
-      std::string        shortened;
-      for (std::string word; words >> word;)
-        shortened += (shortened.empty() ? "" : " ") +
-                     (word.size() > 200 ? word.substr(0, 20) + "...(" + std::to_string(word.size()) + " characters)" :
-                                          word);
-      return shortened.size() > 400 ? shortened.substr(0, 400) + "..." : shortened;
-    }
     /// What the command line asks for.
     struct Arguments
     {
@@ -224,7 +198,7 @@ namespace pfem_cut
             }
           catch (const std::exception &e)
             {
-              throw InputError("parameter file", essence(e.what()));
+              throw InputError("parameter file", exception_essence(e.what()));
             }
         }
       for (const auto &o : a.overrides)
@@ -299,7 +273,7 @@ namespace pfem_cut
       }
     catch (const std::exception &e)
       {
-        std::cerr << "pfem_cut: " << rank_prefix << "error in " << source << ": " << essence(e.what()) << std::endl;
+        std::cerr << "pfem_cut: " << rank_prefix << "error in " << source << ": " << exception_essence(e.what()) << std::endl;
         return 1;
       }
   }

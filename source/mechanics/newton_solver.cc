@@ -1,6 +1,8 @@
 // Newton–Raphson with a backtracking line search for the mixed u–p problem
 // (doc/theory.md, "Newton"), the scaled linear solve, and the check of the
 // assembled tangent against finite differences of the residual.
+#include <pfem_cut/base/mpi_ranks.h>
+#include <pfem_cut/base/string_lists.h>
 #include <pfem_cut/linear_algebra/diagonal_scaling.h>
 #include <pfem_cut/mechanics/mixed_mechanics.h>
 
@@ -73,9 +75,10 @@ namespace pfem_cut
   } // namespace
 
   template <int dim>
-  void
+  std::string
   MixedMechanics<dim>::solve_linear(dealii::Vector<double> &du, double r, bool reuse_factors)
   {
+    std::string                  failure;
     Timer                        timer;
     const IndexSet               all = complete_index_set(dof_handler.n_dofs());
     TrilinosWrappers::MPI::Vector x(all, MPI_COMM_SELF), b(all, MPI_COMM_SELF);
@@ -96,7 +99,7 @@ namespace pfem_cut
     if (linear_solver == "umfpack")
       umfpack.solve(A, &bv[0], &x_vector[0], eta, reuse_factors ? parameters.reuse_iterations : 0, "mechanics");
     else if (linear_solver == "amg")
-      solve_block_preconditioned(A, scaling, &bv[0], &x_vector[0], eta, reuse_factors);
+      failure = solve_block_preconditioned(A, scaling, &bv[0], &x_vector[0], eta, reuse_factors);
     else if (linear_solver == "direct")
       {
         SolverControl                  control(1, 0);
@@ -124,10 +127,11 @@ namespace pfem_cut
     du = x;
     constraints.distribute(du);
     solve_seconds += timer.wall_time();
+    return failure;
   }
 
   template <int dim>
-  void
+  std::string
   MixedMechanics<dim>::solve_block_preconditioned(Epetra_CrsMatrix &A, const Epetra_Vector &scaling,
                                                   const double *b, double *x, double eta, bool reuse)
   {
@@ -147,12 +151,25 @@ namespace pfem_cut
           }
         block_layout_current = true;
       }
-    if (!block_solver.solve(A, scaling, b, x, eta, parameters.iterative_max_iterations, reuse))
+    if (block_solver.solve(A, scaling, b, x, eta, parameters.iterative_max_iterations, reuse))
+      return "";
+    // GMRES did not reach η: this one solve by factorization. In 3D at some
+    // 1e5 DoFs the factors need more memory than there is (every rank
+    // factorizes the whole tangent): then the Newton step fails and Δt is
+    // cut, where GMRES has an easier system, instead of the run ending.
+    ++block_solver_fallbacks;
+    std::string failure;
+    try
       {
-        // GMRES did not reach η: this one solve by factorization.
         umfpack.solve(A, b, x, eta, 0, "mechanics");
-        ++block_solver_fallbacks;
       }
+    catch (const std::exception &e)
+      {
+        failure = "GMRES did not reach its tolerance in " + std::to_string(parameters.iterative_max_iterations) +
+                  " iterations (Solver/Iterative max iterations), and the factorization in its place failed: " +
+                  exception_essence(e.what());
+      }
+    return first_message_across_ranks(failure, run_communicator());
   }
 
   template <int dim>
@@ -310,7 +327,11 @@ namespace pfem_cut
         const std::size_t n_r = report.residuals.size();
         const bool        converging =
           line_search.backtracks == 0 && (n_r < 2 || r < 0.5 * report.residuals[n_r - 2]);
-        solve_linear(du, r, converging);
+        if (const std::string failure = solve_linear(du, r, converging); !failure.empty())
+          {
+            report.failure = "Newton iteration " + std::to_string(it) + ": " + failure;
+            return report;
+          }
         solution += du;
         line_search.start_from(r, last_residual_norms);
         increment_ratio   = relative_correction(du);

@@ -18,4 +18,10 @@ namespace pfem_cut
   /// double; throws InputError naming `parameter` otherwise.
   std::vector<double>
   parse_doubles(const std::string &text, const std::string &parameter);
+
+  /// What went wrong, from the text of a deal.II exception: its "Additional
+  /// information", on one line, without the stack trace, at most 400
+  /// characters.
+  std::string
+  exception_essence(const std::string &what);
 } // namespace pfem_cut

@@ -337,14 +337,16 @@ namespace pfem_cut
                                   double step_length) const;
     /// du = −K⁻¹ R, the linear solve to a relative residual tied to the
     /// Newton residual r (inexact Newton where the factors are reused;
-    /// `reuse_factors` false: a new factorization).
-    void   solve_linear(dealii::Vector<double> &du, double r, bool reuse_factors);
+    /// `reuse_factors` false: a new factorization). Returns why it failed
+    /// (empty: solved).
+    std::string solve_linear(dealii::Vector<double> &du, double r, bool reuse_factors);
     /// 'amg': the block-preconditioned GMRES of x = A⁻¹ b (scaled system,
     /// `scaling` = D^{-1/2}) to a relative residual η, on the kept AMG
     /// hierarchies if `reuse`, or a factorization where GMRES does not get
-    /// there.
-    void solve_block_preconditioned(Epetra_CrsMatrix &A, const Epetra_Vector &scaling, const double *b,
-                                    double *x, double eta, bool reuse);
+    /// there. Returns why neither solved (empty: solved), the same on every
+    /// rank.
+    std::string solve_block_preconditioned(Epetra_CrsMatrix &A, const Epetra_Vector &scaling, const double *b,
+                                           double *x, double eta, bool reuse);
     BlockSaddlePointSolver block_solver;
     std::string            linear_solver; ///< SolverParameters::linear_solver, 'auto' resolved
     bool                   block_layout_current   = false; ///< reset by setup() and commit()
