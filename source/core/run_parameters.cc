@@ -43,10 +43,11 @@ namespace pfem_cut
                       "Also write nodes-NNNNN.csv and cells-NNNNN.csv (plain text) at each output step, "
                       "read by contrib/plot_field.py.");
     prm.declare_entry("Write Newton trace", "false", Patterns::Bool(),
-                      "Write newton_trace.csv: a row per assembled Newton iterate of every attempt of every "
-                      "step (failed attempts included), with the relative residual and its displacement and "
+                      "Write newton_trace.csv: a row per Newton iterate of every attempt of every step "
+                      "(failed attempts included), with the relative residual and its displacement and "
                       "pressure parts, the line-search step length, and where the largest nodal residual "
-                      "sits. For finding where a slow or failed step spends its iterations.");
+                      "sits (or, for an iterate halved because it inverts a cell, where that cell is). For "
+                      "finding where a slow or failed step spends its iterations.");
     prm.declare_entry("Quiet", "false", Patterns::Bool(), "Print no progress line to the terminal.");
     prm.declare_entry("Checkpoint interval", "0", Patterns::Integer(0),
                       "Write checkpoint-NNNNN.h5 (the state that `pfem_cut --resume` continues from) every "
