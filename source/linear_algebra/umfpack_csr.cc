@@ -69,8 +69,7 @@ namespace pfem_cut
     {
       std::string meaning;
       if (status == UMFPACK_ERROR_out_of_memory)
-        meaning = " (out of memory: the factors exceed the 32-bit index range of umfpack_di or the RAM; "
-                  "use Solver/Linear solver = amg or auto)";
+        meaning = " (out of memory: the factors exceed the 32-bit index range of umfpack_di or the RAM)";
       else if (status == UMFPACK_ERROR_invalid_matrix)
         meaning = " (invalid matrix)";
       return std::string(what) + ": UMFPACK " + phase + " failed: " + std::to_string(status) + meaning;

@@ -156,8 +156,9 @@ namespace pfem_cut
   {
     if (!cell_geometry_current)
       update_cell_geometry();
-    // Every cell on every rank (a few flops a cell): the same answer on all
-    // ranks without communication, and the assembly's own test (det f > 0).
+    // Every cell on every rank (some tens of flops a cell): the iterate is
+    // the same on all ranks, so is the answer, without communication; and
+    // it is the assembly's own test (det f > 0, false for NaN too).
     for (unsigned int c = 0; c < cell_geometry.size(); ++c)
       if (!(determinant(deformation_increment(cell_geometry[c])) > 0))
         return int(c);

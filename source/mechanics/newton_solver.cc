@@ -156,7 +156,9 @@ namespace pfem_cut
     // GMRES did not reach η: this one solve by factorization. In 3D at some
     // 1e5 DoFs the factors need more memory than there is (every rank
     // factorizes the whole tangent): then the Newton step fails and Δt is
-    // cut, where GMRES has an easier system, instead of the run ending.
+    // cut, where GMRES has an easier system, instead of the run ending. Any
+    // failure of the factorization is taken so; the ranks agree on it, as
+    // on GMRES's (its norms are global).
     ++block_solver_fallbacks;
     std::string failure;
     try
@@ -250,18 +252,15 @@ namespace pfem_cut
         if ((it == 0 && extrapolated) || (it > 0 && line_search.backtracks < Backtracking::max_backtracks))
           if (const int cell = first_inverted_cell(); cell >= 0)
             {
-              NewtonIterate record;
+              // Recorded before halve() changes the iterate: the one tested.
               if (iteration_trace)
-                record = inverted_record(it, NewtonIterate::Outcome::inverted, cell, line_search.step_length);
+                report.trace.push_back(inverted_record(
+                  it, it > 0 ? NewtonIterate::Outcome::inverted : NewtonIterate::Outcome::reset, cell,
+                  line_search.step_length));
               if (it > 0)
                 halve();
               else
-                {
-                  record.outcome = NewtonIterate::Outcome::reset;
-                  reset_guess();
-                }
-              if (iteration_trace)
-                report.trace.push_back(record);
+                reset_guess();
               continue;
             }
         std::string  failure;
@@ -281,7 +280,7 @@ namespace pfem_cut
           }
         if (!failure.empty() && it == 0 && extrapolated)
           {
-            // E.g. a constitutive update that fails at the guess.
+            // A constitutive update or a non-finite residual at the guess.
             note(NewtonIterate::Outcome::reset);
             reset_guess();
             continue;
@@ -327,9 +326,11 @@ namespace pfem_cut
         const std::size_t n_r = report.residuals.size();
         const bool        converging =
           line_search.backtracks == 0 && (n_r < 2 || r < 0.5 * report.residuals[n_r - 2]);
-        if (const std::string failure = solve_linear(du, r, converging); !failure.empty())
+        if (const std::string solve_failure = solve_linear(du, r, converging); !solve_failure.empty())
           {
-            report.failure = "Newton iteration " + std::to_string(it) + ": " + failure;
+            if (iteration_trace)
+              report.trace.push_back(iterate_record(it, NewtonIterate::Outcome::failed, std::nan(""), 1.0));
+            report.failure = "Newton iteration " + std::to_string(it) + ": " + solve_failure;
             return report;
           }
         solution += du;
@@ -380,8 +381,9 @@ namespace pfem_cut
     record.iteration   = it;
     record.outcome     = outcome;
     record.residual    = r;
-    record.residual_u  = last_residual_norms[0] / std::max(last_residual_norms[2], 1e-300);
-    record.residual_p  = last_residual_norms[1] / std::max(last_residual_norms[3], 1e-300);
+    // A failed assembly leaves the norms of the last one that succeeded.
+    record.residual_u  = std::isnan(r) ? r : last_residual_norms[0] / std::max(last_residual_norms[2], 1e-300);
+    record.residual_p  = std::isnan(r) ? r : last_residual_norms[1] / std::max(last_residual_norms[3], 1e-300);
     record.step_length = step_length;
     const LargestResidual largest = largest_nodal_residual();
     if (largest.vertex >= 0)

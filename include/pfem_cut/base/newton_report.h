@@ -18,20 +18,21 @@ namespace pfem_cut
       halved,      ///< rejected by the line search: the correction is halved
       inverted,    ///< the correction inverts a cell (not assembled): halved
       reassembled, ///< predicted converged but not: assembled again with the tangent
-      reset,       ///< the extrapolated guess inverts a cell: restarted from Δu = 0
-      failed       ///< the assembly failed (an inverted cell, a non-finite residual)
+      reset,       ///< the extrapolated guess inverts a cell (not assembled), or fails in the assembly: restarted from Δu = 0
+      failed       ///< the assembly failed (an inverted cell, a non-finite residual), or the linear solve
     };
     unsigned int iteration = 0; ///< Newton corrections applied before this iterate
     Outcome      outcome = Outcome::accepted;
     /// The relative residual and its displacement and pressure parts
     /// (doc/theory.md, "Newton"); NaN where the assembly failed or none was
-    /// made (inverted, reset).
+    /// made (inverted, and reset at an inverted cell).
     double residual = 0, residual_u = 0, residual_p = 0;
     double step_length = 1; ///< fraction of the correction applied
     /// The vertex with the largest displacement residual: that residual
     /// over the force scale, its trial position, whether on the boundary.
-    /// Where no assembly was made (inverted, reset): NaN, and the trial
-    /// centre of the first inverted cell, whether it has a boundary vertex.
+    /// Where no assembly was made (inverted, and reset at an inverted cell):
+    /// NaN, and the trial centre of the first inverted cell, whether it has
+    /// a boundary vertex.
     double                largest_node_residual = 0;
     std::array<double, 3> largest_node_position{};
     bool                  largest_node_on_boundary = false;

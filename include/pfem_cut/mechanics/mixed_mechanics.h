@@ -288,8 +288,9 @@ namespace pfem_cut
                        bool                                                 with_matrix);
     /// f = 1 + ∇_{x_n}Δu of the cell at the iterate `solution`.
     Tensor<2, dim> deformation_increment(const CellGeometry &geometry) const;
-    /// The first cell that the iterate `solution` inverts (det f ≤ 0, the
-    /// test of cell_kinematics), or −1: an assembly there would fail.
+    /// The first cell that the iterate `solution` inverts (det f ≤ 0 or
+    /// NaN, the test of cell_kinematics), or −1: an assembly there would
+    /// fail.
     int first_inverted_cell();
     /// f = 1 + ∇_{x_n}Δu, det f, ∇_{x_{n+1}}N and the strain increment;
     /// false (and a message) if the cell is inverted.
