@@ -247,7 +247,7 @@ namespace pfem_cut
       {
         // An iterate that inverts a cell is halved (the guess: reset)
         // before it is assembled: the assembly would fail at that cell, and
-        // the test costs a few flops per cell. Near the tool one correction
+        // the test costs some tens of flops a cell. Near the tool one correction
         // can take several halvings to be admissible.
         if ((it == 0 && extrapolated) || (it > 0 && line_search.backtracks < Backtracking::max_backtracks))
           if (const int cell = first_inverted_cell(); cell >= 0)
@@ -345,6 +345,16 @@ namespace pfem_cut
   }
 
   template <int dim>
+  Point<dim>
+  MixedMechanics<dim>::trial_position(unsigned int v) const
+  {
+    Point<dim> x = tria->get_vertices()[v];
+    for (unsigned int d = 0; d < dim; ++d)
+      x[d] += solution(vertex_to_dof[v][d]);
+    return x;
+  }
+
+  template <int dim>
   typename MixedMechanics<dim>::LargestResidual
   MixedMechanics<dim>::largest_nodal_residual() const
   {
@@ -366,9 +376,7 @@ namespace pfem_cut
     if (largest.vertex < 0)
       return largest;
     largest.norm     = std::sqrt(largest2);
-    largest.position = tria->get_vertices()[largest.vertex];
-    for (unsigned int d = 0; d < dim; ++d)
-      largest.position[d] += solution(vertex_to_dof[largest.vertex][d]);
+    largest.position = trial_position(largest.vertex);
     return largest;
   }
 
@@ -412,9 +420,9 @@ namespace pfem_cut
     for (const unsigned int v : cell_geometry[cell].vertices)
       {
         record.largest_node_on_boundary |= boundary_measure[v] > 0;
+        const Point<dim> x = trial_position(v);
         for (unsigned int d = 0; d < dim; ++d)
-          record.largest_node_position[d] +=
-            (tria->get_vertices()[v][d] + solution(vertex_to_dof[v][d])) / (dim + 1);
+          record.largest_node_position[d] += x[d] / (dim + 1);
       }
     return record;
   }

@@ -329,6 +329,8 @@ namespace pfem_cut
       Point<dim> position;
     };
     LargestResidual largest_nodal_residual() const;
+    /// x_n + Δu of vertex v at the iterate `solution`.
+    Point<dim> trial_position(unsigned int v) const;
     /// The trace record of the last assembly (iteration `it`).
     NewtonIterate iterate_record(unsigned int it, NewtonIterate::Outcome outcome, double r,
                                  double step_length) const;
