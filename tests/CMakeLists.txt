@@ -56,6 +56,9 @@ add_test(NAME parameter_reference
 add_test(NAME mpi_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_bad_input.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/mpi_bad_input ${MPIEXEC_EXECUTABLE})
+add_test(NAME mpi_one_rank_error
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_one_rank_error.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/mpi_one_rank_error ${MPIEXEC_EXECUTABLE})
 
 add_test(NAME assembly_threads
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/assembly_threads.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}

@@ -274,6 +274,11 @@ namespace pfem_cut
     catch (const std::exception &e)
       {
         std::cerr << "pfem_cut: " << rank_prefix << "error in " << source << ": " << exception_essence(e.what()) << std::endl;
+        // An error of this rank alone (e.g. rank 0 cannot reopen an output
+        // file): the others wait for it in a collective, and MPI_Finalize
+        // would wait for them. End the whole job.
+        if (n_ranks() > 1)
+          MPI_Abort(MPI_COMM_WORLD, 1);
         return 1;
       }
   }

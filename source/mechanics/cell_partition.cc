@@ -5,6 +5,7 @@
 #include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/lac/sparsity_tools.h>
 
+#include <algorithm>
 #include <cstring>
 
 namespace pfem_cut
@@ -45,9 +46,34 @@ namespace pfem_cut
           unsigned int &owner = vertex_rank[cell->vertex_index(v)];
           owner               = std::min(owner, cell_rank[cell->active_cell_index()]);
         }
-    for (unsigned int &owner : vertex_rank)
-      if (owner == n_parts)
-        owner = 0; // an unused vertex: no DoFs, no rows
+    vertices_of_rank.assign(n_parts, {});
+    for (unsigned int v = 0; v < vertex_rank.size(); ++v)
+      {
+        if (vertex_rank[v] == n_parts)
+          vertex_rank[v] = 0; // an unused vertex: no DoFs, no rows
+        vertices_of_rank[vertex_rank[v]].push_back(v);
+      }
+  }
+
+  void
+  CellPartition::share_vertex_values(double *rows, unsigned int row_length, unsigned int first, unsigned int n) const
+  {
+    if (!distributed())
+      return;
+    std::vector<int> counts(n_parts), offsets(n_parts + 1, 0);
+    for (unsigned int r = 0; r < n_parts; ++r)
+      {
+        counts[r]      = int(vertices_of_rank[r].size() * n);
+        offsets[r + 1] = offsets[r] + counts[r];
+      }
+    std::vector<double> mine(counts[rank]), all(offsets[n_parts]);
+    for (std::size_t i = 0; i < vertices_of_rank[rank].size(); ++i)
+      std::copy_n(rows + std::size_t(vertices_of_rank[rank][i]) * row_length + first, n, &mine[i * n]);
+    MPI_Allgatherv(mine.data(), counts[rank], MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm);
+    for (unsigned int r = 0; r < n_parts; ++r)
+      if (r != rank)
+        for (std::size_t i = 0; i < vertices_of_rank[r].size(); ++i)
+          std::copy_n(&all[offsets[r] + i * n], n, rows + std::size_t(vertices_of_rank[r][i]) * row_length + first);
   }
 
   void

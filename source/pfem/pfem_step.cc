@@ -150,13 +150,16 @@ namespace pfem_cut
     if (before_remesh)
       save_state_before_remesh(cloud);
     {
-      TimerOutput::Scope sub(timer, "remeshing: smoothing Gauss -> nodes");
+      // Divided among the ranks by vertex: each fits those it owns.
+      TimerOutput::Scope  sub(timer, "remeshing: smoothing Gauss -> nodes");
+      const auto          method    = transfer::Smoothing::volume_weighted_linear_fit;
+      const CellPartition *partition = &mechanics.cell_partition();
       if (state_transfer == RemeshParameters::StateTransfer::increment)
         transfer::smooth_increment_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(),
-                                               mechanics.constitutive_model(), cloud);
+                                               mechanics.constitutive_model(), cloud, method, partition);
       else
         transfer::smooth_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(),
-                                     mechanics.constitutive_model(), cloud);
+                                     mechanics.constitutive_model(), cloud, method, partition);
     }
 
     // Points 4–5: Delaunay, α-shape, quality control, refinement.

@@ -291,7 +291,15 @@ namespace pfem_cut
 
     namespace
     {
-      /// The fit of `states` at every vertex, written to out(v) (nf values).
+      /// Whether this rank computes vertex v (all of them without a partition).
+      bool
+      owned_here(const CellPartition *partition, unsigned int v)
+      {
+        return partition == nullptr || partition->owns_vertex(v);
+      }
+
+      /// The fit of `states` at every vertex this rank owns, written to
+      /// out(v) (nf values).
       template <int dim, typename Output>
       void
       fit_all_vertices(const Triangulation<dim>         &tria,
@@ -300,6 +308,7 @@ namespace pfem_cut
                        const std::vector<MaterialState> &states,
                        const ConstitutiveModel          &model,
                        Smoothing                         method,
+                       const CellPartition              *partition,
                        const Output                     &out)
       {
         const unsigned int nv = tria.n_vertices(), nc = tria.n_active_cells();
@@ -309,6 +318,8 @@ namespace pfem_cut
         FitBuffers<dim> buffers(model.state_layout().n_values());
         for (unsigned int v = 0; v < nv; ++v)
           {
+            if (!owned_here(partition, v))
+              continue;
             if (patches.start[v] == patches.start[v + 1])
               model.pack_state(MaterialState(), out(v)); // unused vertex: virgin state
             else
@@ -372,7 +383,8 @@ namespace pfem_cut
                        const std::vector<MaterialState> &states,
                        const ConstitutiveModel          &model,
                        ParticleCloud<dim>               &cloud,
-                       Smoothing                         method)
+                       Smoothing                         method,
+                       const CellPartition              *partition)
     {
       AssertThrow(cloud.size() == tria.n_vertices(), ExcMessage("smooth_to_vertices: cloud has " +
                                                                 std::to_string(cloud.size()) +
@@ -380,8 +392,10 @@ namespace pfem_cut
                                                                 std::to_string(tria.n_vertices()) + " vertices"));
       const unsigned int       first = add_state_fields(model.state_layout(), cloud);
       const VertexPatches<dim> patches(tria, quadrature);
-      fit_all_vertices(tria, patches, quadrature.size(), states, model, method,
+      fit_all_vertices(tria, patches, quadrature.size(), states, model, method, partition,
                        [&](unsigned int v) { return cloud.fields_of(v) + first; });
+      if (partition != nullptr)
+        partition->share_vertex_values(cloud.values.data(), cloud.n_fields(), first, model.state_layout().n_values());
       return first;
     }
 
@@ -401,7 +415,8 @@ namespace pfem_cut
                                  const std::vector<MaterialState> &states,
                                  const ConstitutiveModel          &model,
                                  ParticleCloud<dim>               &cloud,
-                                 Smoothing                         method)
+                                 Smoothing                         method,
+                                 const CellPartition              *partition)
     {
       const StateLayout &layout = model.state_layout();
       const unsigned int nf     = layout.n_values();
@@ -414,18 +429,20 @@ namespace pfem_cut
       // The fit of the states now, as smooth_to_vertices leaves it: the
       // fallback where the particle's value plus the increment leaves the
       // bounds.
-      fit_all_vertices(tria, patches, quadrature.size(), states, model, method,
+      fit_all_vertices(tria, patches, quadrature.size(), states, model, method, partition,
                        [&](unsigned int v) { return cloud.fields_of(v) + first; });
       // The states at the start of the increment: the P1 interpolation of
       // the particles' values on this same mesh, as the last remesh made them.
       std::vector<MaterialState> start;
       interpolate_values(tria, quadrature, cloud, kept, model, start);
       std::vector<double> fitted_start(std::size_t(tria.n_vertices()) * nf);
-      fit_all_vertices(tria, patches, quadrature.size(), start, model, method,
+      fit_all_vertices(tria, patches, quadrature.size(), start, model, method, partition,
                        [&](unsigned int v) { return fitted_start.data() + std::size_t(v) * nf; });
       std::vector<double> value(nf);
       for (unsigned int v = 0; v < cloud.size(); ++v)
         {
+          if (!owned_here(partition, v))
+            continue;
           double       *now     = cloud.fields_of(v) + first;
           double       *history = cloud.fields_of(v) + kept;
           const double *before  = fitted_start.data() + std::size_t(v) * nf;
@@ -434,6 +451,11 @@ namespace pfem_cut
           enforce_increment_bounds(layout, value.data(), now);
           std::copy(value.begin(), value.end(), now);
           std::copy(value.begin(), value.end(), history);
+        }
+      if (partition != nullptr)
+        {
+          partition->share_vertex_values(cloud.values.data(), cloud.n_fields(), first, nf);
+          partition->share_vertex_values(cloud.values.data(), cloud.n_fields(), kept, nf);
         }
       return first;
     }
@@ -479,16 +501,20 @@ namespace pfem_cut
 
     template unsigned int smooth_to_vertices(const Triangulation<2> &, const Quadrature<2> &,
                                              const std::vector<MaterialState> &, const ConstitutiveModel &,
-                                             ParticleCloud<2> &, Smoothing);
+                                             ParticleCloud<2> &, Smoothing,
+                                             const CellPartition *);
     template unsigned int smooth_to_vertices(const Triangulation<3> &, const Quadrature<3> &,
                                              const std::vector<MaterialState> &, const ConstitutiveModel &,
-                                             ParticleCloud<3> &, Smoothing);
+                                             ParticleCloud<3> &, Smoothing,
+                                             const CellPartition *);
     template unsigned int smooth_increment_to_vertices(const Triangulation<2> &, const Quadrature<2> &,
                                                        const std::vector<MaterialState> &,
-                                                       const ConstitutiveModel &, ParticleCloud<2> &, Smoothing);
+                                                       const ConstitutiveModel &, ParticleCloud<2> &, Smoothing,
+                                             const CellPartition *);
     template unsigned int smooth_increment_to_vertices(const Triangulation<3> &, const Quadrature<3> &,
                                                        const std::vector<MaterialState> &,
-                                                       const ConstitutiveModel &, ParticleCloud<3> &, Smoothing);
+                                                       const ConstitutiveModel &, ParticleCloud<3> &, Smoothing,
+                                             const CellPartition *);
     template void interpolate_to_quadrature(const Triangulation<2> &, const Quadrature<2> &,
                                             const ParticleCloud<2> &, const ConstitutiveModel &,
                                             std::vector<MaterialState> &);

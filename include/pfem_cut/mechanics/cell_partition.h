@@ -42,6 +42,14 @@ namespace pfem_cut
     template <typename T>
     void share_cell_data(std::vector<T> &data, unsigned int n_per_cell) const;
 
+    /**
+     * Per-vertex rows (`row_length` doubles per vertex, flat, vertex-major):
+     * the `n` values from `first` of every vertex's row get the values its
+     * owner rank computed. Work on the vertices is divided so: each rank
+     * fills the rows of the vertices it owns, then this.
+     */
+    void share_vertex_values(double *rows, unsigned int row_length, unsigned int first, unsigned int n) const;
+
   private:
     void share_bytes(char *data, std::size_t bytes_per_cell) const;
 
@@ -49,6 +57,7 @@ namespace pfem_cut
     unsigned int                           n_parts = 1, rank = 0;
     std::vector<std::vector<unsigned int>> cells_of_rank;
     std::vector<unsigned int>              vertex_rank;
+    std::vector<std::vector<unsigned int>> vertices_of_rank;
   };
 
   template <typename T>

@@ -4,6 +4,7 @@
 #include <deal.II/grid/tria.h>
 
 #include <pfem_cut/constitutive/constitutive_model.h>
+#include <pfem_cut/mechanics/cell_partition.h>
 #include <pfem_cut/pfem/particle_cloud.h>
 
 #include <string>
@@ -57,6 +58,10 @@ namespace pfem_cut
      * det = 1 (a fitted tensor that is not SPD falls back to the average),
      * positive scalars > 0 (else the average), non-negative scalars ≥ 0.
      * Returns the index of the first field.
+     *
+     * With a distributed `partition`, each rank fits the vertices it owns
+     * and the ranks then exchange them (CellPartition::share_vertex_values):
+     * every rank ends with the same fields as one rank alone.
      */
     template <int dim>
     unsigned int smooth_to_vertices(const Triangulation<dim>         &tria,
@@ -64,7 +69,8 @@ namespace pfem_cut
                                     const std::vector<MaterialState> &states,
                                     const ConstitutiveModel          &model,
                                     ParticleCloud<dim>               &cloud,
-                                    Smoothing method = Smoothing::volume_weighted_linear_fit);
+                                    Smoothing method = Smoothing::volume_weighted_linear_fit,
+                                    const CellPartition *partition = nullptr);
 
     /// Prefix of the fields with each particle's own state values, which the
     /// increment transfer keeps (ParticleStateHistory carries them).
@@ -96,7 +102,8 @@ namespace pfem_cut
                                               const std::vector<MaterialState> &states,
                                               const ConstitutiveModel          &model,
                                               ParticleCloud<dim>               &cloud,
-                                              Smoothing method = Smoothing::volume_weighted_linear_fit);
+                                              Smoothing method = Smoothing::volume_weighted_linear_fit,
+                                              const CellPartition *partition = nullptr);
 
     /**
      * P1 interpolation of the state-layout fields of `cloud` (vertex k of
