@@ -59,6 +59,7 @@ add_test(NAME mpi_bad_input
 add_test(NAME mpi_one_rank_error
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_one_rank_error.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/mpi_one_rank_error ${MPIEXEC_EXECUTABLE})
+set_tests_properties(mpi_one_rank_error PROPERTIES TIMEOUT 300)
 
 add_test(NAME assembly_threads
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/assembly_threads.sh $<TARGET_FILE:pfem_cut> ${CMAKE_SOURCE_DIR}

@@ -18,7 +18,7 @@ if ! "$exe" cut2d_short.prm --set "Time/Number of steps=4" --set "Output/Checkpo
 fi
 : > "$out/newton_trace.csv"
 limit=120
-timeout $limit "$mpiexec" --oversubscribe -np 2 "$exe" --resume "$out" --set "Time/Number of steps=6" \
+timeout -k 10 $limit "$mpiexec" --oversubscribe -np 2 "$exe" --resume "$out" --set "Time/Number of steps=6" \
   > "$work/resume.txt" 2>&1
 code=$?
 expected="pfem_cut: rank 0: error in $out: cannot continue $out/newton_trace.csv: it has 0 bytes"

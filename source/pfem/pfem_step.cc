@@ -151,8 +151,8 @@ namespace pfem_cut
       save_state_before_remesh(cloud);
     {
       // Divided among the ranks by vertex: each fits those it owns.
-      TimerOutput::Scope  sub(timer, "remeshing: smoothing Gauss -> nodes");
-      const auto          method    = transfer::Smoothing::volume_weighted_linear_fit;
+      TimerOutput::Scope   sub(timer, "remeshing: smoothing Gauss -> nodes");
+      const auto           method    = transfer::Smoothing::volume_weighted_linear_fit;
       const CellPartition *partition = &mechanics.cell_partition();
       if (state_transfer == RemeshParameters::StateTransfer::increment)
         transfer::smooth_increment_to_vertices(tria, mechanics.get_quadrature(), mechanics.states(),

@@ -510,11 +510,11 @@ namespace pfem_cut
     template unsigned int smooth_increment_to_vertices(const Triangulation<2> &, const Quadrature<2> &,
                                                        const std::vector<MaterialState> &,
                                                        const ConstitutiveModel &, ParticleCloud<2> &, Smoothing,
-                                             const CellPartition *);
+                                                       const CellPartition *);
     template unsigned int smooth_increment_to_vertices(const Triangulation<3> &, const Quadrature<3> &,
                                                        const std::vector<MaterialState> &,
                                                        const ConstitutiveModel &, ParticleCloud<3> &, Smoothing,
-                                             const CellPartition *);
+                                                       const CellPartition *);
     template void interpolate_to_quadrature(const Triangulation<2> &, const Quadrature<2> &,
                                             const ParticleCloud<2> &, const ConstitutiveModel &,
                                             std::vector<MaterialState> &);

@@ -45,8 +45,8 @@ namespace pfem_cut
     /**
      * Per-vertex rows (`row_length` doubles per vertex, flat, vertex-major):
      * the `n` values from `first` of every vertex's row get the values its
-     * owner rank computed. Work on the vertices is divided so: each rank
-     * fills the rows of the vertices it owns, then this.
+     * owner rank computed: each rank fills the rows of the vertices it
+     * owns, and this completes the rest.
      */
     void share_vertex_values(double *rows, unsigned int row_length, unsigned int first, unsigned int n) const;
 
