@@ -6,7 +6,6 @@
 #include <deal.II/lac/sparsity_tools.h>
 
 #include <algorithm>
-#include <cstring>
 
 namespace pfem_cut
 {
@@ -55,46 +54,47 @@ namespace pfem_cut
       }
   }
 
+  namespace
+  {
+    /// Each rank's items (`items_of_rank[r]`, `width` values of T at
+    /// slot(item)), packed in its order and gathered by all: every rank ends
+    /// with each item as its rank computed it.
+    template <typename T, typename Slot>
+    void
+    gather_items(const std::vector<std::vector<unsigned int>> &items_of_rank, unsigned int rank, std::size_t width,
+                 MPI_Datatype type, MPI_Comm comm, const Slot &slot)
+    {
+      const unsigned int n_parts = items_of_rank.size();
+      std::vector<int>   counts(n_parts), offsets(n_parts + 1, 0);
+      for (unsigned int r = 0; r < n_parts; ++r)
+        {
+          counts[r]      = int(items_of_rank[r].size() * width);
+          offsets[r + 1] = offsets[r] + counts[r];
+        }
+      std::vector<T> mine(counts[rank]), all(offsets[n_parts]);
+      for (std::size_t i = 0; i < items_of_rank[rank].size(); ++i)
+        std::copy_n(slot(items_of_rank[rank][i]), width, &mine[i * width]);
+      MPI_Allgatherv(mine.data(), counts[rank], type, all.data(), counts.data(), offsets.data(), type, comm);
+      for (unsigned int r = 0; r < n_parts; ++r)
+        if (r != rank)
+          for (std::size_t i = 0; i < items_of_rank[r].size(); ++i)
+            std::copy_n(&all[offsets[r] + i * width], width, slot(items_of_rank[r][i]));
+    }
+  } // namespace
+
   void
   CellPartition::share_vertex_values(double *rows, unsigned int row_length, unsigned int first, unsigned int n) const
   {
-    if (!distributed())
-      return;
-    std::vector<int> counts(n_parts), offsets(n_parts + 1, 0);
-    for (unsigned int r = 0; r < n_parts; ++r)
-      {
-        counts[r]      = int(vertices_of_rank[r].size() * n);
-        offsets[r + 1] = offsets[r] + counts[r];
-      }
-    std::vector<double> mine(counts[rank]), all(offsets[n_parts]);
-    for (std::size_t i = 0; i < vertices_of_rank[rank].size(); ++i)
-      std::copy_n(rows + std::size_t(vertices_of_rank[rank][i]) * row_length + first, n, &mine[i * n]);
-    MPI_Allgatherv(mine.data(), counts[rank], MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm);
-    for (unsigned int r = 0; r < n_parts; ++r)
-      if (r != rank)
-        for (std::size_t i = 0; i < vertices_of_rank[r].size(); ++i)
-          std::copy_n(&all[offsets[r] + i * n], n, rows + std::size_t(vertices_of_rank[r][i]) * row_length + first);
+    if (distributed())
+      gather_items<double>(vertices_of_rank, rank, n, MPI_DOUBLE, comm,
+                           [&](unsigned int v) { return rows + std::size_t(v) * row_length + first; });
   }
 
   void
   CellPartition::share_bytes(char *data, std::size_t bytes_per_cell) const
   {
-    // Each rank's cells, packed in its cell order, then gathered by all.
-    std::vector<int> counts(n_parts), offsets(n_parts + 1, 0);
-    for (unsigned int r = 0; r < n_parts; ++r)
-      {
-        counts[r]      = int(cells_of_rank[r].size() * bytes_per_cell);
-        offsets[r + 1] = offsets[r] + counts[r];
-      }
-    std::vector<char> mine(counts[rank]), all(offsets[n_parts]);
-    for (std::size_t i = 0; i < cells_of_rank[rank].size(); ++i)
-      std::memcpy(&mine[i * bytes_per_cell], data + cells_of_rank[rank][i] * bytes_per_cell, bytes_per_cell);
-    MPI_Allgatherv(mine.data(), counts[rank], MPI_CHAR, all.data(), counts.data(), offsets.data(), MPI_CHAR, comm);
-    for (unsigned int r = 0; r < n_parts; ++r)
-      if (r != rank)
-        for (std::size_t i = 0; i < cells_of_rank[r].size(); ++i)
-          std::memcpy(data + cells_of_rank[r][i] * bytes_per_cell, &all[offsets[r] + i * bytes_per_cell],
-                      bytes_per_cell);
+    gather_items<char>(cells_of_rank, rank, bytes_per_cell, MPI_CHAR, comm,
+                       [&](unsigned int c) { return data + std::size_t(c) * bytes_per_cell; });
   }
 
   template void CellPartition::build(const dealii::Triangulation<2> &, MPI_Comm);
