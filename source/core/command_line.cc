@@ -273,7 +273,9 @@ namespace pfem_cut
       }
     catch (const std::exception &e)
       {
-        std::cerr << "pfem_cut: " << rank_prefix << "error in " << source << ": " << exception_essence(e.what()) << std::endl;
+        // One write: on several ranks mpirun's own lines must not cut it.
+        std::cerr << ("pfem_cut: " + rank_prefix + "error in " + source + ": " + exception_essence(e.what()) + "\n")
+                  << std::flush;
         // An error of this rank alone (e.g. rank 0 cannot reopen an output
         // file): the others wait for it in a collective, and MPI_Finalize
         // would wait for them. End the whole job.
