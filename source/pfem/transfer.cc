@@ -298,6 +298,16 @@ namespace pfem_cut
         return partition == nullptr || partition->owns_vertex(v);
       }
 
+      /// Fields [first, first + n) of every particle from the rank that owns
+      /// its vertex (nothing to do without a partition).
+      template <int dim>
+      void
+      share_fields(const CellPartition *partition, ParticleCloud<dim> &cloud, unsigned int first, unsigned int n)
+      {
+        if (partition != nullptr)
+          partition->share_vertex_values(cloud.values.data(), cloud.n_fields(), first, n);
+      }
+
       /// The fit of `states` at every vertex this rank owns, written to
       /// out(v) (nf values).
       template <int dim, typename Output>
@@ -394,8 +404,7 @@ namespace pfem_cut
       const VertexPatches<dim> patches(tria, quadrature);
       fit_all_vertices(tria, patches, quadrature.size(), states, model, method, partition,
                        [&](unsigned int v) { return cloud.fields_of(v) + first; });
-      if (partition != nullptr)
-        partition->share_vertex_values(cloud.values.data(), cloud.n_fields(), first, model.state_layout().n_values());
+      share_fields(partition, cloud, first, model.state_layout().n_values());
       return first;
     }
 
@@ -452,11 +461,8 @@ namespace pfem_cut
           std::copy(value.begin(), value.end(), now);
           std::copy(value.begin(), value.end(), history);
         }
-      if (partition != nullptr)
-        {
-          partition->share_vertex_values(cloud.values.data(), cloud.n_fields(), first, nf);
-          partition->share_vertex_values(cloud.values.data(), cloud.n_fields(), kept, nf);
-        }
+      share_fields(partition, cloud, first, nf);
+      share_fields(partition, cloud, kept, nf);
       return first;
     }
 
